@@ -1,0 +1,47 @@
+// dlm command line: `dlm info`, `dlm medium`.
+#include "dlm/cli.hpp"
+#include "dlm/info.hpp"
+#include "dlm/medium.hpp"
+
+#include <CLI/CLI.hpp>
+#include <Kokkos_Core.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+int main(int argc, char **argv) {
+  // Kokkos warns on every start without it; unbound threads suit a laptop.
+  // Set OMP_PROC_BIND=spread yourself on a many-core node.
+  setenv("OMP_PROC_BIND", "false", /*overwrite=*/0);
+  CLI::App app{"dlm: dynamic lattice method for elastic waves in anisotropic media"};
+  app.require_subcommand(1);
+  auto *info = app.add_subcommand("info", "version, Kokkos backends and concurrency");
+  dlm::MediumOptions medium_opts;
+  auto *medium = app.add_subcommand(
+      "medium", "invert a medium into lattice coefficients and certify its stability");
+  dlm::add_medium_options(*medium, medium_opts);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError &e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*medium)
+      return dlm::run_medium(medium_opts, std::cout);
+    if (*info) {
+      Kokkos::ScopeGuard guard(argc, argv);
+      std::cout << dlm::format_build_info(dlm::build_info());
+      return 0;
+    }
+  } catch (const dlm::InputError &e) {
+    std::cerr << "dlm: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception &e) {
+    std::cerr << "dlm: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}
