@@ -31,10 +31,12 @@ target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 # Device side and command line.
 add_library(dlm_engine STATIC
   src/info.cpp
-  src/cli_medium.cpp)
+  src/cli_medium.cpp
+  src/scene.cpp
+  src/output.cpp)
 target_include_directories(dlm_engine PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_engine PUBLIC dlm_host Kokkos::kokkos Kokkos::kokkoskernels
-  fmt::fmt HDF5::HDF5)
+  fmt::fmt HDF5::HDF5 tomlplusplus::tomlplusplus)
 target_compile_definitions(dlm_engine PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
 

@@ -6,7 +6,9 @@ add_executable(dlm_tests
   test_kokkos_backends.cpp
   test_lattice.cpp
   test_stiffness.cpp
-  test_certificate.cpp)
+  test_certificate.cpp
+  test_scene.cpp
+  test_output.cpp)
 target_link_libraries(dlm_tests PRIVATE dlm_engine Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 
