@@ -31,6 +31,8 @@ target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 # Device side and command line.
 add_library(dlm_engine STATIC
   src/info.cpp
+  src/engine.cpp
+  src/source.cpp
   src/cli_medium.cpp
   src/scene.cpp
   src/output.cpp)

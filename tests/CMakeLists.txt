@@ -8,9 +8,11 @@ add_executable(dlm_tests
   test_stiffness.cpp
   test_certificate.cpp
   test_scene.cpp
-  test_output.cpp)
+  test_output.cpp
+  test_engine.cpp)
 target_link_libraries(dlm_tests PRIVATE dlm_engine Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every test case becomes its own ctest entry; OpenMP runs on the machine's cores.
 catch_discover_tests(dlm_tests

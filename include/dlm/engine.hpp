@@ -1,0 +1,657 @@
+// The time-domain DLM solver: state, kernels, absorbing layers, free surface,
+// sources and receivers, templated on the time-stepping scalar and the Kokkos
+// execution space. Everything here is built from host data (SiteMedium) made
+// once, in double precision, on the host.
+#pragma once
+
+#include "dlm/kernels.hpp"
+#include "dlm/source.hpp"
+#include "dlm/stiffness.hpp"
+
+#include <KokkosBlas1_dot.hpp>
+#include <Kokkos_Core.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dlm {
+
+// "Model no more than a scene needs": the medium representation follows it.
+enum class Representation { Uniform, Scaled, Indexed, Full };
+const char *to_string(Representation r);
+
+// The medium on the sites, host side, SI units, padded FccLayout indexing
+// (halo entries copy the nearest interior site).
+struct SiteMedium {
+  Representation rep = Representation::Uniform;
+  double spacing = 0.0;
+  FccLayout layout;
+  std::vector<Coefficients> table; // Uniform: 1; Scaled: 1 (base); Indexed: n
+  std::vector<double> table_mass;  // Uniform / Indexed: kg per table entry
+  std::vector<double> scale;       // Scaled: per padded site
+  std::vector<double> mass;        // Scaled / Full: kg per padded site
+  std::vector<std::uint8_t> index; // Indexed: per padded site
+  std::vector<Coefficients> full;  // Full: per padded site
+  double mass_at(std::size_t s) const;
+  Coefficients coefficients_at(std::size_t s) const;
+  // Bytes of device memory per particle for the state and medium at `scalar_bytes`.
+  double bytes_per_particle(int scalar_bytes) const;
+};
+
+// A uniform medium on a grid of `points` cubic index points (each even).
+SiteMedium uniform_site_medium(const Medium &m, double spacing, const std::array<int, 3> &points);
+
+// The interior site whose medium a padded (possibly halo) slot takes: its
+// periodic image on periodic axes, the nearest interior site otherwise.
+inline std::size_t halo_source(const FccLayout &L, const std::array<bool, 3> &periodic, int i,
+                               int j, int m) {
+  int c[3] = {i, j, FccLayout::k_of(i, j, m)};
+  const int n[3] = {L.nx, L.ny, L.nz};
+  int clamped = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (c[a] >= 0 && c[a] < n[a])
+      continue;
+    if (periodic[a]) {
+      c[a] = ((c[a] % n[a]) + n[a]) % n[a];
+    } else {
+      c[a] = c[a] < 0 ? 0 : n[a] - 1;
+      clamped = a;
+    }
+  }
+  if (((c[0] + c[1] + c[2]) & 1) != 0) // clamping broke the parity: step inwards
+    c[clamped] += c[clamped] == 0 ? 1 : -1;
+  return std::size_t(L.index(c[0], c[1], FccLayout::m_of(c[2])));
+}
+
+struct EngineOptions {
+  double dt = 0.0;
+  std::array<bool, 3> periodic{false, false, false};
+  bool free_surface = false;              // truncated lattice at the top (k < 0)
+  std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
+  double absorbing_eta_max = 0.0;         // 1/s at the outer edge
+  bool force_spring_kernel = false;       // use the spring gather even if uniform
+};
+
+template <class Scalar, class Space> class Engine {
+public:
+  using Mem = typename Space::memory_space;
+  using Field = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
+  using Policy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
+
+  Engine(const SiteMedium &med, const EngineOptions &opt)
+      : L_(med.layout), state_(med.layout), opt_(opt), rep_(med.rep),
+        ax_("ax", 0), ay_("ay", 0), az_("az", 0) {
+    if (opt.dt <= 0)
+      throw std::invalid_argument("Engine: dt must be positive");
+    dt2_ = Scalar(opt.dt * opt.dt);
+    use_stencil_ = med.rep == Representation::Uniform && !opt.free_surface &&
+                   !opt.force_spring_kernel;
+    build_medium(med);
+    build_boundaries(med);
+  }
+
+  const FccLayout &layout() const { return L_; }
+  State<Scalar, Space> &state() { return state_; }
+  const State<Scalar, Space> &state() const { return state_; }
+  bool uses_stencil() const { return use_stencil_; }
+  long step_index() const { return step_; }
+  double time() const { return step_ * opt_.dt; }
+  double dt() const { return opt_.dt; }
+
+  // --- sources -----------------------------------------------------------
+  // Adds a source: site forces (N per unit of the time function). Returns its id.
+  int add_source(const std::vector<SiteForce> &forces) {
+    SourceDev s;
+    s.site = Kokkos::View<int *, Mem>("src_site", forces.size());
+    s.w = Kokkos::View<Scalar *[3], Mem>("src_w", forces.size());
+    auto hs = Kokkos::create_mirror_view(s.site);
+    auto hw = Kokkos::create_mirror_view(s.w);
+    for (std::size_t e = 0; e < forces.size(); ++e) {
+      const auto &p = forces[e].site;
+      const int idx = L_.index(p[0], p[1], FccLayout::m_of(p[2]));
+      hs(e) = idx;
+      // dt^2 / m / (1 + g): the force enters the same update as the springs'.
+      const double g = damping_host_.empty() ? 0.0 : damping_host_[idx];
+      for (int c = 0; c < 3; ++c)
+        hw(e, c) = Scalar(forces[e].f[c] * opt_.dt * opt_.dt / mass_host_(idx) / (1.0 + g));
+    }
+    Kokkos::deep_copy(s.site, hs);
+    Kokkos::deep_copy(s.w, hw);
+    sources_.push_back(s);
+    return int(sources_.size()) - 1;
+  }
+
+  // --- receivers ---------------------------------------------------------
+  void set_receivers(const std::vector<std::vector<SiteWeight>> &weights, int samples) {
+    std::vector<int> ptr{0}, site;
+    std::vector<double> w;
+    for (const auto &r : weights) {
+      for (const auto &sw : r) {
+        site.push_back(L_.index(sw.site[0], sw.site[1], FccLayout::m_of(sw.site[2])));
+        w.push_back(sw.w);
+      }
+      ptr.push_back(int(site.size()));
+    }
+    rec_ptr_ = Kokkos::View<int *, Mem>("rec_ptr", ptr.size());
+    rec_site_ = Kokkos::View<int *, Mem>("rec_site", site.size());
+    rec_w_ = Kokkos::View<Scalar *, Mem>("rec_w", w.size());
+    auto hp = Kokkos::create_mirror_view(rec_ptr_);
+    auto hs = Kokkos::create_mirror_view(rec_site_);
+    auto hw = Kokkos::create_mirror_view(rec_w_);
+    for (std::size_t i = 0; i < ptr.size(); ++i)
+      hp(i) = ptr[i];
+    for (std::size_t i = 0; i < site.size(); ++i) {
+      hs(i) = site[i];
+      hw(i) = Scalar(w[i]);
+    }
+    Kokkos::deep_copy(rec_ptr_, hp);
+    Kokkos::deep_copy(rec_site_, hs);
+    Kokkos::deep_copy(rec_w_, hw);
+    record_ = Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem>("receivers", 3 * weights.size(),
+                                                                samples);
+    nrec_ = int(weights.size());
+  }
+  // Samples u(t) at every receiver into column `sample`.
+  void record(int sample) {
+    if (nrec_ == 0 || sample >= int(record_.extent(1)))
+      return;
+    auto ptr = rec_ptr_;
+    auto site = rec_site_;
+    auto w = rec_w_;
+    auto rec = record_;
+    auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+    Kokkos::parallel_for(
+        "dlm::record", Kokkos::RangePolicy<Space>(0, nrec_), KOKKOS_LAMBDA(int r) {
+          Scalar vx = 0, vy = 0, vz = 0;
+          for (int e = ptr(r); e < ptr(r + 1); ++e) {
+            vx += w(e) * ux(site(e));
+            vy += w(e) * uy(site(e));
+            vz += w(e) * uz(site(e));
+          }
+          rec(3 * r, sample) = vx;
+          rec(3 * r + 1, sample) = vy;
+          rec(3 * r + 2, sample) = vz;
+        });
+  }
+  // Host copy [3 * receiver + component][sample].
+  auto recorded() const {
+    return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), record_);
+  }
+
+  // --- time stepping -----------------------------------------------------
+  // One Verlet step from t_n to t_(n+1); `amplitudes[s]` is source s's time
+  // function at t_n.
+  void step(const std::vector<double> &amplitudes = {}) {
+    fill_halo(state_.ux);
+    fill_halo(state_.uy);
+    fill_halo(state_.uz);
+    run_kernel(StepTag{});
+    for (std::size_t s = 0; s < sources_.size() && s < amplitudes.size(); ++s)
+      inject(sources_[s], Scalar(amplitudes[s]));
+    state_.swap_levels();
+    ++step_;
+  }
+
+  // Discrete energy E_(n-1/2) = sum m |u_n - u_(n-1)|^2 / (2 dt^2) + 1/2 u_(n-1).K u_n,
+  // exactly conserved by Verlet without sources and damping. Also gives kinetic
+  // and potential parts.
+  struct Energy {
+    double kinetic = 0, potential = 0;
+    double total() const { return kinetic + potential; }
+  };
+  Energy energy() {
+    ensure_scratch();
+    fill_halo(state_.ux);
+    fill_halo(state_.uy);
+    fill_halo(state_.uz);
+    run_kernel(AccelTag{});
+    Energy e;
+    const double dt2 = opt_.dt * opt_.dt;
+    if (rep_ == Representation::Uniform) {
+      // One mass: BLAS-1 dots over the padded arrays (halo accelerations are 0).
+      const double m = uniform_mass_;
+      const double pot = -0.5 * m *
+                         (double(KokkosBlas::dot(state_.px, ax_)) +
+                          double(KokkosBlas::dot(state_.py, ay_)) +
+                          double(KokkosBlas::dot(state_.pz, az_)));
+      e.potential = pot;
+      e.kinetic = 0.5 * m / dt2 * kinetic_sum(false);
+    } else {
+      e.kinetic = 0.5 / dt2 * kinetic_sum(true);
+      e.potential = potential_sum();
+    }
+    return e;
+  }
+
+  // Largest |u| over the sites and its cubic index; non-finite values win.
+  struct Extreme {
+    double value = 0;
+    std::array<int, 3> site{0, 0, 0};
+    bool finite = true;
+  };
+  Extreme max_displacement() const {
+    auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+    using Red = Kokkos::MaxLoc<double, int, Space>;
+    typename Red::value_type v;
+    const FccLayout L = L_;
+    Kokkos::parallel_reduce(
+        "dlm::max_u", Kokkos::RangePolicy<Space>(0, int(L.padded_size())),
+        KOKKOS_LAMBDA(int s, typename Red::value_type & acc) {
+          const double a = double(ux(s)) * ux(s) + double(uy(s)) * uy(s) + double(uz(s)) * uz(s);
+          const double val = (a == a && a <= 1e300) ? a : 1e308; // NaN/Inf -> huge
+          if (val > acc.val) {
+            acc.val = val;
+            acc.loc = s;
+          }
+        },
+        Red(v));
+    Extreme ex;
+    ex.finite = v.val < 1e308;
+    ex.value = ex.finite ? std::sqrt(v.val) : INFINITY;
+    const int s = v.loc;
+    const int m = s % L.nzh, j = (s / L.nzh) % L.nyp - 2, i = s / (L.nzh * L.nyp) - 2;
+    ex.site = {i, j, FccLayout::k_of(i, j, m)};
+    return ex;
+  }
+
+  double mass_at(int s) const { return mass_host_(s); }
+
+  // Energy of the current displacements summed spring by spring through the
+  // spring gather's own entries and coefficients (any representation).
+  double spring_energy() {
+    fill_halo(state_.ux);
+    fill_halo(state_.uy);
+    fill_halo(state_.uz);
+    SpringStep<Scalar, Space> k = springs_;
+    k.ux = state_.ux;
+    k.uy = state_.uy;
+    k.uz = state_.uz;
+    using P = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, EnergyTag>;
+    const P policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
+    double e = 0;
+    switch (rep_) {
+    case Representation::Uniform:
+      Kokkos::parallel_reduce("dlm::spring_energy", policy,
+                              SpringKernel<Scalar, Space, UniformCoef<Scalar, Space>>{k, uniform_}, e);
+      break;
+    case Representation::Scaled:
+      Kokkos::parallel_reduce("dlm::spring_energy", policy,
+                              SpringKernel<Scalar, Space, ScaledCoef<Scalar, Space>>{k, scaled_}, e);
+      break;
+    case Representation::Indexed:
+      Kokkos::parallel_reduce("dlm::spring_energy", policy,
+                              SpringKernel<Scalar, Space, IndexedCoef<Scalar, Space>>{k, indexed_}, e);
+      break;
+    case Representation::Full:
+      Kokkos::parallel_reduce("dlm::spring_energy", policy,
+                              SpringKernel<Scalar, Space, FullCoef<Scalar, Space>>{k, full_}, e);
+      break;
+    }
+    return e;
+  }
+
+  // Accelerations f/m of the current state (halo filled first), host copies.
+  std::array<std::vector<double>, 3> accelerations() {
+    ensure_scratch();
+    fill_halo(state_.ux);
+    fill_halo(state_.uy);
+    fill_halo(state_.uz);
+    run_kernel(AccelTag{});
+    std::array<std::vector<double>, 3> out;
+    const Field comps[3] = {ax_, ay_, az_};
+    for (int c = 0; c < 3; ++c) {
+      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), comps[c]);
+      out[c].assign(h.data(), h.data() + h.extent(0));
+    }
+    return out;
+  }
+
+private:
+  struct SourceDev {
+    Kokkos::View<int *, Mem> site;
+    Kokkos::View<Scalar *[3], Mem> w;
+  };
+
+  void inject(const SourceDev &s, Scalar amp) {
+    auto site = s.site;
+    auto w = s.w;
+    auto px = state_.px, py = state_.py, pz = state_.pz;
+    Kokkos::parallel_for(
+        "dlm::source", Kokkos::RangePolicy<Space>(0, int(site.extent(0))), KOKKOS_LAMBDA(int e) {
+          px(site(e)) += amp * w(e, 0);
+          py(site(e)) += amp * w(e, 1);
+          pz(site(e)) += amp * w(e, 2);
+        });
+  }
+
+  template <class Tag> void run_kernel(Tag) {
+    using TagPolicy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>;
+    const TagPolicy policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
+    const bool accel = std::is_same<Tag, AccelTag>::value;
+    Field ox = accel ? ax_ : state_.px, oy = accel ? ay_ : state_.py, oz = accel ? az_ : state_.pz;
+    if (use_stencil_) {
+      StencilKernel<Scalar, Space> k = stencil_;
+      k.ux = state_.ux;
+      k.uy = state_.uy;
+      k.uz = state_.uz;
+      k.px = ox;
+      k.py = oy;
+      k.pz = oz;
+      Kokkos::parallel_for("dlm::stencil_step", policy, k);
+      return;
+    }
+    SpringStep<Scalar, Space> k = springs_;
+    k.ux = state_.ux;
+    k.uy = state_.uy;
+    k.uz = state_.uz;
+    k.px = ox;
+    k.py = oy;
+    k.pz = oz;
+    switch (rep_) {
+    case Representation::Uniform:
+      Kokkos::parallel_for("dlm::spring_step_uniform", policy,
+                           SpringKernel<Scalar, Space, UniformCoef<Scalar, Space>>{k, uniform_});
+      break;
+    case Representation::Scaled:
+      Kokkos::parallel_for("dlm::spring_step_scaled", policy,
+                           SpringKernel<Scalar, Space, ScaledCoef<Scalar, Space>>{k, scaled_});
+      break;
+    case Representation::Indexed:
+      Kokkos::parallel_for("dlm::spring_step_indexed", policy,
+                           SpringKernel<Scalar, Space, IndexedCoef<Scalar, Space>>{k, indexed_});
+      break;
+    case Representation::Full:
+      Kokkos::parallel_for("dlm::spring_step_full", policy,
+                           SpringKernel<Scalar, Space, FullCoef<Scalar, Space>>{k, full_});
+      break;
+    }
+  }
+
+  void ensure_scratch() {
+    if (ax_.extent(0) != L_.padded_size()) {
+      ax_ = Field("ax", L_.padded_size());
+      ay_ = Field("ay", L_.padded_size());
+      az_ = Field("az", L_.padded_size());
+    }
+  }
+
+  double kinetic_sum(bool weighted) const {
+    auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+    auto px = state_.px, py = state_.py, pz = state_.pz;
+    auto mass = mass_dev_;
+    double sum = 0;
+    const FccLayout L = L_;
+    Kokkos::parallel_reduce(
+        "dlm::kinetic_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+        KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
+          const int s = L.index(i, j, m);
+          const double dx = double(ux(s)) - px(s), dy = double(uy(s)) - py(s),
+                       dz = double(uz(s)) - pz(s);
+          acc += (weighted ? mass(s) : 1.0) * (dx * dx + dy * dy + dz * dz);
+        },
+        sum);
+    return sum;
+  }
+
+  double potential_sum() const {
+    auto px = state_.px, py = state_.py, pz = state_.pz;
+    auto ax = ax_, ay = ay_, az = az_;
+    auto mass = mass_dev_;
+    const FccLayout L = L_;
+    double sum = 0;
+    Kokkos::parallel_reduce(
+        "dlm::potential_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+        KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
+          const int s = L.index(i, j, m);
+          acc -= 0.5 * mass(s) *
+                 (double(px(s)) * ax(s) + double(py(s)) * ay(s) + double(pz(s)) * az(s));
+        },
+        sum);
+    return sum;
+  }
+
+  // Periodic axes: copy the opposite side into the halo (z, then y, then x).
+  void fill_halo(Field f) {
+    const FccLayout L = L_;
+    if (opt_.periodic[2]) {
+      Kokkos::parallel_for(
+          "dlm::halo_z", Kokkos::MDRangePolicy<Space, Kokkos::Rank<2>>({0, 0}, {L.nx, L.ny}),
+          KOKKOS_LAMBDA(int i, int j) {
+            f(L.index(i, j, 0)) = f(L.index(i, j, L.nz / 2));
+            f(L.index(i, j, L.nz / 2 + 1)) = f(L.index(i, j, 1));
+          });
+    }
+    if (opt_.periodic[1]) {
+      Kokkos::parallel_for(
+          "dlm::halo_y", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {L.nx, 2, L.nzh}),
+          KOKKOS_LAMBDA(int i, int h, int m) {
+            f(L.index(i, -2 + h, m)) = f(L.index(i, L.ny - 2 + h, m));
+            f(L.index(i, L.ny + h, m)) = f(L.index(i, h, m));
+          });
+    }
+    if (opt_.periodic[0]) {
+      Kokkos::parallel_for(
+          "dlm::halo_x",
+          Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, L.ny + 4, L.nzh}),
+          KOKKOS_LAMBDA(int h, int jp, int m) {
+            const int j = jp - 2; // MDRange bounds must be non-negative
+            f(L.index(-2 + h, j, m)) = f(L.index(L.nx - 2 + h, j, m));
+            f(L.index(L.nx + h, j, m)) = f(L.index(h, j, m));
+          });
+    }
+  }
+
+  template <class V> static V to_device(const std::string &name, const std::vector<double> &h) {
+    V d(name, h.size());
+    auto m = Kokkos::create_mirror_view(d);
+    for (std::size_t i = 0; i < h.size(); ++i)
+      m(i) = typename V::value_type(h[i]);
+    Kokkos::deep_copy(d, m);
+    return d;
+  }
+
+  void build_medium(const SiteMedium &in) {
+    const std::size_t n = L_.padded_size();
+    // Halo slots take the medium of their periodic image or nearest site.
+    SiteMedium med = in;
+    for (int i = -2; i < L_.nx + 2; ++i)
+      for (int j = -2; j < L_.ny + 2; ++j)
+        for (int m = 0; m < L_.nzh; ++m) {
+          const std::size_t dst = L_.index(i, j, m), src = halo_source(L_, opt_.periodic, i, j, m);
+          if (src == dst)
+            continue;
+          if (!med.scale.empty())
+            med.scale[dst] = med.scale[src];
+          if (!med.mass.empty())
+            med.mass[dst] = med.mass[src];
+          if (!med.index.empty())
+            med.index[dst] = med.index[src];
+          if (!med.full.empty())
+            med.full[dst] = med.full[src];
+        }
+    mass_host_ = Kokkos::View<double *, Kokkos::HostSpace>("mass_host", n);
+    std::vector<double> mass(n), inv_mass(n);
+    for (std::size_t s = 0; s < n; ++s) {
+      mass[s] = med.mass_at(s);
+      mass_host_(s) = mass[s];
+      inv_mass[s] = 1.0 / mass[s];
+    }
+    if (med.rep != Representation::Uniform) // uniform energy uses one mass
+      mass_dev_ = to_device<Kokkos::View<double *, Mem>>("mass", mass);
+    const SpringSet set(med.spacing);
+    if (use_stencil_) {
+      const Stencil st = build_stencil(set, med.table[0]);
+      const double m = med.table_mass[0];
+      stencil_.L = L_;
+      stencil_.dt2 = dt2_;
+      const auto offs = stencil_compact_offsets(L_);
+      for (int q = 0; q < kStencilCount; ++q) {
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c)
+            stencil_.K[q][3 * r + c] = Scalar(st.neighbour[q](r, c) / m);
+        stencil_.off[0][q] = offs.off[0][q];
+        stencil_.off[1][q] = offs.off[1][q];
+      }
+    }
+    uniform_mass_ = med.rep == Representation::Uniform ? med.table_mass[0] : 0.0;
+    const auto entries = build_gather_entries<Scalar>(set, L_);
+    Kokkos::View<GatherEntry<Scalar> *, Mem> dev("gather", entries.size());
+    auto h = Kokkos::create_mirror_view(dev);
+    for (std::size_t e = 0; e < entries.size(); ++e)
+      h(e) = entries[e];
+    Kokkos::deep_copy(dev, h);
+    springs_.L = L_;
+    springs_.entries = dev;
+    springs_.dt2 = dt2_;
+    switch (med.rep) {
+    case Representation::Uniform:
+      for (int g = 0; g < kCoefficientCount; ++g)
+        uniform_.c[g] = Scalar(med.table[0][g]);
+      uniform_.inv_mass_ = Scalar(1.0 / med.table_mass[0]);
+      break;
+    case Representation::Scaled:
+      for (int g = 0; g < kCoefficientCount; ++g)
+        scaled_.c[g] = Scalar(med.table[0][g]);
+      scaled_.scale = to_device<Field>("scale", med.scale);
+      scaled_.inv_mass_ = to_device<Field>("inv_mass", inv_mass);
+      break;
+    case Representation::Indexed: {
+      Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> table("table", med.table.size(),
+                                                              kCoefficientCount);
+      auto ht = Kokkos::create_mirror_view(table);
+      std::vector<double> tim(med.table.size());
+      for (std::size_t t = 0; t < med.table.size(); ++t) {
+        for (int g = 0; g < kCoefficientCount; ++g)
+          ht(t, g) = Scalar(med.table[t][g]);
+        tim[t] = 1.0 / med.table_mass[t];
+      }
+      Kokkos::deep_copy(table, ht);
+      indexed_.table = table;
+      indexed_.table_inv_mass = to_device<Field>("table_inv_mass", tim);
+      Kokkos::View<std::uint8_t *, Mem> idx("index", n);
+      auto hi = Kokkos::create_mirror_view(idx);
+      for (std::size_t s = 0; s < n; ++s)
+        hi(s) = med.index[s];
+      Kokkos::deep_copy(idx, hi);
+      indexed_.index = idx;
+      break;
+    }
+    case Representation::Full: {
+      Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> c("coefficients", kCoefficientCount, n);
+      auto hc = Kokkos::create_mirror_view(c);
+      for (std::size_t s = 0; s < n; ++s)
+        for (int g = 0; g < kCoefficientCount; ++g)
+          hc(g, s) = Scalar(med.full[s][g]);
+      Kokkos::deep_copy(c, hc);
+      full_.c = c;
+      full_.inv_mass_ = to_device<Field>("inv_mass", inv_mass);
+      break;
+    }
+    }
+  }
+
+  void build_boundaries(const SiteMedium &) {
+    const std::size_t n = L_.padded_size();
+    bool any = false;
+    for (int f = 0; f < 6; ++f)
+      any = any || opt_.absorbing[f] > 0;
+    if (any && opt_.absorbing_eta_max > 0) {
+      damping_host_.assign(n, 0.0);
+      const int np[3] = {L_.nx, L_.ny, L_.nz};
+      for (int i = 0; i < L_.nx; ++i)
+        for (int j = 0; j < L_.ny; ++j)
+          for (int m = 1; m <= L_.nz / 2; ++m) {
+            const int k = FccLayout::k_of(i, j, m);
+            const int c[3] = {i, j, k};
+            double eta = 0.0;
+            for (int ax = 0; ax < 3; ++ax) {
+              // quadratic profile, 0 at the inner edge, eta_max at the grid edge
+              const int tlo = opt_.absorbing[2 * ax], thi = opt_.absorbing[2 * ax + 1];
+              if (tlo > 0 && c[ax] < tlo) {
+                const double d = double(tlo - c[ax]) / tlo;
+                eta = std::max(eta, opt_.absorbing_eta_max * d * d);
+              }
+              if (thi > 0 && c[ax] > np[ax] - 1 - thi) {
+                const double d = double(c[ax] - (np[ax] - 1 - thi)) / thi;
+                eta = std::max(eta, opt_.absorbing_eta_max * d * d);
+              }
+            }
+            damping_host_[L_.index(i, j, m)] = 0.5 * eta * opt_.dt;
+          }
+      auto g = to_device<Field>("damping", damping_host_);
+      stencil_.damping.g = g;
+      springs_.damping.g = g;
+    }
+    if (opt_.free_surface) {
+      Kokkos::View<std::uint8_t *, Mem> present("present", n);
+      auto h = Kokkos::create_mirror_view(present);
+      for (std::size_t s = 0; s < n; ++s)
+        h(s) = (s % L_.nzh) == 0 ? 0 : 1; // m = 0 holds k < 0: above the top face
+      Kokkos::deep_copy(present, h);
+      springs_.present = present;
+    }
+  }
+
+  FccLayout L_;
+  State<Scalar, Space> state_;
+  EngineOptions opt_;
+  Representation rep_;
+  Scalar dt2_ = 0;
+  bool use_stencil_ = false;
+  long step_ = 0;
+  double uniform_mass_ = 0;
+  StencilKernel<Scalar, Space> stencil_{};
+  SpringStep<Scalar, Space> springs_{};
+  UniformCoef<Scalar, Space> uniform_{};
+  ScaledCoef<Scalar, Space> scaled_{};
+  IndexedCoef<Scalar, Space> indexed_{};
+  FullCoef<Scalar, Space> full_{};
+  Field ax_, ay_, az_;
+  Kokkos::View<double *, Mem> mass_dev_;
+  Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
+  std::vector<double> damping_host_;
+  std::vector<SourceDev> sources_;
+  int nrec_ = 0;
+  Kokkos::View<int *, Mem> rec_ptr_, rec_site_;
+  Kokkos::View<Scalar *, Mem> rec_w_;
+  Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> record_;
+};
+
+// Stops a run that blows up: a non-finite displacement, or an energy far
+// above what the sources put in (measured until they stop).
+struct BlowUpCheck {
+  double source_end = 0.0; // s; energies up to here set the reference
+  double factor = 100.0;   // allowed growth over the reference
+  double reference = 0.0;
+  // Returns an empty string, or the message that stops the run.
+  template <class Energy, class Extreme>
+  std::string check(long step, double t, const Energy &e, const Extreme &x, double spacing) {
+    const double E = e.total();
+    auto where = [&] {
+      return "step " + std::to_string(step) + ", t = " + std::to_string(t) + " s, site (" +
+             std::to_string(x.site[0]) + "," + std::to_string(x.site[1]) + "," +
+             std::to_string(x.site[2]) + ") at x = (" + std::to_string(x.site[0] * spacing) +
+             ", " + std::to_string(x.site[1] * spacing) + ", " +
+             std::to_string(x.site[2] * spacing) + ") m";
+    };
+    const std::string cause = "; likely cause: a time step above the stability limit or a "
+                              "lattice-unstable medium (run `dlm medium` on it)";
+    if (!x.finite || !std::isfinite(E))
+      return "blow-up: non-finite displacement at " + where() + cause;
+    if (t <= source_end || reference == 0.0) {
+      reference = std::max(reference, std::abs(E));
+      return "";
+    }
+    if (std::abs(E) > factor * reference)
+      return "blow-up: energy " + std::to_string(E) + " J exceeds " + std::to_string(factor) +
+             " x the injected " + std::to_string(reference) + " J at " + where() +
+             " (largest |u| there)" + cause;
+    return "";
+  }
+};
+
+} // namespace dlm

@@ -1,0 +1,266 @@
+// The time-stepping kernels: the 18-neighbour force gather fused with the
+// Verlet update u(t+dt) = 2u(t) - u(t-dt) + dt^2 f/m (paper eq. 32).
+//
+// Two kernel families, both Kokkos parallel_for over the interior FCC sites
+// (an MDRange over i, j, m; m is contiguous in memory):
+//   StencilStep  uniform medium: f = -sum_d K_d (u_d - u_0), the homogeneous
+//                operator collapsed into 18 fixed 3x3 blocks (K_d / m).
+//   SpringStep   any medium: every spring the site belongs to, including
+//                angles pivoted at its neighbours (paper eqs. 3-4), gathered
+//                at the site itself (no atomics). Its coefficients come from
+//                a Coef policy (UniformCoef, ScaledCoef, IndexedCoef, FullCoef).
+// Heterogeneity: a spring takes ONE coefficient, so the operator stays
+// symmetric and every spring stays translation and rotation invariant:
+//   angles take the coefficients of their pivot, bonds the mean of the
+//   coefficients of their two ends.
+// Each functor has two tag-dispatched modes: StepTag (fused update) and
+// AccelTag (acceleration only, written out for the energy).
+#pragma once
+
+#include "dlm/springs.hpp"
+#include "dlm/state.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <cstdint>
+
+namespace dlm {
+
+struct StepTag {};
+struct AccelTag {};
+struct EnergyTag {}; // spring energy of the springs each site owns (reduction)
+
+template <class Scalar, class Space> struct Fields {
+  using View = Kokkos::View<Scalar *, Kokkos::LayoutRight, typename Space::memory_space>;
+  using ConstView = Kokkos::View<const Scalar *, Kokkos::LayoutRight, typename Space::memory_space>;
+};
+
+// Absorbing layers: m u'' + m eta u' = f, central differences:
+// u+ = (2u - (1 - g) u- + dt^2 f/m) / (1 + g), g = eta dt / 2 >= 0 (stable).
+template <class Scalar, class Space> struct Damping {
+  typename Fields<Scalar, Space>::ConstView g; // empty: no damping anywhere
+  KOKKOS_INLINE_FUNCTION Scalar at(int s) const { return g.extent(0) ? g(s) : Scalar(0); }
+};
+
+// ---- coefficient policies -------------------------------------------------
+template <class Scalar, class Space> struct UniformCoef {
+  Scalar c[kCoefficientCount];
+  Scalar inv_mass_;
+  KOKKOS_INLINE_FUNCTION Scalar angle(int g, int) const { return c[g]; }
+  KOKKOS_INLINE_FUNCTION Scalar bond(int g, int, int) const { return c[g]; }
+  KOKKOS_INLINE_FUNCTION Scalar inv_mass(int) const { return inv_mass_; }
+};
+
+// The paper's C(x) = s(x) C_base: one scalar per particle (and its mass).
+template <class Scalar, class Space> struct ScaledCoef {
+  Scalar c[kCoefficientCount];
+  typename Fields<Scalar, Space>::ConstView scale, inv_mass_;
+  KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return c[g] * scale(p); }
+  KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
+    return c[g] * Scalar(0.5) * (scale(p) + scale(q));
+  }
+  KOKKOS_INLINE_FUNCTION Scalar inv_mass(int s) const { return inv_mass_(s); }
+};
+
+// A small integer per particle into a table of coefficient sets.
+template <class Scalar, class Space> struct IndexedCoef {
+  Kokkos::View<const Scalar **, Kokkos::LayoutRight, typename Space::memory_space> table; // [n][21]
+  typename Fields<Scalar, Space>::ConstView table_inv_mass;                                 // [n]
+  Kokkos::View<const std::uint8_t *, typename Space::memory_space> index;
+  KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return table(index(p), g); }
+  KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
+    return Scalar(0.5) * (table(index(p), g) + table(index(q), g));
+  }
+  KOKKOS_INLINE_FUNCTION Scalar inv_mass(int s) const { return table_inv_mass(index(s)); }
+};
+
+// 21 coefficients per particle, [21][sites] so that a group is contiguous.
+template <class Scalar, class Space> struct FullCoef {
+  Kokkos::View<const Scalar **, Kokkos::LayoutRight, typename Space::memory_space> c; // [21][n]
+  typename Fields<Scalar, Space>::ConstView inv_mass_;
+  KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return c(g, p); }
+  KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
+    return Scalar(0.5) * (c(g, p) + c(g, q));
+  }
+  KOKKOS_INLINE_FUNCTION Scalar inv_mass(int s) const { return inv_mass_(s); }
+};
+
+// One (spring, role) pair seen from the site that receives the force.
+template <class Scalar> struct GatherEntry {
+  int sites;        // 2 (bond) or 3 (angle)
+  int role;         // which of the spring's sites the receiving site is
+  int group;        // coefficient group
+  int off[2][3];    // compact offset from the receiver to each spring site, per row parity
+  Scalar s[3][3];   // s vectors of the spring's sites
+};
+
+template <class Scalar, class Space> struct SpringStep {
+  using FV = typename Fields<Scalar, Space>::View;
+  using CV = typename Fields<Scalar, Space>::ConstView;
+  FccLayout L;
+  CV ux, uy, uz;
+  FV px, py, pz; // u(t-dt) in, u(t+dt) out (StepTag); acceleration out (AccelTag)
+  Kokkos::View<const GatherEntry<Scalar> *, typename Space::memory_space> entries;
+  Kokkos::View<const std::uint8_t *, typename Space::memory_space> present; // empty: all
+  Damping<Scalar, Space> damping;
+  Scalar dt2;
+
+  template <class Coef>
+  KOKKOS_INLINE_FUNCTION void accel(const Coef &coef, int i, int j, int m, Scalar &ax,
+                                    Scalar &ay, Scalar &az) const {
+    const int p = FccLayout::parity(i, j);
+    const int t = L.index(i, j, m);
+    Scalar fx = 0, fy = 0, fz = 0;
+    const int ne = int(entries.extent(0));
+    for (int e = 0; e < ne; ++e) {
+      const GatherEntry<Scalar> &E = entries(e);
+      if (present.extent(0)) {
+        bool all = true;
+        for (int l = 0; l < E.sites; ++l)
+          all = all && present(t + E.off[p][l]);
+        if (!all)
+          continue; // truncated lattice: the spring is not there
+      }
+      Scalar delta = 0;
+      for (int l = 0; l < E.sites; ++l) {
+        const int s = t + E.off[p][l];
+        delta += E.s[l][0] * ux(s) + E.s[l][1] * uy(s) + E.s[l][2] * uz(s);
+      }
+      const int owner = t + E.off[p][0];
+      const Scalar c = E.sites == 2 ? coef.bond(E.group, owner, t + E.off[p][1])
+                                    : coef.angle(E.group, owner);
+      const Scalar cd = c * delta;
+      fx -= cd * E.s[E.role][0];
+      fy -= cd * E.s[E.role][1];
+      fz -= cd * E.s[E.role][2];
+    }
+    const Scalar im = coef.inv_mass(t);
+    ax = fx * im;
+    ay = fy * im;
+    az = fz * im;
+  }
+
+  // 1/2 c delta^2 summed over the springs this site owns (role 0 entries).
+  template <class Coef>
+  KOKKOS_INLINE_FUNCTION double owned_energy(const Coef &coef, int i, int j, int m) const {
+    const int p = FccLayout::parity(i, j);
+    const int t = L.index(i, j, m);
+    double e = 0;
+    const int ne = int(entries.extent(0));
+    for (int n = 0; n < ne; ++n) {
+      const GatherEntry<Scalar> &E = entries(n);
+      if (E.role != 0)
+        continue;
+      bool all = true;
+      if (present.extent(0))
+        for (int l = 0; l < E.sites; ++l)
+          all = all && present(t + E.off[p][l]);
+      if (!all)
+        continue;
+      double delta = 0;
+      for (int l = 0; l < E.sites; ++l) {
+        const int s = t + E.off[p][l];
+        delta += double(E.s[l][0]) * ux(s) + double(E.s[l][1]) * uy(s) + double(E.s[l][2]) * uz(s);
+      }
+      const double c = E.sites == 2 ? coef.bond(E.group, t, t + E.off[p][1]) : coef.angle(E.group, t);
+      e += 0.5 * c * delta * delta;
+    }
+    return e;
+  }
+};
+
+// Binds a coefficient policy to the spring gather.
+template <class Scalar, class Space, class Coef> struct SpringKernel {
+  SpringStep<Scalar, Space> k;
+  Coef coef;
+  KOKKOS_INLINE_FUNCTION void operator()(StepTag, int i, int j, int m) const {
+    Scalar ax, ay, az;
+    k.accel(coef, i, j, m, ax, ay, az);
+    const int t = k.L.index(i, j, m);
+    const Scalar g = k.damping.at(t), inv = Scalar(1) / (Scalar(1) + g);
+    k.px(t) = (Scalar(2) * k.ux(t) - (Scalar(1) - g) * k.px(t) + k.dt2 * ax) * inv;
+    k.py(t) = (Scalar(2) * k.uy(t) - (Scalar(1) - g) * k.py(t) + k.dt2 * ay) * inv;
+    k.pz(t) = (Scalar(2) * k.uz(t) - (Scalar(1) - g) * k.pz(t) + k.dt2 * az) * inv;
+  }
+  KOKKOS_INLINE_FUNCTION void operator()(EnergyTag, int i, int j, int m, double &acc) const {
+    acc += k.owned_energy(coef, i, j, m);
+  }
+  KOKKOS_INLINE_FUNCTION void operator()(AccelTag, int i, int j, int m) const {
+    Scalar ax, ay, az;
+    k.accel(coef, i, j, m, ax, ay, az);
+    const int t = k.L.index(i, j, m);
+    k.px(t) = ax;
+    k.py(t) = ay;
+    k.pz(t) = az;
+  }
+};
+
+// Uniform medium: 18 fixed 3x3 blocks K_d / m, f/m = -sum_d K_d/m (u_d - u_0).
+template <class Scalar, class Space> struct StencilKernel {
+  using FV = typename Fields<Scalar, Space>::View;
+  using CV = typename Fields<Scalar, Space>::ConstView;
+  FccLayout L;
+  CV ux, uy, uz;
+  FV px, py, pz;
+  Damping<Scalar, Space> damping;
+  Scalar dt2;
+  Scalar K[kStencilCount][9];
+  int off[2][kStencilCount];
+
+  KOKKOS_INLINE_FUNCTION void accel(int t, int p, Scalar &ax, Scalar &ay, Scalar &az) const {
+    const Scalar x0 = ux(t), y0 = uy(t), z0 = uz(t);
+    Scalar fx = 0, fy = 0, fz = 0;
+    for (int n = 0; n < kStencilCount; ++n) {
+      const int s = t + off[p][n];
+      const Scalar dx = ux(s) - x0, dy = uy(s) - y0, dz = uz(s) - z0;
+      fx -= K[n][0] * dx + K[n][1] * dy + K[n][2] * dz;
+      fy -= K[n][3] * dx + K[n][4] * dy + K[n][5] * dz;
+      fz -= K[n][6] * dx + K[n][7] * dy + K[n][8] * dz;
+    }
+    ax = fx;
+    ay = fy;
+    az = fz;
+  }
+  KOKKOS_INLINE_FUNCTION void operator()(StepTag, int i, int j, int m) const {
+    const int t = L.index(i, j, m), p = FccLayout::parity(i, j);
+    Scalar ax, ay, az;
+    accel(t, p, ax, ay, az);
+    const Scalar g = damping.at(t), inv = Scalar(1) / (Scalar(1) + g);
+    px(t) = (Scalar(2) * ux(t) - (Scalar(1) - g) * px(t) + dt2 * ax) * inv;
+    py(t) = (Scalar(2) * uy(t) - (Scalar(1) - g) * py(t) + dt2 * ay) * inv;
+    pz(t) = (Scalar(2) * uz(t) - (Scalar(1) - g) * pz(t) + dt2 * az) * inv;
+  }
+  KOKKOS_INLINE_FUNCTION void operator()(AccelTag, int i, int j, int m) const {
+    const int t = L.index(i, j, m), p = FccLayout::parity(i, j);
+    Scalar ax, ay, az;
+    accel(t, p, ax, ay, az);
+    px(t) = ax;
+    py(t) = ay;
+    pz(t) = az;
+  }
+};
+
+// Host: the gather list of every (spring, role) pair, for spacing a.
+template <class Scalar>
+std::vector<GatherEntry<Scalar>> build_gather_entries(const SpringSet &set, const FccLayout &L) {
+  std::vector<GatherEntry<Scalar>> out;
+  for (const auto &sp : set.springs()) {
+    for (int role = 0; role < sp.sites; ++role) {
+      GatherEntry<Scalar> e{};
+      e.sites = sp.sites;
+      e.role = role;
+      e.group = sp.group;
+      for (int l = 0; l < sp.sites; ++l) {
+        const Offset d = sp.site[l] - sp.site[role];
+        for (int p = 0; p < 2; ++p)
+          e.off[p][l] = L.offset(d[0], d[1], d[2], p);
+        for (int c = 0; c < 3; ++c)
+          e.s[l][c] = Scalar(sp.s[l][c]);
+      }
+      out.push_back(e);
+    }
+  }
+  return out;
+}
+
+} // namespace dlm

@@ -1,0 +1,79 @@
+#include "dlm/engine.hpp"
+
+namespace dlm {
+
+const char *to_string(Representation r) {
+  switch (r) {
+  case Representation::Uniform:
+    return "uniform";
+  case Representation::Scaled:
+    return "scaled";
+  case Representation::Indexed:
+    return "indexed";
+  case Representation::Full:
+    return "full";
+  }
+  return "?";
+}
+
+SiteMedium uniform_site_medium(const Medium &m, double spacing, const std::array<int, 3> &points) {
+  SiteMedium med;
+  med.rep = Representation::Uniform;
+  med.spacing = spacing;
+  med.layout = FccLayout(points[0], points[1], points[2]);
+  const StiffnessInversion inv(spacing);
+  med.table = {inv.solve(m)};
+  med.table_mass = {m.rho * inv.springs().volume_per_particle()};
+  return med;
+}
+
+double SiteMedium::mass_at(std::size_t s) const {
+  switch (rep) {
+  case Representation::Uniform:
+    return table_mass[0];
+  case Representation::Indexed:
+    return table_mass[index[s]];
+  default:
+    return mass[s];
+  }
+}
+
+Coefficients SiteMedium::coefficients_at(std::size_t s) const {
+  switch (rep) {
+  case Representation::Uniform:
+    return table[0];
+  case Representation::Indexed:
+    return table[index[s]];
+  case Representation::Scaled: {
+    Coefficients c = table[0];
+    for (auto &x : c)
+      x *= scale[s];
+    return c;
+  }
+  case Representation::Full:
+    return full[s];
+  }
+  return table[0];
+}
+
+double SiteMedium::bytes_per_particle(int scalar_bytes) const {
+  // Two time levels of three components, padded layout.
+  const double pad = double(layout.padded_size()) / double(layout.sites());
+  double per_site = 6.0 * scalar_bytes; // u(t), u(t - dt)
+  switch (rep) {
+  case Representation::Uniform:
+    break;
+  case Representation::Scaled:
+    per_site += 2.0 * scalar_bytes + 8.0; // scale, 1/m; double mass for the energy
+    break;
+  case Representation::Indexed:
+    per_site += 1.0 + 8.0; // uint8 index; double mass for the energy
+    break;
+  case Representation::Full:
+    per_site += 22.0 * scalar_bytes + 8.0; // 21 coefficients, 1/m, mass
+    break;
+  }
+  return per_site * pad;
+}
+
+} // namespace dlm
