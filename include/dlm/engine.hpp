@@ -67,6 +67,15 @@ inline std::size_t halo_source(const FccLayout &L, const std::array<bool, 3> &pe
   return std::size_t(L.index(c[0], c[1], FccLayout::m_of(c[2])));
 }
 
+// Absorbing layers: eta(d) = eta_max (d / T)^2 over T sites, with
+// eta_max = strength * v_max / (T a). The default strength is measured by
+// tests/test_boundary.cpp (normal-incidence reflection below 1 %).
+inline constexpr int kDefaultAbsorbingThickness = 20;
+inline constexpr double kDefaultAbsorbingStrength = 25.0;
+inline double absorbing_eta_max(double strength, int thickness, double v_max, double a) {
+  return strength * v_max / (thickness * a);
+}
+
 struct EngineOptions {
   double dt = 0.0;
   std::array<bool, 3> periodic{false, false, false};
