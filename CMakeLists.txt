@@ -33,6 +33,7 @@ add_library(dlm_engine STATIC
   src/info.cpp
   src/engine.cpp
   src/source.cpp
+  src/run.cpp
   src/cli_medium.cpp
   src/scene.cpp
   src/output.cpp)

@@ -2,6 +2,8 @@
 #include "dlm/cli.hpp"
 #include "dlm/info.hpp"
 #include "dlm/medium.hpp"
+#include "dlm/run.hpp"
+#include "dlm/scene.hpp"
 
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
@@ -22,6 +24,12 @@ int main(int argc, char **argv) {
       "medium", "invert a medium into lattice coefficients and certify its stability");
   dlm::add_medium_options(*medium, medium_opts);
 
+  std::string scene_path;
+  std::vector<std::string> overrides;
+  auto *run = app.add_subcommand("run", "run a scene (TOML); see docs/scene.md");
+  run->add_option("scene", scene_path, "scene file")->required();
+  run->add_option("--set", overrides, "override a scene key: --set time.duration=0.1");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
@@ -31,6 +39,12 @@ int main(int argc, char **argv) {
   try {
     if (*medium)
       return dlm::run_medium(medium_opts, std::cout);
+    if (*run) {
+      const dlm::Scene scene = dlm::load_scene(scene_path, overrides);
+      Kokkos::ScopeGuard guard(argc, argv);
+      dlm::run_scene(scene, std::cout);
+      return 0;
+    }
     if (*info) {
       Kokkos::ScopeGuard guard(argc, argv);
       std::cout << dlm::format_build_info(dlm::build_info());

@@ -9,7 +9,8 @@ add_executable(dlm_tests
   test_certificate.cpp
   test_scene.cpp
   test_output.cpp
-  test_engine.cpp)
+  test_engine.cpp
+  test_boundary.cpp)
 target_link_libraries(dlm_tests PRIVATE dlm_engine Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

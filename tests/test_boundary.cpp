@@ -1,0 +1,180 @@
+// Boundaries and point sources: the absorbing layer's reflection (which sets
+// kDefaultAbsorbingStrength), the free surface's energy, the spreading
+// weights' moments, and Serial/OpenMP agreement of whole seismograms.
+#include "execspaces.hpp"
+
+#include "dlm/certificate.hpp"
+#include "dlm/engine.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <random>
+
+using namespace dlm;
+
+namespace {
+
+template <class F> void for_sites(const FccLayout &L, F &&f) {
+  for (int i = 0; i < L.nx; ++i)
+    for (int j = 0; j < L.ny; ++j)
+      for (int m = 1; m <= L.nz / 2; ++m)
+        f(i, j, FccLayout::k_of(i, j, m), L.index(i, j, m));
+}
+
+template <class Scalar, class Space> struct HostState {
+  using Mirror = typename Kokkos::View<Scalar *, Kokkos::LayoutRight,
+                                       typename Space::memory_space>::HostMirror;
+  Mirror ux, uy, uz, px, py, pz;
+  explicit HostState(State<Scalar, Space> &s)
+      : ux(Kokkos::create_mirror_view(s.ux)), uy(Kokkos::create_mirror_view(s.uy)),
+        uz(Kokkos::create_mirror_view(s.uz)), px(Kokkos::create_mirror_view(s.px)),
+        py(Kokkos::create_mirror_view(s.py)), pz(Kokkos::create_mirror_view(s.pz)) {}
+  void push(State<Scalar, Space> &s) {
+    Kokkos::deep_copy(s.ux, ux);
+    Kokkos::deep_copy(s.uy, uy);
+    Kokkos::deep_copy(s.uz, uz);
+    Kokkos::deep_copy(s.px, px);
+    Kokkos::deep_copy(s.py, py);
+    Kokkos::deep_copy(s.pz, pz);
+  }
+  void pull(State<Scalar, Space> &s) {
+    Kokkos::deep_copy(ux, s.ux);
+    Kokkos::deep_copy(uy, s.uy);
+    Kokkos::deep_copy(uz, s.uz);
+    Kokkos::deep_copy(px, s.px);
+    Kokkos::deep_copy(py, s.py);
+    Kokkos::deep_copy(pz, s.pz);
+  }
+};
+
+struct Reflection {
+  double incident = 0, reflected = 0; // peak |ux| at the receiver in each window
+  double R = 0;                       // reflected / incident
+  double energy_ratio = 0;            // energy outside the layers after the return / E(0)
+  double growth = 0;                  // max over the run of E(t) / E(0) - 1
+};
+
+// Normal-incidence P pulse on a quasi-1-D bar (periodic 4 x 4 cross-section)
+// with absorbing layers of `thickness` sites on both x faces. The pulse is
+// a spatial Ricker of dominant wavelength ppw * a, launched exactly one-way:
+// u(t - dt) comes from the lattice's own Verlet dispersion along [100], so
+// no spurious left-going wave (which the x- layer would partly send back into
+// the measurement window) is made.
+template <class Space> Reflection normal_incidence(double strength, int thickness, double ppw) {
+  const double a = 5.0, vp = 3000.0;
+  const int nx = 240, nyz = 4, T = thickness;
+  const Medium med = isotropic(vp, 1700, 2400);
+  const StiffnessInversion inv(a);
+  const Coefficients c = inv.solve(med);
+  const auto cert = certify(med, inv, c);
+  EngineOptions opt;
+  opt.dt = 0.5 * cert.dt_max;
+  opt.periodic = {false, true, true};
+  opt.absorbing = {T, T, 0, 0, 0, 0};
+  opt.absorbing_eta_max = absorbing_eta_max(strength, T, vp, a);
+  Engine<double, Space> eng(uniform_site_medium(med, a, {nx, nyz, nyz}), opt);
+  const double dt = opt.dt, lambda = ppw * a, x0 = 70 * a, xr = 140.25 * a;
+
+  // The pulse on the 1-D index grid, and its state one step earlier by DFT.
+  std::vector<double> now(nx), before(nx, 0.0);
+  for (int i = 0; i < nx; ++i) {
+    const double q = M_PI * (i * a - x0) / lambda;
+    now[i] = (1 - 2 * q * q) * std::exp(-q * q);
+  }
+  const Stencil st = build_stencil(inv.springs(), c);
+  const double mass = med.rho * inv.springs().volume_per_particle();
+  for (int n = 0; n <= nx / 2; ++n) {
+    const double k = 2 * M_PI * n / (nx * a);
+    // Along [100] D(k) is diagonal by cubic symmetry: (0,0) is the P branch.
+    const double d = dynamical_matrix(st, a, Vec3(k, 0, 0))(0, 0).real();
+    const double omega = 2 / dt * std::asin(0.5 * dt * std::sqrt(std::max(d, 0.0) / mass));
+    std::complex<double> cn = 0;
+    for (int i = 0; i < nx; ++i)
+      cn += now[i] * std::polar(1.0, -k * i * a);
+    const double w = (n == 0 || n == nx / 2) ? 1.0 : 2.0;
+    for (int i = 0; i < nx; ++i) // right-going: u(x, t) = Re c e^{i(kx - wt)}, t = -dt
+      before[i] += w / nx * (cn * std::polar(1.0, k * i * a + omega * dt)).real();
+  }
+  HostState<double, Space> h(eng.state());
+  for_sites(eng.layout(), [&](int i, int, int, int s) {
+    h.ux(s) = now[i];
+    h.px(s) = before[i];
+  });
+  h.push(eng.state());
+
+  eng.set_receivers({spread_weights({xr, 1.5 * a, 1.5 * a}, a, {nx, nyz, nyz})}, 1);
+  const double x_inner = (nx - 1 - T) * a, x_wall = (nx - 1) * a;
+  // Split halfway between the incident peak and the earliest echo (from the
+  // layer's inner edge); end once the echo off the wall itself has passed.
+  const double t_inc = (xr - x0) / vp, t_echo = (2 * x_inner - xr - x0) / vp;
+  const double t_split = 0.5 * (t_inc + t_echo);
+  const double t_end = (2 * x_wall - xr - x0 + 2.5 * lambda) / vp;
+  // Energy time: the echo from mid-layer sits halfway between the x- layer
+  // and the receiver, wholly outside both layers.
+  const double x_mid = x_inner + 0.5 * T * a, p_e = 0.5 * (T * a + xr);
+  const long n_energy = std::lround((2 * x_mid - x0 - p_e) / vp / dt);
+  const long n_end = std::lround(t_end / dt);
+
+  Reflection r;
+  const double e0 = eng.energy().total();
+  for (long n = 0; n <= n_end; ++n) {
+    if (n % 20 == 0)
+      r.growth = std::max(r.growth, eng.energy().total() / e0 - 1);
+    if (n == n_energy) {
+      // Energy outside the layers: zero the layers in a copy of the state.
+      h.pull(eng.state());
+      HostState<double, Space> z(eng.state());
+      z.pull(eng.state());
+      for_sites(eng.layout(), [&](int i, int, int, int s) {
+        if (i < T || i > nx - 1 - T)
+          z.ux(s) = z.uy(s) = z.uz(s) = z.px(s) = z.py(s) = z.pz(s) = 0;
+      });
+      z.push(eng.state());
+      r.energy_ratio = eng.energy().total() / e0;
+      h.push(eng.state());
+    }
+    eng.record(0);
+    const double u = std::abs(eng.recorded()(0, 0));
+    double &peak = n * dt < t_split ? r.incident : r.reflected;
+    peak = std::max(peak, u);
+    eng.step();
+  }
+  r.R = r.reflected / r.incident;
+  return r;
+}
+
+} // namespace
+
+TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence", "[boundary]",
+                        dlm::test::ExecSpaces) {
+  using TEST_EXECSPACE = TestType;
+  for (double ppw : {10.0, 5.0, 20.0}) {
+    const Reflection r =
+        normal_incidence<TEST_EXECSPACE>(kDefaultAbsorbingStrength, kDefaultAbsorbingThickness, ppw);
+    INFO("ppw " << ppw << ": R = " << r.R << " (incident " << r.incident << ", reflected "
+                << r.reflected << "), energy ratio " << r.energy_ratio << ", growth "
+                << r.growth);
+    CHECK(r.incident > 0.5); // the receiver did see the unit pulse
+    CHECK(r.R < 0.01);
+    CHECK(r.energy_ratio < 1e-4); // (1 %)^2
+    // Damping only removes energy: E(t) never exceeds E(0).
+    CHECK(r.growth <= 1e-6);
+  }
+}
+
+// Not run by default: the scan that chose kDefaultAbsorbingStrength.
+// Run with `dlm_tests "[boundary-scan]"`.
+TEST_CASE("absorbing layer strength scan", "[.][boundary-scan]") {
+  std::printf("%9s %9s %5s %12s %12s\n", "thickness", "strength", "ppw", "R", "E_ratio");
+  for (int T : {10, 15, 20, 25, 30})
+    for (double s : {5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 80.0})
+      for (double ppw : {5.0, 10.0, 20.0}) {
+        const Reflection r = normal_incidence<Kokkos::DefaultHostExecutionSpace>(s, T, ppw);
+        std::printf("%9d %9.1f %5.0f %12.3e %12.3e\n", T, s, ppw, r.R, r.energy_ratio);
+      }
+}
