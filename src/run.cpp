@@ -4,6 +4,7 @@
 #include "dlm/output.hpp"
 
 #include <fmt/format.h>
+#include <hdf5.h>
 
 #include <chrono>
 #include <cmath>
@@ -31,6 +32,120 @@ template <class F> void for_padded(const FccLayout &L, F &&f) {
     for (int j = 0; j < L.ny; ++j)
       for (int m = 1; m <= L.nz / 2; ++m)
         f(i, j, FccLayout::k_of(i, j, m), std::size_t(L.index(i, j, m)));
+}
+
+// A model on a regular grid from HDF5: datasets of shape [nx][ny][nz] and
+// attributes origin[3], spacing[3] (m) on each dataset or on the file root.
+struct GridModel {
+  std::array<hsize_t, 3> n{0, 0, 0};
+  std::array<double, 3> origin{0, 0, 0}, spacing{1, 1, 1};
+  std::map<std::string, std::vector<double>> fields;
+
+  // Trilinear interpolation, clamped to the model's extent.
+  double at(const std::string &f, const std::array<double, 3> &x) const {
+    const auto &v = fields.at(f);
+    hsize_t i0[3];
+    double w[3];
+    for (int c = 0; c < 3; ++c) {
+      double q = (x[c] - origin[c]) / spacing[c];
+      q = std::min(std::max(q, 0.0), double(n[c] - 1));
+      i0[c] = std::min(hsize_t(q), n[c] > 1 ? n[c] - 2 : 0);
+      w[c] = n[c] > 1 ? q - double(i0[c]) : 0.0;
+    }
+    double sum = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+      hsize_t id[3];
+      double wt = 1;
+      for (int c = 0; c < 3; ++c) {
+        const int b = (corner >> c) & 1;
+        if (b && n[c] == 1) {
+          wt = 0;
+          break;
+        }
+        id[c] = i0[c] + b;
+        wt *= b ? w[c] : 1 - w[c];
+      }
+      if (wt != 0)
+        sum += wt * v[(id[0] * n[1] + id[1]) * n[2] + id[2]];
+    }
+    return sum;
+  }
+};
+
+GridModel read_model(const std::string &path, const std::vector<std::string> &names) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0)
+    throw InputError("model.file: '" + path + "' is not an HDF5 file; allowed: HDF5 with datasets " +
+                     "vp, rho (and vs) of shape [nx][ny][nz]");
+  GridModel gm;
+  auto close = [&] { H5Fclose(file); };
+  auto read_attr = [&](hid_t obj, const char *name, std::array<double, 3> &out) {
+    if (H5Aexists(obj, name) <= 0)
+      return false;
+    const hid_t at = H5Aopen(obj, name, H5P_DEFAULT);
+    const hid_t sp = H5Aget_space(at);
+    const hssize_t count = H5Sget_simple_extent_npoints(sp);
+    bool ok = count == 3 && H5Aread(at, H5T_NATIVE_DOUBLE, out.data()) >= 0;
+    H5Sclose(sp);
+    H5Aclose(at);
+    if (!ok)
+      throw InputError("model.file: '" + path + "' attribute " + name +
+                       " must hold 3 numbers (x, y, z)");
+    return true;
+  };
+  read_attr(file, "origin", gm.origin);
+  read_attr(file, "spacing", gm.spacing);
+  bool first = true;
+  for (const auto &name : names) {
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
+      close();
+      throw InputError("model.file: '" + path + "' has no dataset '" + name +
+                       "'; required datasets: " + fmt::format("{}", fmt::join(names, ", ")));
+    }
+    const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+    const hid_t sp = H5Dget_space(ds);
+    std::array<hsize_t, 3> dims{0, 0, 0};
+    const int rank = H5Sget_simple_extent_ndims(sp);
+    if (rank == 3)
+      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+    H5Sclose(sp);
+    if (rank != 3 || (!first && dims != gm.n)) {
+      H5Dclose(ds);
+      close();
+      throw InputError(fmt::format("model.file: '{}' dataset '{}' has rank {} shape [{}]; allowed: "
+                                   "rank 3, [nx][ny][nz]{}",
+                                   path, name, rank, fmt::join(dims, ", "),
+                                   first ? "" : fmt::format(" = [{}] like the first dataset",
+                                                            fmt::join(gm.n, ", "))));
+    }
+    gm.n = dims;
+    first = false;
+    read_attr(ds, "origin", gm.origin);
+    read_attr(ds, "spacing", gm.spacing);
+    std::vector<double> v(dims[0] * dims[1] * dims[2]);
+    const herr_t rc = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+    if (rc < 0) {
+      close();
+      throw InputError("model.file: '" + path + "' dataset '" + name + "' is not numeric");
+    }
+    for (std::size_t q = 0; q < v.size(); ++q)
+      if (!std::isfinite(v[q]) || v[q] <= 0) {
+        close();
+        const hsize_t k = q % dims[2], j = (q / dims[2]) % dims[1], i = q / (dims[1] * dims[2]);
+        throw InputError(fmt::format("model.file: '{}' dataset '{}' [{}][{}][{}] = {}; allowed: "
+                                     "finite and > 0",
+                                     path, name, i, j, k, v[q]));
+      }
+    gm.fields[name] = std::move(v);
+  }
+  close();
+  for (int c = 0; c < 3; ++c)
+    if (!(gm.spacing[c] > 0))
+      throw InputError(fmt::format("model.file: '{}' spacing[{}] = {}; allowed: > 0", path, c,
+                                   gm.spacing[c]));
+  return gm;
 }
 
 } // namespace
@@ -65,10 +180,23 @@ SceneMedium build_scene_medium(const Scene &scene) {
 
   if (scene.model) {
     const ModelSpec &ms = *scene.model;
-    if (!ms.generate.empty() || ms.mode == "scale") {
-      if (!ms.path.empty())
-        throw InputError("model.file: reading HDF5 models is not implemented yet; use "
-                         "model.generate = \"thrust_fold\"");
+    const std::array<double, 3> ext{g.extent(0), g.extent(1), g.extent(2)};
+    GridModel gm;
+    if (ms.generate.empty())
+      gm = read_model(ms.path, ms.mode == "scale" ? std::vector<std::string>{"vp", "rho"}
+                                                  : std::vector<std::string>{"vp", "vs", "rho"});
+    // vp, vs, rho at a site, from the file or the generated model.
+    auto sample = [&](int i, int j, int k) {
+      const auto x = pos(i, j, k);
+      if (!ms.generate.empty()) {
+        const double vp = thrust_fold_vp(i * a, j * a, k * a, ext, ms.vp_range);
+        return std::array<double, 3>{vp, vp / std::sqrt(3.0), gardner_rho(vp)};
+      }
+      return std::array<double, 3>{gm.at("vp", x), ms.mode == "scale" ? 0.0 : gm.at("vs", x),
+                                   gm.at("rho", x)};
+    };
+    double vmax = 0, vmin = INFINITY;
+    if (ms.mode == "scale") {
       // The paper's C(x) = vp(x)^2 rho(x) C_base / C33_base: one scalar per particle.
       validate(ms.base, "model.base");
       const Coefficients base = inv.solve(ms.base);
@@ -78,28 +206,54 @@ SceneMedium build_scene_medium(const Scene &scene) {
       med.table = {base};
       med.scale.assign(np, 1.0);
       med.mass.assign(np, ms.base.rho * v_eff);
-      const std::array<double, 3> ext{g.extent(0), g.extent(1), g.extent(2)};
-      double vmax = 0;
       for_padded(L, [&](int i, int j, int k, std::size_t s) {
-        const double vp = thrust_fold_vp(i * a, j * a, k * a, ext, ms.vp_range);
-        const double rho = gardner_rho(vp);
-        med.scale[s] = vp * vp * rho / ms.base.C(2, 2);
-        med.mass[s] = rho * v_eff;
-        vmax = std::max(vmax, vp);
+        const auto v = sample(i, j, k);
+        med.scale[s] = v[0] * v[0] * v[2] / ms.base.C(2, 2);
+        med.mass[s] = v[2] * v_eff;
+        vmax = std::max(vmax, v[0]);
+        vmin = std::min(vmin, v[0]);
       });
-      // Scaling C by s and m by rho/rho_base scales omega^2 by s rho_base/rho,
-      // i.e. by (vp / vp_base)^2: the fastest site bounds the step.
+      // Scaling C by s and m by rho/rho_base scales omega^2 by (vp / vp_base)^2:
+      // the fastest site bounds the step.
       const double vp_base = std::sqrt(ms.base.C(2, 2) / ms.base.rho);
       out.dt_max = cert.dt_max * vp_base / vmax;
       out.vp_max = cert.vp_max * vmax / vp_base;
       out.distinct = 1;
-      out.summary = fmt::format("scaled {} by a thrust-fold model, vp {:.0f}..{:.0f} m/s: {}",
-                                ms.base.label, ms.vp_range[0], ms.vp_range[1], cert.verdict);
+      out.summary = fmt::format("scaled {} by {}, vp {:.0f}..{:.0f} m/s: {}", ms.base.label,
+                                ms.generate.empty() ? "model " + ms.path : "a thrust-fold model",
+                                vmin, vmax, cert.verdict);
       return out;
     }
-    throw InputError("model.mode: \"" + ms.mode +
-                     "\" models from files are not implemented yet; allowed now: "
-                     "model.generate = \"thrust_fold\" with mode = \"scale\"");
+    // Isotropic per site: 21 coefficients per particle (the inversion is
+    // linear, so each site costs one back-substitution). Isotropic media are
+    // lattice-stable for every Poisson ratio, with vp dt_max / a = 1.069.
+    med.rep = Representation::Full;
+    med.full.assign(np, Coefficients{});
+    med.mass.assign(np, 1.0);
+    double courant = 0;
+    for_padded(L, [&](int i, int j, int k, std::size_t s) {
+      const auto v = sample(i, j, k);
+      const auto x = pos(i, j, k);
+      Medium m;
+      try {
+        m = isotropic(v[0], v[1], v[2]);
+      } catch (const InputError &e) {
+        throw InputError(fmt::format("model.file: at x = ({}, {}, {}) m: {}", x[0], x[1], x[2],
+                                     e.what()));
+      }
+      med.full[s] = inv.solve(m);
+      med.mass[s] = v[2] * v_eff;
+      vmax = std::max(vmax, v[0]);
+      vmin = std::min(vmin, v[0]);
+      if (courant == 0)
+        courant = certify(m, inv, med.full[s]).courant;
+    });
+    out.dt_max = courant * a / vmax;
+    out.vp_max = vmax;
+    out.distinct = 1;
+    out.summary = fmt::format("isotropic model {}, vp {:.0f}..{:.0f} m/s, Courant limit {:.4f}",
+                              ms.path, vmin, vmax, courant);
+    return out;
   }
 
   // Regions: the last region containing a site wins; distinct media are
@@ -271,7 +425,24 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
     auto hy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
     auto hz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
+    // Velocity by the backward difference (u(t) - u(t - dt)) / dt.
+    decltype(hx) vx, vy, vz;
+    bool want_v = false;
+    for (const auto &f : scene.snapshots.fields)
+      want_v = want_v || f[0] == 'v';
+    if (want_v) {
+      vx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().px);
+      vy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().py);
+      vz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().pz);
+      for (std::size_t q = 0; q < vx.extent(0); ++q) {
+        vx(q) = (hx(q) - vx(q)) / Scalar(dt);
+        vy(q) = (hy(q) - vy(q)) / Scalar(dt);
+        vz(q) = (hz(q) - vz(q)) / Scalar(dt);
+      }
+    }
     auto field = [&](const std::string &name) -> const decltype(hx) & {
+      if (name[0] == 'v')
+        return name == "vx" ? vx : name == "vy" ? vy : vz;
       return name == "ux" ? hx : name == "uy" ? hy : hz;
     };
     auto coords = [&](int ax) {
@@ -286,8 +457,6 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const int c0 = std::clamp(int(std::lround((scene.snapshots.through[n0] - g.origin[n0]) / a)),
                                 0, g.points[n0] - 1);
       for (const auto &f : scene.snapshots.fields) {
-        if (f[0] != 'u')
-          continue; // velocity snapshots: not yet
         std::vector<float> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
         for (int p = 0; p < g.points[ax_a]; ++p)
           for (int q = 0; q < g.points[ax_b]; ++q) {
@@ -303,8 +472,6 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     if (scene.snapshots.volume)
       for (const auto &f : scene.snapshots.fields) {
-        if (f[0] != 'u')
-          continue;
         std::vector<float> v(std::size_t(L.nx) * L.ny * L.nz);
         for (int i = 0; i < L.nx; ++i)
           for (int j = 0; j < L.ny; ++j)

@@ -53,21 +53,26 @@ template <class Scalar, class Space> struct HostState {
 };
 
 struct Reflection {
-  double incident = 0, reflected = 0; // peak |ux| at the receiver in each window
-  double R = 0;                       // reflected / incident
-  double energy_ratio = 0;            // energy outside the layers after the return / E(0)
-  double growth = 0;                  // max over the run of E(t) / E(0) - 1
+  double incident = 0;     // peak |ux| of the incident arrival at the receiver
+  double reflected = 0;    // peak |ux| of the reflected arrival (reference subtracted)
+  double R = 0;            // reflected / incident
+  double R_window = 0;     // the same from time windows alone (no reference)
+  double energy_ratio = 0; // energy of the echo outside the layers / E(0)
+  double growth = 0;       // max over the run of E(t) / E(0) - 1
 };
 
 // Normal-incidence P pulse on a quasi-1-D bar (periodic 4 x 4 cross-section)
-// with absorbing layers of `thickness` sites on both x faces. The pulse is
-// a spatial Ricker of dominant wavelength ppw * a, launched exactly one-way:
-// u(t - dt) comes from the lattice's own Verlet dispersion along [100], so
-// no spurious left-going wave (which the x- layer would partly send back into
-// the measurement window) is made.
+// with absorbing layers of `thickness` sites on both x faces. The pulse is a
+// spatial Ricker of dominant wavelength ppw * a, launched one-way: u(t - dt)
+// comes from the lattice's own Verlet dispersion along [100], so no spurious
+// left-going wave is made. The lattice is dispersive, so the incident pulse
+// trails a slow coda of short waves that time windows cannot tell from an
+// echo (at 5 points per wavelength it dominates). The echo is therefore the
+// difference from a reference run on a bar 200 sites longer, identical up to
+// the layer, whose own echo comes back long after the measurement.
 template <class Space> Reflection normal_incidence(double strength, int thickness, double ppw) {
   const double a = 5.0, vp = 3000.0;
-  const int nx = 240, nyz = 4, T = thickness;
+  const int nx = 240, nref = nx + 200, nyz = 4, T = thickness;
   const Medium med = isotropic(vp, 1700, 2400);
   const StiffnessInversion inv(a);
   const Coefficients c = inv.solve(med);
@@ -78,47 +83,53 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
   opt.absorbing = {T, T, 0, 0, 0, 0};
   opt.absorbing_eta_max = absorbing_eta_max(strength, T, vp, a);
   Engine<double, Space> eng(uniform_site_medium(med, a, {nx, nyz, nyz}), opt);
+  Engine<double, Space> ref(uniform_site_medium(med, a, {nref, nyz, nyz}), opt);
   const double dt = opt.dt, lambda = ppw * a, x0 = 70 * a, xr = 140.25 * a;
 
-  // The pulse on the 1-D index grid, and its state one step earlier by DFT.
-  std::vector<double> now(nx), before(nx, 0.0);
-  for (int i = 0; i < nx; ++i) {
+  // The pulse on the 1-D index grid, and its state one step earlier by DFT
+  // (over the reference length, so that both bars start identical).
+  std::vector<double> now(nref), before(nref, 0.0);
+  for (int i = 0; i < nref; ++i) {
     const double q = M_PI * (i * a - x0) / lambda;
     now[i] = (1 - 2 * q * q) * std::exp(-q * q);
   }
   const Stencil st = build_stencil(inv.springs(), c);
   const double mass = med.rho * inv.springs().volume_per_particle();
-  for (int n = 0; n <= nx / 2; ++n) {
-    const double k = 2 * M_PI * n / (nx * a);
+  for (int n = 0; n <= nref / 2; ++n) {
+    const double k = 2 * M_PI * n / (nref * a);
     // Along [100] D(k) is diagonal by cubic symmetry: (0,0) is the P branch.
     const double d = dynamical_matrix(st, a, Vec3(k, 0, 0))(0, 0).real();
     const double omega = 2 / dt * std::asin(0.5 * dt * std::sqrt(std::max(d, 0.0) / mass));
     std::complex<double> cn = 0;
-    for (int i = 0; i < nx; ++i)
+    for (int i = 0; i < nref; ++i)
       cn += now[i] * std::polar(1.0, -k * i * a);
-    const double w = (n == 0 || n == nx / 2) ? 1.0 : 2.0;
-    for (int i = 0; i < nx; ++i) // right-going: u(x, t) = Re c e^{i(kx - wt)}, t = -dt
-      before[i] += w / nx * (cn * std::polar(1.0, k * i * a + omega * dt)).real();
+    const double w = (n == 0 || n == nref / 2) ? 1.0 : 2.0;
+    for (int i = 0; i < nref; ++i) // right-going: u = Re c e^{i(kx - wt)} at t = -dt
+      before[i] += w / nref * (cn * std::polar(1.0, k * i * a + omega * dt)).real();
   }
-  HostState<double, Space> h(eng.state());
+  HostState<double, Space> h(eng.state()), hr(ref.state());
   for_sites(eng.layout(), [&](int i, int, int, int s) {
     h.ux(s) = now[i];
     h.px(s) = before[i];
   });
+  for_sites(ref.layout(), [&](int i, int, int, int s) {
+    hr.ux(s) = now[i];
+    hr.px(s) = before[i];
+  });
   h.push(eng.state());
+  hr.push(ref.state());
 
-  eng.set_receivers({spread_weights({xr, 1.5 * a, 1.5 * a}, a, {nx, nyz, nyz})}, 1);
   const double x_inner = (nx - 1 - T) * a, x_wall = (nx - 1) * a;
-  // Split halfway between the incident peak and the earliest echo (from the
-  // layer's inner edge); end once the echo off the wall itself has passed.
-  const double t_inc = (xr - x0) / vp, t_echo = (2 * x_inner - xr - x0) / vp;
-  const double t_split = 0.5 * (t_inc + t_echo);
-  const double t_end = (2 * x_wall - xr - x0 + 2.5 * lambda) / vp;
-  // Energy time: the echo from mid-layer sits halfway between the x- layer
-  // and the receiver, wholly outside both layers.
-  const double x_mid = x_inner + 0.5 * T * a, p_e = 0.5 * (T * a + xr);
+  // Energy time: the echo off mid-layer is 2 wavelengths (plus the layer's
+  // depth spread) clear of the x- layer, so all of it is outside the layers.
+  const double x_mid = x_inner + 0.5 * T * a, p_e = 1.5 * T * a + 2 * lambda;
   const long n_energy = std::lround((2 * x_mid - x0 - p_e) / vp / dt);
-  const long n_end = std::lround(t_end / dt);
+  // Receiver: until the echo off the wall itself is 3 wavelengths past.
+  const long n_end =
+      std::max(n_energy, std::lround((2 * x_wall - xr - x0 + 3 * lambda) / vp / dt));
+  const int samples = int(n_end + 1);
+  eng.set_receivers({spread_weights({xr, 1.5 * a, 1.5 * a}, a, {nx, nyz, nyz})}, samples);
+  ref.set_receivers({spread_weights({xr, 1.5 * a, 1.5 * a}, a, {nref, nyz, nyz})}, samples);
 
   Reflection r;
   const double e0 = eng.energy().total();
@@ -126,25 +137,44 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
     if (n % 20 == 0)
       r.growth = std::max(r.growth, eng.energy().total() / e0 - 1);
     if (n == n_energy) {
-      // Energy outside the layers: zero the layers in a copy of the state.
+      // The echo's energy: the difference from the reference outside the
+      // layers, evaluated by the (linear, undamped) energy of the bar; then
+      // the bar's own state goes back.
       h.pull(eng.state());
+      hr.pull(ref.state());
       HostState<double, Space> z(eng.state());
-      z.pull(eng.state());
-      for_sites(eng.layout(), [&](int i, int, int, int s) {
-        if (i < T || i > nx - 1 - T)
-          z.ux(s) = z.uy(s) = z.uz(s) = z.px(s) = z.py(s) = z.pz(s) = 0;
+      for_sites(eng.layout(), [&](int i, int j, int k, int s) {
+        const int sr = ref.layout().index(i, j, FccLayout::m_of(k));
+        const bool out = i >= T && i <= nx - 1 - T;
+        z.ux(s) = out ? h.ux(s) - hr.ux(sr) : 0.0;
+        z.uy(s) = out ? h.uy(s) - hr.uy(sr) : 0.0;
+        z.uz(s) = out ? h.uz(s) - hr.uz(sr) : 0.0;
+        z.px(s) = out ? h.px(s) - hr.px(sr) : 0.0;
+        z.py(s) = out ? h.py(s) - hr.py(sr) : 0.0;
+        z.pz(s) = out ? h.pz(s) - hr.pz(sr) : 0.0;
       });
       z.push(eng.state());
       r.energy_ratio = eng.energy().total() / e0;
       h.push(eng.state());
     }
-    eng.record(0);
-    const double u = std::abs(eng.recorded()(0, 0));
-    double &peak = n * dt < t_split ? r.incident : r.reflected;
-    peak = std::max(peak, u);
+    eng.record(int(n));
+    ref.record(int(n));
     eng.step();
+    ref.step();
+  }
+  const auto u = eng.recorded(), u_ref = ref.recorded();
+  // Time windows: split halfway between the incident peak and the earliest
+  // echo (off the layer's inner edge).
+  const double t_split = 0.5 * ((xr - x0) + (2 * x_inner - xr - x0)) / vp;
+  double inc_window = 0, ref_window = 0;
+  for (int n = 0; n < samples; ++n) {
+    r.incident = std::max(r.incident, std::abs(u_ref(0, n)));
+    r.reflected = std::max(r.reflected, std::abs(u(0, n) - u_ref(0, n)));
+    double &w = n * dt < t_split ? inc_window : ref_window;
+    w = std::max(w, std::abs(u(0, n)));
   }
   r.R = r.reflected / r.incident;
+  r.R_window = ref_window / inc_window;
   return r;
 }
 
@@ -157,8 +187,8 @@ TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence"
     const Reflection r =
         normal_incidence<TEST_EXECSPACE>(kDefaultAbsorbingStrength, kDefaultAbsorbingThickness, ppw);
     INFO("ppw " << ppw << ": R = " << r.R << " (incident " << r.incident << ", reflected "
-                << r.reflected << "), energy ratio " << r.energy_ratio << ", growth "
-                << r.growth);
+                << r.reflected << "), time-window R " << r.R_window << ", energy ratio "
+                << r.energy_ratio << ", growth " << r.growth);
     CHECK(r.incident > 0.5); // the receiver did see the unit pulse
     CHECK(r.R < 0.01);
     CHECK(r.energy_ratio < 1e-4); // (1 %)^2
@@ -170,11 +200,13 @@ TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence"
 // Not run by default: the scan that chose kDefaultAbsorbingStrength.
 // Run with `dlm_tests "[boundary-scan]"`.
 TEST_CASE("absorbing layer strength scan", "[.][boundary-scan]") {
-  std::printf("%9s %9s %5s %12s %12s\n", "thickness", "strength", "ppw", "R", "E_ratio");
+  std::printf("%9s %9s %5s %12s %12s %12s\n", "thickness", "strength", "ppw", "R", "R_window",
+              "E_ratio");
   for (int T : {10, 15, 20, 25, 30})
     for (double s : {5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 80.0})
       for (double ppw : {5.0, 10.0, 20.0}) {
         const Reflection r = normal_incidence<Kokkos::DefaultHostExecutionSpace>(s, T, ppw);
-        std::printf("%9d %9.1f %5.0f %12.3e %12.3e\n", T, s, ppw, r.R, r.energy_ratio);
+        std::printf("%9d %9.1f %5.0f %12.3e %12.3e %12.3e\n", T, s, ppw, r.R, r.R_window,
+                    r.energy_ratio);
       }
 }

@@ -362,21 +362,31 @@ private:
     k.pz = oz;
     switch (rep_) {
     case Representation::Uniform:
-      Kokkos::parallel_for("dlm::spring_step_uniform", policy,
-                           SpringKernel<Scalar, Space, UniformCoef<Scalar, Space>>{k, uniform_});
+      launch_springs(Tag{}, k, uniform_);
       break;
     case Representation::Scaled:
-      Kokkos::parallel_for("dlm::spring_step_scaled", policy,
-                           SpringKernel<Scalar, Space, ScaledCoef<Scalar, Space>>{k, scaled_});
+      launch_springs(Tag{}, k, scaled_);
       break;
     case Representation::Indexed:
-      Kokkos::parallel_for("dlm::spring_step_indexed", policy,
-                           SpringKernel<Scalar, Space, IndexedCoef<Scalar, Space>>{k, indexed_});
+      launch_springs(Tag{}, k, indexed_);
       break;
     case Representation::Full:
-      Kokkos::parallel_for("dlm::spring_step_full", policy,
-                           SpringKernel<Scalar, Space, FullCoef<Scalar, Space>>{k, full_});
+      launch_springs(Tag{}, k, full_);
       break;
+    }
+  }
+
+  // Host spaces take the row-vectorised variant, devices one thread per site.
+  template <class Tag, class Coef>
+  void launch_springs(Tag, const SpringStep<Scalar, Space> &k, const Coef &coef) {
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+      using RowTag = std::conditional_t<std::is_same<Tag, StepTag>::value, RowStepTag, RowAccelTag>;
+      Kokkos::parallel_for("dlm::spring_rows", Kokkos::RangePolicy<Space, RowTag>(0, L_.nx * L_.ny),
+                           SpringRowKernel<Scalar, Space, Coef>{k, coef});
+    } else {
+      using TagPolicy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>;
+      const TagPolicy policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
+      Kokkos::parallel_for("dlm::spring_sites", policy, SpringKernel<Scalar, Space, Coef>{k, coef});
     }
   }
 

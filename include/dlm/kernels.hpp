@@ -195,6 +195,85 @@ template <class Scalar, class Space, class Coef> struct SpringKernel {
   }
 };
 
+// Host variant of SpringKernel: one row (i, j) per work item, the entries in
+// the outer loop and the sites of the row in the inner loop, so the inner
+// loop runs over contiguous memory with fixed offsets and vectorises. Same
+// arithmetic per site as SpringStep::accel, in a different order of sites.
+struct RowStepTag {};
+struct RowAccelTag {};
+template <class Scalar, class Space, class Coef> struct SpringRowKernel {
+  SpringStep<Scalar, Space> k;
+  Coef coef;
+  static constexpr int kBlock = 64;
+
+  void operator()(RowStepTag, int r) const { row<true>(r); }
+  void operator()(RowAccelTag, int r) const { row<false>(r); }
+
+  template <bool Step> void row(int r) const {
+    const FccLayout &L = k.L;
+    const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
+    const int M = L.nz / 2, base = L.index(i, j, 1);
+    const Scalar *ux = k.ux.data(), *uy = k.uy.data(), *uz = k.uz.data();
+    const bool masked = k.present.extent(0) != 0;
+    const int ne = int(k.entries.extent(0));
+    for (int m0 = 0; m0 < M; m0 += kBlock) {
+      const int nb = M - m0 < kBlock ? M - m0 : kBlock;
+      const int t0 = base + m0;
+      Scalar fx[kBlock] = {}, fy[kBlock] = {}, fz[kBlock] = {};
+      for (int e = 0; e < ne; ++e) {
+        const GatherEntry<Scalar> &E = k.entries(e);
+        const int o0 = E.off[p][0], o1 = E.off[p][1], o2 = E.off[p][2];
+        const Scalar a0 = E.s[0][0], a1 = E.s[0][1], a2 = E.s[0][2];
+        const Scalar b0 = E.s[1][0], b1 = E.s[1][1], b2 = E.s[1][2];
+        const Scalar c0 = E.s[2][0], c1 = E.s[2][1], c2 = E.s[2][2];
+        const Scalar r0 = E.s[E.role][0], r1 = E.s[E.role][1], r2 = E.s[E.role][2];
+        const int g = E.group;
+        if (E.sites == 2) {
+          for (int q = 0; q < nb; ++q) {
+            const int t = t0 + q;
+            const Scalar delta = a0 * ux[t + o0] + a1 * uy[t + o0] + a2 * uz[t + o0] +
+                                 b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1];
+            Scalar cd = coef.bond(g, t + o0, t + o1) * delta;
+            if (masked)
+              cd *= Scalar(k.present(t + o0) & k.present(t + o1));
+            fx[q] -= cd * r0;
+            fy[q] -= cd * r1;
+            fz[q] -= cd * r2;
+          }
+        } else {
+          for (int q = 0; q < nb; ++q) {
+            const int t = t0 + q;
+            const Scalar delta = a0 * ux[t + o0] + a1 * uy[t + o0] + a2 * uz[t + o0] +
+                                 b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1] +
+                                 c0 * ux[t + o2] + c1 * uy[t + o2] + c2 * uz[t + o2];
+            Scalar cd = coef.angle(g, t + o0) * delta;
+            if (masked)
+              cd *= Scalar(k.present(t + o0) & k.present(t + o1) & k.present(t + o2));
+            fx[q] -= cd * r0;
+            fy[q] -= cd * r1;
+            fz[q] -= cd * r2;
+          }
+        }
+      }
+      for (int q = 0; q < nb; ++q) {
+        const int t = t0 + q;
+        const Scalar im = coef.inv_mass(t);
+        const Scalar ax = fx[q] * im, ay = fy[q] * im, az = fz[q] * im;
+        if (Step) {
+          const Scalar gd = k.damping.at(t), inv = Scalar(1) / (Scalar(1) + gd);
+          k.px(t) = (Scalar(2) * ux[t] - (Scalar(1) - gd) * k.px(t) + k.dt2 * ax) * inv;
+          k.py(t) = (Scalar(2) * uy[t] - (Scalar(1) - gd) * k.py(t) + k.dt2 * ay) * inv;
+          k.pz(t) = (Scalar(2) * uz[t] - (Scalar(1) - gd) * k.pz(t) + k.dt2 * az) * inv;
+        } else {
+          k.px(t) = ax;
+          k.py(t) = ay;
+          k.pz(t) = az;
+        }
+      }
+    }
+  }
+};
+
 // Uniform medium: 18 fixed 3x3 blocks K_d / m, f/m = -sum_d K_d/m (u_d - u_0).
 template <class Scalar, class Space> struct StencilKernel {
   using FV = typename Fields<Scalar, Space>::View;

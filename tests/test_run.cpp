@@ -1,0 +1,167 @@
+// Whole runs from scene text: symmetry of seismograms, refusals, model files.
+#include "dlm/run.hpp"
+
+#include <catch2/catch.hpp>
+#include <hdf5.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+using namespace dlm;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string &name) {
+  const fs::path d = fs::temp_directory_path() / ("dlm_test_run_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string base_scene(const fs::path &out, const std::string &media, const std::string &extra = "") {
+  return "[grid]\nspacing = 10.0\npoints = [40, 40, 40]\n"
+         "[time]\nduration = 0.08\n" +
+         media +
+         "[[source]]\ntype = \"force\"\nposition = [200.0, 200.0, 200.0]\n"
+         "direction = [0.0, 0.0, 1.0]\namplitude = 1.0e9\nwavelet = \"ricker\"\nf0 = 15.0\n"
+         "[boundary]\nthickness = 8\n"
+         "[[receiver]]\nname = \"xp\"\nposition = [260.0, 200.0, 200.0]\n"
+         "[[receiver]]\nname = \"xm\"\nposition = [140.0, 200.0, 200.0]\n"
+         "[[receiver]]\nname = \"yp\"\nposition = [200.0, 260.0, 200.0]\n"
+         "[[receiver]]\nname = \"ym\"\nposition = [200.0, 140.0, 200.0]\n"
+         "[snapshots]\ntimes = [0.04]\nplanes = [\"xz\"]\nfields = [\"uz\", \"vz\"]\n"
+         "[output]\nfolder = \"" +
+         out.string() + "\"\nprefix = \"t\"\n" + extra;
+}
+
+const std::string kIso = "[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1700.0\nrho = 2400.0\n";
+
+std::vector<float> read_floats(const std::string &file, const std::string &ds,
+                               std::vector<hsize_t> *dims = nullptr) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t sp = H5Dget_space(d);
+  std::vector<hsize_t> n(H5Sget_simple_extent_ndims(sp));
+  H5Sget_simple_extent_dims(sp, n.data(), nullptr);
+  hsize_t total = 1;
+  for (auto x : n)
+    total *= x;
+  std::vector<float> v(total);
+  H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Fclose(f);
+  if (dims)
+    *dims = n;
+  return v;
+}
+
+void write_model(const fs::path &file, const std::vector<hsize_t> &dims, double vp, double rho,
+                 bool with_nan = false) {
+  const hid_t f = H5Fcreate(file.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  hsize_t total = 1;
+  for (auto x : dims)
+    total *= x;
+  for (auto [name, value] : {std::pair{"vp", vp}, {"rho", rho}}) {
+    std::vector<double> v(total, value);
+    if (with_nan && std::string(name) == "vp")
+      v[total / 2] = NAN;
+    const hid_t sp = H5Screate_simple(int(dims.size()), dims.data(), nullptr);
+    const hid_t d = H5Dcreate2(f, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT,
+                               H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Sclose(sp);
+  }
+  const double spacing[3] = {20, 20, 20};
+  const hsize_t three = 3;
+  const hid_t asp = H5Screate_simple(1, &three, nullptr);
+  const hid_t at = H5Acreate2(f, "spacing", H5T_NATIVE_DOUBLE, asp, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, H5T_NATIVE_DOUBLE, spacing);
+  H5Aclose(at);
+  H5Sclose(asp);
+  H5Fclose(f);
+}
+
+} // namespace
+
+TEST_CASE("a vertical force in an isotropic medium gives symmetric seismograms", "[run]") {
+  const fs::path out = temp_dir("sym");
+  std::ostringstream log;
+  const RunResult r = run_scene(parse_scene(base_scene(out, kIso), "sym"), log);
+  INFO(log.str());
+  REQUIRE(fs::exists(r.output));
+  std::vector<hsize_t> dims;
+  const auto u = read_floats(r.output, "/receivers/displacement", &dims);
+  REQUIRE(dims.size() == 3);
+  CHECK(dims[0] == 4);
+  CHECK(dims[1] == 3);
+  const hsize_t nt = dims[2];
+  auto at = [&](int rec, int c, hsize_t t) { return double(u[(rec * 3 + c) * nt + t]); };
+  double peak = 0, worst_sym = 0, worst_anti = 0;
+  for (hsize_t t = 0; t < nt; ++t) {
+    peak = std::max(peak, std::abs(at(0, 2, t)));
+    // Mirror x -> -x and the 90-degree rotation about z are symmetries of the
+    // lattice, the medium and the source: uz is even, ux is odd under x -> -x.
+    worst_sym = std::max({worst_sym, std::abs(at(0, 2, t) - at(1, 2, t)),
+                          std::abs(at(0, 2, t) - at(2, 2, t)), std::abs(at(2, 2, t) - at(3, 2, t))});
+    worst_anti = std::max(worst_anti, std::abs(at(0, 0, t) + at(1, 0, t)));
+  }
+  REQUIRE(peak > 0);
+  CHECK(worst_sym < 1e-4 * peak);
+  CHECK(worst_anti < 1e-4 * peak);
+  // Snapshots: displacement and velocity written.
+  CHECK(read_floats(r.output, "/snapshots/xz/uz/000000").size() == 40 * 40);
+  CHECK(read_floats(r.output, "/snapshots/xz/vz/000000").size() == 40 * 40);
+  CHECK(log.str().find("bytes per particle") != std::string::npos);
+}
+
+TEST_CASE("a time step above the certified limit is refused", "[run]") {
+  const fs::path out = temp_dir("dt");
+  std::ostringstream log;
+  const Scene s = parse_scene(base_scene(out, kIso), "dt", {"time.dt=0.01"});
+  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("time.dt") &&
+                                             Catch::Contains("0.01") &&
+                                             Catch::Contains("dt_max"));
+  CHECK_FALSE(fs::exists(out / "t.h5"));
+}
+
+TEST_CASE("a lattice-unstable medium in a scene is refused before running", "[run]") {
+  const fs::path out = temp_dir("unstable");
+  std::ostringstream log;
+  const std::string vti = "[[medium]]\ntype = \"vti\"\nvp0 = 3000.0\nvs0 = 1000.0\nrho = 2000.0\n"
+                          "epsilon = 0.4\ndelta = 0.0\ngamma = 0.0\n";
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(base_scene(out, vti), "unstable"), log),
+                      Catch::Contains("medium[0]") && Catch::Contains("positive definite, but"));
+  CHECK_FALSE(fs::exists(out / "t.h5"));
+}
+
+TEST_CASE("model files: scaled medium runs, bad files are refused", "[run]") {
+  const fs::path out = temp_dir("model");
+  auto scene_with = [&](const fs::path &model) {
+    return base_scene(out,
+                      "[model]\nfile = \"" + model.string() +
+                          "\"\nmode = \"scale\"\nbase = { type = \"igel1995\", vp = 3000.0, rho = "
+                          "2000.0, order = \"paper\" }\n");
+  };
+  std::ostringstream log;
+  const fs::path good = out / "good.h5";
+  write_model(good, {20, 20, 20}, 3000.0, 2000.0);
+  const RunResult r = run_scene(parse_scene(scene_with(good), "model"), log);
+  CHECK(fs::exists(r.output));
+  CHECK(log.str().find("scaled") != std::string::npos);
+
+  const fs::path flat = out / "flat.h5";
+  write_model(flat, {20, 400}, 3000.0, 2000.0);
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(flat), "model"), log),
+                      Catch::Contains("model.file") && Catch::Contains("rank 2"));
+  const fs::path nan = out / "nan.h5";
+  write_model(nan, {20, 20, 20}, 3000.0, 2000.0, true);
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(nan), "model"), log),
+                      Catch::Contains("model.file") && Catch::Contains("nan") &&
+                          Catch::Contains("> 0"));
+}
