@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(DLM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(DLM_NATIVE "Compile dlm's own code for this machine's CPU (-march=native)" ON)
 set(DLM_KOKKOS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/kokkos" CACHE PATH
     "Prefix made by scripts/bootstrap-kokkos.sh (ignored when Kokkos_ROOT is given)")
 set(DLM_REQUIRE_BACKENDS "OpenMP;Serial" CACHE STRING
@@ -42,6 +43,12 @@ target_link_libraries(dlm_engine PUBLIC dlm_host Kokkos::kokkos Kokkos::kokkoske
   fmt::fmt HDF5::HDF5 tomlplusplus::tomlplusplus)
 target_compile_definitions(dlm_engine PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+# Host kernels vectorise over rows of sites; AVX2/FMA doubles their width.
+# AVX-512 stays off: GCC 12 warns falsely inside Eigen's AVX-512 paths.
+if(DLM_NATIVE AND NOT Kokkos_ENABLE_CUDA)
+  target_compile_options(dlm_host PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-march=native -mno-avx512f>)
+endif()
 
 add_executable(dlm src/main.cpp)
 target_link_libraries(dlm PRIVATE dlm_engine CLI11::CLI11)

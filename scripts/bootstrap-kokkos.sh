@@ -23,6 +23,7 @@ if [[ $# -ne 1 ]]; then
   echo "usage: $0 PREFIX" >&2
   exit 2
 fi
+SCRIPT_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 mkdir -p "$1"
 PREFIX=$(cd "$1" && pwd)
 WORK=${DLM_BOOTSTRAP_WORK:-$(dirname "$PREFIX")/kokkos-work}
@@ -34,7 +35,7 @@ KOKKOS_VERSION=3.4.01
 TOPDIR=Trilinos-trilinos-release-13-2-0
 
 options="kokkos=${KOKKOS_VERSION};kernels=${KOKKOS_VERSION};trilinos=${TRILINOS_VERSION};serial=ON;openmp=ON;cuda=${CUDA}"
-[[ $CUDA == ON ]] && options+=";arch=${ARCH}"
+[[ $CUDA == ON ]] && options+=";arch=${ARCH};cudapatches=1"
 options+=";eti=float,double,int,int;blas=dot,nrm2,axpby,update,scal;sparse=spmv;cxx=$(${CXX:-c++} -dumpfullversion 2>/dev/null || echo unknown)"
 STAMP="$PREFIX/.dlm-kokkos-stamp"
 
@@ -93,6 +94,12 @@ grep -q "set(Kokkos_VERSION_PATCH ${KOKKOS_VERSION##*.})" "$WORK/src/kokkos/CMak
 # Debian's gcc-13 patch (harmless for gcc 12): Kokkos_MemoryPool.cpp uses uint32_t.
 sed -i '0,/#include/s//#include <cstdint>\n#include/' "$WORK/src/kokkos/core/src/impl/Kokkos_MemoryPool.cpp"
 
+# CUDA 12/13: our patches for Kokkos 3.4 (it predates CUDA 12).
+if [[ $CUDA == ON ]]; then
+  # shellcheck source=scripts/kokkos-cuda-patches.sh
+  source "$SCRIPT_DIR/kokkos-cuda-patches.sh"
+fi
+
 # Kokkos Kernels: instantiate only what dlm calls (BLAS-1 dot, nrm2, axpby,
 # update, scal; single-vector spmv). The full ETI list takes ~30 min on 2 cores.
 # Every other function keeps its (empty) ETI headers and stays header-only.
@@ -142,6 +149,7 @@ KK_ARGS=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX"
   -DKokkosKernels_ENABLE_TPL_BLAS=OFF -DKokkosKernels_ENABLE_TPL_LAPACK=OFF)
 if [[ $CUDA == ON ]]; then
   KK_ARGS+=(-DKokkosKernels_INST_EXECSPACE_CUDA=ON -DKokkosKernels_INST_MEMSPACE_CUDASPACE=ON
+    -DKokkosKernels_INST_MEMSPACE_CUDAUVMSPACE=OFF
     -DCMAKE_CXX_COMPILER="$PREFIX/bin/nvcc_wrapper")
 fi
 cmake -S "$WORK/src/kokkos-kernels" -B "$WORK/build-kernels" "${KK_ARGS[@]}" >"$WORK/kernels-configure.log"

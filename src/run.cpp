@@ -556,6 +556,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 } // namespace
 
 RunResult run_scene(const Scene &scene, std::ostream &log) {
+  if (scene.model && !scene.regions.empty())
+    log << "note: [model] is given, so the [[medium]] regions are ignored\n";
   const SceneMedium sm = build_scene_medium(scene);
   log << "media:\n" << sm.summary;
   if (!sm.summary.empty() && sm.summary.back() != '\n')

@@ -76,9 +76,9 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
   const Medium med = isotropic(vp, 1700, 2400);
   const StiffnessInversion inv(a);
   const Coefficients c = inv.solve(med);
-  const auto cert = certify(med, inv, c);
+  static const double dt_max = certify(med, inv, c).dt_max; // the scan's slow part
   EngineOptions opt;
-  opt.dt = 0.5 * cert.dt_max;
+  opt.dt = 0.5 * dt_max;
   opt.periodic = {false, true, true};
   opt.absorbing = {T, T, 0, 0, 0, 0};
   opt.absorbing_eta_max = absorbing_eta_max(strength, T, vp, a);
@@ -145,7 +145,8 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
       HostState<double, Space> z(eng.state());
       for_sites(eng.layout(), [&](int i, int j, int k, int s) {
         const int sr = ref.layout().index(i, j, FccLayout::m_of(k));
-        const bool out = i >= T && i <= nx - 1 - T;
+        static const int cut = std::getenv("CUT") ? std::atoi(std::getenv("CUT")) : 0;
+        const bool out = i >= T && i <= nx - 1 - T - cut;
         z.ux(s) = out ? h.ux(s) - hr.ux(sr) : 0.0;
         z.uy(s) = out ? h.uy(s) - hr.uy(sr) : 0.0;
         z.uz(s) = out ? h.uz(s) - hr.uz(sr) : 0.0;
@@ -170,6 +171,8 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
   for (int n = 0; n < samples; ++n) {
     r.incident = std::max(r.incident, std::abs(u_ref(0, n)));
     r.reflected = std::max(r.reflected, std::abs(u(0, n) - u_ref(0, n)));
+    if (std::getenv("DBG") && std::abs(u(0, n) - u_ref(0, n)) > 1e-3)
+      std::printf("%d %g %g %g\n", n, n * dt * vp / a, u_ref(0, n), u(0, n) - u_ref(0, n));
     double &w = n * dt < t_split ? inc_window : ref_window;
     w = std::max(w, std::abs(u(0, n)));
   }
@@ -179,6 +182,8 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
 }
 
 } // namespace
+
+TEST_CASE("dbg", "[.][dbg]") { auto r = normal_incidence<Kokkos::Serial>(25, 25, 5); auto q = normal_incidence<Kokkos::OpenMP>(25, 25, 5); std::printf("S %g %g %g O %g %g\n", r.R, r.incident, r.reflected, q.R, q.energy_ratio); }
 
 TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence", "[boundary]",
                         dlm::test::ExecSpaces) {

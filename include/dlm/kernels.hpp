@@ -206,15 +206,27 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
   Coef coef;
   static constexpr int kBlock = 64;
 
-  void operator()(RowStepTag, int r) const { row<true>(r); }
-  void operator()(RowAccelTag, int r) const { row<false>(r); }
+  // Loop-invariant branches become template arguments so that the inner
+  // loops have no control flow (and vectorise).
+  void operator()(RowStepTag, int r) const {
+    const bool masked = k.present.extent(0) != 0, damped = k.damping.g.extent(0) != 0;
+    if (masked)
+      damped ? row<true, true, true>(r) : row<true, true, false>(r);
+    else
+      damped ? row<true, false, true>(r) : row<true, false, false>(r);
+  }
+  void operator()(RowAccelTag, int r) const {
+    k.present.extent(0) != 0 ? row<false, true, false>(r) : row<false, false, false>(r);
+  }
 
-  template <bool Step> void row(int r) const {
+  template <bool Step, bool Masked, bool Damped> void row(int r) const {
     const FccLayout &L = k.L;
     const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
     const int M = L.nz / 2, base = L.index(i, j, 1);
     const Scalar *ux = k.ux.data(), *uy = k.uy.data(), *uz = k.uz.data();
-    const bool masked = k.present.extent(0) != 0;
+    const std::uint8_t *present = k.present.data();
+    const Scalar *damp = k.damping.g.data();
+    Scalar *px = k.px.data(), *py = k.py.data(), *pz = k.pz.data();
     const int ne = int(k.entries.extent(0));
     for (int m0 = 0; m0 < M; m0 += kBlock) {
       const int nb = M - m0 < kBlock ? M - m0 : kBlock;
@@ -234,8 +246,8 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
             const Scalar delta = a0 * ux[t + o0] + a1 * uy[t + o0] + a2 * uz[t + o0] +
                                  b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1];
             Scalar cd = coef.bond(g, t + o0, t + o1) * delta;
-            if (masked)
-              cd *= Scalar(k.present(t + o0) & k.present(t + o1));
+            if (Masked)
+              cd *= Scalar(present[t + o0] & present[t + o1]);
             fx[q] -= cd * r0;
             fy[q] -= cd * r1;
             fz[q] -= cd * r2;
@@ -247,8 +259,8 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
                                  b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1] +
                                  c0 * ux[t + o2] + c1 * uy[t + o2] + c2 * uz[t + o2];
             Scalar cd = coef.angle(g, t + o0) * delta;
-            if (masked)
-              cd *= Scalar(k.present(t + o0) & k.present(t + o1) & k.present(t + o2));
+            if (Masked)
+              cd *= Scalar(present[t + o0] & present[t + o1] & present[t + o2]);
             fx[q] -= cd * r0;
             fy[q] -= cd * r1;
             fz[q] -= cd * r2;
@@ -260,14 +272,14 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
         const Scalar im = coef.inv_mass(t);
         const Scalar ax = fx[q] * im, ay = fy[q] * im, az = fz[q] * im;
         if (Step) {
-          const Scalar gd = k.damping.at(t), inv = Scalar(1) / (Scalar(1) + gd);
-          k.px(t) = (Scalar(2) * ux[t] - (Scalar(1) - gd) * k.px(t) + k.dt2 * ax) * inv;
-          k.py(t) = (Scalar(2) * uy[t] - (Scalar(1) - gd) * k.py(t) + k.dt2 * ay) * inv;
-          k.pz(t) = (Scalar(2) * uz[t] - (Scalar(1) - gd) * k.pz(t) + k.dt2 * az) * inv;
+          const Scalar gd = Damped ? damp[t] : Scalar(0), inv = Scalar(1) / (Scalar(1) + gd);
+          px[t] = (Scalar(2) * ux[t] - (Scalar(1) - gd) * px[t] + k.dt2 * ax) * inv;
+          py[t] = (Scalar(2) * uy[t] - (Scalar(1) - gd) * py[t] + k.dt2 * ay) * inv;
+          pz[t] = (Scalar(2) * uz[t] - (Scalar(1) - gd) * pz[t] + k.dt2 * az) * inv;
         } else {
-          k.px(t) = ax;
-          k.py(t) = ay;
-          k.pz(t) = az;
+          px[t] = ax;
+          py[t] = ay;
+          pz[t] = az;
         }
       }
     }
