@@ -19,3 +19,16 @@ target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DI
 # Every test case becomes its own ctest entry; OpenMP runs on the machine's cores.
 catch_discover_tests(dlm_tests
   PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=2")
+
+# Command-line checks.
+if(Kokkos_ENABLE_OPENMP AND NOT Kokkos_ENABLE_CUDA)
+  add_test(NAME cli_info_reports_openmp COMMAND dlm info)
+  set_tests_properties(cli_info_reports_openmp PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false"
+    PASS_REGULAR_EXPRESSION "default execution space: OpenMP\nconcurrency: 2")
+endif()
+find_program(DLM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DLM_PYTHON)
+  add_test(NAME cli_medium_json COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_medium_json.py
+    $<TARGET_FILE:dlm>)
+endif()

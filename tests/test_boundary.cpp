@@ -26,14 +26,17 @@ template <class F> void for_sites(const FccLayout &L, F &&f) {
         f(i, j, FccLayout::k_of(i, j, m), L.index(i, j, m));
 }
 
+// Host copies of the state. Kokkos::create_mirror (not _view) so that the
+// copy is distinct even on host spaces: the reflection test saves the state
+// in one and overwrites the engine's with another.
 template <class Scalar, class Space> struct HostState {
   using Mirror = typename Kokkos::View<Scalar *, Kokkos::LayoutRight,
                                        typename Space::memory_space>::HostMirror;
   Mirror ux, uy, uz, px, py, pz;
   explicit HostState(State<Scalar, Space> &s)
-      : ux(Kokkos::create_mirror_view(s.ux)), uy(Kokkos::create_mirror_view(s.uy)),
-        uz(Kokkos::create_mirror_view(s.uz)), px(Kokkos::create_mirror_view(s.px)),
-        py(Kokkos::create_mirror_view(s.py)), pz(Kokkos::create_mirror_view(s.pz)) {}
+      : ux(Kokkos::create_mirror(s.ux)), uy(Kokkos::create_mirror(s.uy)),
+        uz(Kokkos::create_mirror(s.uz)), px(Kokkos::create_mirror(s.px)),
+        py(Kokkos::create_mirror(s.py)), pz(Kokkos::create_mirror(s.pz)) {}
   void push(State<Scalar, Space> &s) {
     Kokkos::deep_copy(s.ux, ux);
     Kokkos::deep_copy(s.uy, uy);
