@@ -58,3 +58,7 @@ if(DLM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+add_executable(dlm_bench perf/bench.cpp)
+target_link_libraries(dlm_bench PRIVATE dlm_engine)
+target_compile_options(dlm_bench PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)

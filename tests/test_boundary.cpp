@@ -12,6 +12,7 @@
 #include <cfloat>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <cstdio>
 #include <random>
 
@@ -148,8 +149,7 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
       HostState<double, Space> z(eng.state());
       for_sites(eng.layout(), [&](int i, int j, int k, int s) {
         const int sr = ref.layout().index(i, j, FccLayout::m_of(k));
-        static const int cut = std::getenv("CUT") ? std::atoi(std::getenv("CUT")) : 0;
-        const bool out = i >= T && i <= nx - 1 - T - cut;
+        const bool out = i >= T && i <= nx - 1 - T;
         z.ux(s) = out ? h.ux(s) - hr.ux(sr) : 0.0;
         z.uy(s) = out ? h.uy(s) - hr.uy(sr) : 0.0;
         z.uz(s) = out ? h.uz(s) - hr.uz(sr) : 0.0;
@@ -174,8 +174,6 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
   for (int n = 0; n < samples; ++n) {
     r.incident = std::max(r.incident, std::abs(u_ref(0, n)));
     r.reflected = std::max(r.reflected, std::abs(u(0, n) - u_ref(0, n)));
-    if (std::getenv("DBG") && std::abs(u(0, n) - u_ref(0, n)) > 1e-3)
-      std::printf("%d %g %g %g\n", n, n * dt * vp / a, u_ref(0, n), u(0, n) - u_ref(0, n));
     double &w = n * dt < t_split ? inc_window : ref_window;
     w = std::max(w, std::abs(u(0, n)));
   }
@@ -185,8 +183,6 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
 }
 
 } // namespace
-
-TEST_CASE("dbg", "[.][dbg]") { auto r = normal_incidence<Kokkos::Serial>(25, 25, 5); auto q = normal_incidence<Kokkos::OpenMP>(25, 25, 5); std::printf("S %g %g %g O %g %g\n", r.R, r.incident, r.reflected, q.R, q.energy_ratio); }
 
 TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence", "[boundary]",
                         dlm::test::ExecSpaces) {
@@ -217,4 +213,176 @@ TEST_CASE("absorbing layer strength scan", "[.][boundary-scan]") {
         std::printf("%9d %9.1f %5.0f %12.3e %12.3e %12.3e\n", T, s, ppw, r.R, r.R_window,
                     r.energy_ratio);
       }
+}
+
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+namespace {
+
+// A small closed scene: absorbing layers on all faces, a point force between
+// sites, 4 receivers; returns the seismograms [3 * receiver + c][sample].
+template <class Space> std::vector<float> seismograms(const SiteMedium &med, double dt) {
+  const double a = med.spacing;
+  const std::array<int, 3> n{med.layout.nx, med.layout.ny, med.layout.nz};
+  const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
+  EngineOptions opt;
+  opt.dt = dt;
+  opt.absorbing = {4, 4, 4, 4, 4, 4};
+  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
+  Engine<float, Space> eng(med, opt);
+  std::vector<SiteForce> forces;
+  const std::array<double, 3> dir{0.6, -0.48, 0.64}; // unit
+  for (const auto &sw : spread_weights({11.3 * a, 12.6 * a, 11.8 * a}, a, n))
+    forces.push_back({sw.site, {1e9 * sw.w * dir[0], 1e9 * sw.w * dir[1], 1e9 * sw.w * dir[2]}});
+  eng.add_source(forces);
+  std::vector<std::vector<SiteWeight>> rec;
+  for (const auto &x : std::vector<std::array<double, 3>>{
+           {6.2, 6.7, 7.1}, {17.5, 12.0, 12.4}, {12.3, 17.9, 6.6}, {8.8, 15.1, 17.3}})
+    rec.push_back(spread_weights({x[0] * a, x[1] * a, x[2] * a}, a, n));
+  const int steps = 300;
+  eng.set_receivers(rec, steps);
+  for (int s = 0; s < steps; ++s) {
+    eng.record(s);
+    eng.step({ricker(eng.time(), 20.0, 0.06)});
+  }
+  const auto h = eng.recorded();
+  std::vector<float> out;
+  for (std::size_t r = 0; r < h.extent(0); ++r)
+    for (std::size_t s = 0; s < h.extent(1); ++s)
+      out.push_back(h(r, s));
+  return out;
+}
+
+} // namespace
+
+TEST_CASE("Serial and OpenMP give the same seismograms", "[boundary]") {
+  const double a = 5.0;
+  const std::array<int, 3> n{24, 24, 24};
+  const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
+  const StiffnessInversion inv(a);
+  const Coefficients c = inv.solve(igel);
+  const double dt = 0.5 * certify(igel, inv, c).dt_max;
+  SiteMedium uniform = uniform_site_medium(igel, a, n);
+  // Scaled: C and mass vary per site in [0.8, 1.2] (deterministic), so that
+  // the spring gather, not the stencil, does the stepping.
+  SiteMedium scaled;
+  scaled.rep = Representation::Scaled;
+  scaled.spacing = a;
+  scaled.layout = uniform.layout;
+  scaled.table = {c};
+  const std::size_t np = scaled.layout.padded_size();
+  for (std::size_t s = 0; s < np; ++s) {
+    scaled.scale.push_back(1.0 + 0.2 * std::sin(0.37 * double(s)));
+    scaled.mass.push_back(igel.rho * 2 * a * a * a * (1.0 + 0.2 * std::cos(0.23 * double(s))));
+  }
+  for (const SiteMedium *med : {&uniform, &scaled}) {
+    const auto serial = seismograms<Kokkos::Serial>(*med, dt);
+    const auto openmp = seismograms<Kokkos::OpenMP>(*med, dt);
+    REQUIRE(serial.size() == openmp.size());
+    double peak = 0, diff = 0;
+    for (std::size_t q = 0; q < serial.size(); ++q) {
+      peak = std::max(peak, double(std::abs(serial[q])));
+      diff = std::max(diff, double(std::abs(serial[q] - openmp[q])));
+    }
+    INFO(to_string(med->rep) << ": max |serial - openmp| = " << diff << ", max |serial| = "
+                             << peak);
+    CHECK(std::isfinite(peak));
+    CHECK(peak > 0);
+    // No reduction enters the stepping: every site's update is the same
+    // float expression on both backends, so in practice they are identical.
+    CHECK(diff <= 4 * FLT_EPSILON * peak);
+    if (std::getenv("DLM_VERBOSE"))
+      std::printf("%s: max |serial - openmp| = %g, max |serial| = %g\n", to_string(med->rep), diff,
+                  peak);
+  }
+}
+#endif
+
+TEST_CASE("spread weights keep the zeroth and first moments", "[boundary]") {
+  const double a = 5.0;
+  const std::array<int, 3> n{20, 16, 18};
+  std::mt19937 gen(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    // Two cells clear of every face: the central differences of
+    // moment_forces move the point by +-a, and odd corners reach one further.
+    std::array<double, 3> x;
+    for (int c = 0; c < 3; ++c)
+      x[c] = std::uniform_real_distribution<double>(3 * a, (n[c] - 4) * a)(gen);
+    const auto w = spread_weights(x, a, n);
+    double sum = 0;
+    std::array<double, 3> centroid{0, 0, 0};
+    bool even = true;
+    for (const auto &sw : w) {
+      sum += sw.w;
+      for (int c = 0; c < 3; ++c)
+        centroid[c] += sw.w * sw.site[c] * a;
+      even = even && ((sw.site[0] + sw.site[1] + sw.site[2]) & 1) == 0;
+    }
+    CHECK(even);
+    CHECK(std::abs(sum - 1) < 1e-12);
+    for (int c = 0; c < 3; ++c)
+      CHECK(std::abs(centroid[c] - x[c]) < 1e-12 * n[c] * a);
+
+    // Moment tensor: no net force, and sum_s x_s (outer) f_s = M, the first
+    // moment of the equivalent body force f = -div(M delta) (Aki & Richards).
+    std::array<double, 6> M;
+    for (auto &m : M)
+      m = std::normal_distribution<double>(0, 1e15)(gen);
+    const double T[3][3] = {{M[0], M[5], M[4]}, {M[5], M[1], M[3]}, {M[4], M[3], M[2]}};
+    double norm = 0;
+    for (const auto &row : T)
+      for (double t : row)
+        norm = std::max(norm, std::abs(t));
+    const auto f = moment_forces(x, M, a, n);
+    std::array<double, 3> total{0, 0, 0};
+    double moment[3][3] = {};
+    double fmax = 0;
+    for (const auto &sf : f) {
+      for (int i = 0; i < 3; ++i) {
+        total[i] += sf.f[i];
+        fmax = std::max(fmax, std::abs(sf.f[i]));
+        for (int j = 0; j < 3; ++j)
+          moment[i][j] += sf.site[i] * a * sf.f[j];
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      CHECK(std::abs(total[i]) < 1e-12 * fmax * double(f.size()));
+      for (int j = 0; j < 3; ++j) {
+        INFO("moment(" << i << "," << j << ") = " << moment[i][j] << ", M = " << T[i][j]);
+        CHECK(std::abs(moment[i][j] - T[i][j]) < 1e-10 * norm);
+      }
+    }
+  }
+}
+
+TEMPLATE_LIST_TEST_CASE("free surface keeps the energy bounded", "[boundary]",
+                        dlm::test::ExecSpaces) {
+  using TEST_EXECSPACE = TestType;
+  const double a = 5.0;
+  for (const Medium &med : {isotropic(3000, 1700, 2400), igel1995(3000, 2000, VoigtOrder::Paper)}) {
+    const StiffnessInversion inv(a);
+    EngineOptions opt;
+    opt.dt = 0.9 * certify(med, inv, inv.solve(med)).dt_max;
+    opt.free_surface = true;
+    Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
+    REQUIRE_FALSE(eng.uses_stencil()); // the truncated lattice needs the spring gather
+    HostState<double, TEST_EXECSPACE> h(eng.state());
+    std::mt19937 gen(5);
+    std::normal_distribution<double> nd;
+    for_sites(eng.layout(), [&](int, int, int, int s) {
+      h.ux(s) = h.px(s) = 1e-3 * nd(gen);
+      h.uy(s) = h.py(s) = 1e-3 * nd(gen);
+      h.uz(s) = h.pz(s) = 1e-3 * nd(gen);
+    });
+    h.push(eng.state());
+    const double e0 = eng.energy().total();
+    REQUIRE(e0 > 0);
+    double worst = 0;
+    for (int s = 1; s <= 2000; ++s) {
+      eng.step();
+      if (s % 100 == 0)
+        worst = std::max(worst, std::abs(eng.energy().total() - e0) / e0);
+    }
+    INFO(med.label << ": relative energy drift " << worst);
+    CHECK(worst < 1e-9);
+  }
 }

@@ -325,6 +325,11 @@ private:
     Kokkos::View<Scalar *[3], Mem> w;
   };
 
+  // nvcc rejects an extended __host__ __device__ lambda (KOKKOS_LAMBDA) inside
+  // a private or protected member function, so the members below that launch
+  // lambdas are public. They are implementation details of step(), energy()
+  // and friends, not part of the interface.
+public:
   void inject(const SourceDev &s, Scalar amp) {
     auto site = s.site;
     auto w = s.w;
@@ -337,6 +342,7 @@ private:
         });
   }
 
+private:
   template <class Tag> void run_kernel(Tag) {
     using TagPolicy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>;
     const TagPolicy policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
@@ -398,6 +404,8 @@ private:
     }
   }
 
+  // Public for nvcc: see inject().
+public:
   double kinetic_sum(bool weighted) const {
     auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
     auto px = state_.px, py = state_.py, pz = state_.pz;
@@ -464,6 +472,7 @@ private:
     }
   }
 
+private:
   template <class V> static V to_device(const std::string &name, const std::vector<double> &h) {
     V d(name, h.size());
     auto m = Kokkos::create_mirror_view(d);
