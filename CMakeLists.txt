@@ -24,7 +24,8 @@ add_library(dlm_host STATIC
   src/springs.cpp
   src/medium.cpp
   src/stiffness.cpp
-  src/certificate.cpp)
+  src/certificate.cpp
+  src/reference.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen)
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
@@ -49,6 +50,27 @@ target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextr
 if(DLM_NATIVE AND NOT Kokkos_ENABLE_CUDA)
   target_compile_options(dlm_host PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-march=native -mno-avx512f>)
 endif()
+# CUDA: nvcc_wrapper compiles every .cpp as CUDA. Eigen is only used on the
+# host, so keep it from annotating itself __host__ __device__ (which floods
+# the build with nvcc warnings from inside Eigen). Sources without Kokkos go
+# straight to the host compiler (marked --host-only, run by the launcher
+# cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
+# (src/scene.cpp).
+set(DLM_HOST_ONLY_SOURCES src/lattice.cpp src/springs.cpp src/medium.cpp src/stiffness.cpp
+  src/certificate.cpp src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp)
+set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
+  tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp)
+set(DLM_NVCC_WRAPPER OFF)
+if(Kokkos_ENABLE_CUDA)
+  target_compile_definitions(dlm_host PUBLIC EIGEN_NO_CUDA)
+  if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+    set(DLM_NVCC_WRAPPER ON)
+    set_source_files_properties(${DLM_HOST_ONLY_SOURCES} PROPERTIES COMPILE_OPTIONS --host-only)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${PROJECT_SOURCE_DIR}/cmake/nvcc-host-only.sh)
+    set_target_properties(dlm_host dlm_engine PROPERTIES
+      CXX_COMPILER_LAUNCHER ${CMAKE_CXX_COMPILER_LAUNCHER})
+  endif()
+endif()
 
 add_executable(dlm src/main.cpp)
 target_link_libraries(dlm PRIVATE dlm_engine CLI11::CLI11)
@@ -57,6 +79,10 @@ target_compile_options(dlm PRIVATE -Wall -Wextra)
 if(DLM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(DLM_NVCC_WRAPPER AND NOT CMAKE_VERSION VERSION_LESS 3.18)
+    set_source_files_properties(${DLM_HOST_ONLY_TESTS} TARGET_DIRECTORY dlm_tests
+      PROPERTIES COMPILE_OPTIONS --host-only)
+  endif()
 endif()
 
 add_executable(dlm_bench perf/bench.cpp)

@@ -319,17 +319,16 @@ public:
     return out;
   }
 
-private:
+  // nvcc rejects an extended __host__ __device__ lambda (KOKKOS_LAMBDA) inside
+  // a private or protected member function, or one whose signature names a
+  // private type, so the members below that launch lambdas (and SourceDev)
+  // are public. They are implementation details of step(), energy() and
+  // friends, not part of the interface.
   struct SourceDev {
     Kokkos::View<int *, Mem> site;
     Kokkos::View<Scalar *[3], Mem> w;
   };
 
-  // nvcc rejects an extended __host__ __device__ lambda (KOKKOS_LAMBDA) inside
-  // a private or protected member function, so the members below that launch
-  // lambdas are public. They are implementation details of step(), energy()
-  // and friends, not part of the interface.
-public:
   void inject(const SourceDev &s, Scalar amp) {
     auto site = s.site;
     auto w = s.w;

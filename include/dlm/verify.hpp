@@ -1,0 +1,114 @@
+// Verification runs shared by tests/ and perf/: a point force in a
+// homogeneous isotropic medium against the Stokes solution.
+#pragma once
+
+#include "dlm/certificate.hpp"
+#include "dlm/engine.hpp"
+#include "dlm/reference.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+namespace dlm {
+
+struct StokesCase {
+  double vp = 3000, vs = 1700, rho = 2400;
+  double ppw = 10;            // spacings per S wavelength at the Ricker's f0
+  double spacing = 10;        // a, m
+  double offset_wavelengths = 1.5; // receiver distance in S wavelengths
+  double dt_fraction = 0.5;
+  int absorbing = 20;
+};
+
+struct StokesResult {
+  double f0 = 0, dt = 0;
+  int points = 0;
+  long steps = 0;
+  double wall_s = 0;      // time stepping only
+  double per_step_s = 0;
+  double misfit = 0;      // relative L2 over all receivers and significant components
+  std::vector<double> receiver_misfit;
+};
+
+// Receivers sit on sites at about offset_wavelengths along [100], [110],
+// [111] and [201]; the force is vertical (z) at a site.
+template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase &c) {
+  const double a = c.spacing, f0 = c.vs / (c.ppw * a), t0 = 1.2 / f0;
+  const double R = c.offset_wavelengths * c.ppw * a;
+  const double t_end = R / c.vs + t0 + 1.5 / f0;
+  // Half-width: receivers, one P wavelength, the absorbing layer.
+  const int half = int(std::ceil(R / a + c.vp / (f0 * a) + c.absorbing)) + 1;
+  const int n = 2 * half + 2;
+  const Medium med = isotropic(c.vp, c.vs, c.rho);
+  const StiffnessInversion inv(a);
+  const auto cert = certify(med, inv, inv.solve(med));
+  StokesResult res;
+  res.f0 = f0;
+  res.points = n;
+  res.dt = c.dt_fraction * cert.dt_max;
+  EngineOptions opt;
+  opt.dt = res.dt;
+  opt.absorbing = {c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing};
+  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, c.absorbing, c.vp, a);
+  Engine<Scalar, Space> eng(uniform_site_medium(med, a, {n, n, n}), opt);
+  const std::array<int, 3> s0{half, half, half};
+  const double F = 1e10;
+  eng.add_source({SiteForce{s0, {0.0, 0.0, F}}});
+  // Receivers on sites (even offset parity) nearest to R along each direction.
+  std::vector<std::array<int, 3>> offs;
+  for (const auto &d : std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
+    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    std::array<int, 3> o;
+    for (int q = 0; q < 3; ++q)
+      o[q] = int(std::lround(R / a * d[q] / norm));
+    if ((o[0] + o[1] + o[2]) % 2)
+      o[0] += 1;
+    offs.push_back(o);
+  }
+  std::vector<std::vector<SiteWeight>> rw;
+  for (const auto &o : offs)
+    rw.push_back({SiteWeight{{s0[0] + o[0], s0[1] + o[1], s0[2] + o[2]}, 1.0}});
+  res.steps = long(std::ceil(t_end / res.dt));
+  eng.set_receivers(rw, int(res.steps) + 1);
+  const auto start = std::chrono::steady_clock::now();
+  for (long s = 0; s <= res.steps; ++s) {
+    eng.record(int(s));
+    if (s < res.steps)
+      eng.step({ricker(s * res.dt, f0, t0)});
+  }
+  Space().fence();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.per_step_s = res.wall_s / res.steps;
+  const auto rec = eng.recorded();
+  auto force = [&](double t) { return F * ricker(t, f0, t0); };
+  double num = 0, den = 0;
+  for (std::size_t r = 0; r < offs.size(); ++r) {
+    const std::array<double, 3> x{offs[r][0] * a, offs[r][1] * a, offs[r][2] * a};
+    std::vector<std::array<double, 3>> ref(res.steps + 1);
+    double comp_energy[3] = {0, 0, 0};
+    for (long s = 0; s <= res.steps; ++s) {
+      ref[s] = stokes_point_force(x, {0, 0, 1}, c.vp, c.vs, c.rho, force, s * res.dt);
+      for (int q = 0; q < 3; ++q)
+        comp_energy[q] += ref[s][q] * ref[s][q];
+    }
+    const double emax = std::max({comp_energy[0], comp_energy[1], comp_energy[2]});
+    double rn = 0, rd = 0;
+    for (int q = 0; q < 3; ++q) {
+      if (comp_energy[q] < 1e-6 * emax)
+        continue; // a component that vanishes by symmetry
+      for (long s = 0; s <= res.steps; ++s) {
+        const double d = rec(3 * r + q, s) - ref[s][q];
+        rn += d * d;
+        rd += ref[s][q] * ref[s][q];
+      }
+    }
+    res.receiver_misfit.push_back(std::sqrt(rn / rd));
+    num += rn;
+    den += rd;
+  }
+  res.misfit = std::sqrt(num / den);
+  return res;
+}
+
+} // namespace dlm

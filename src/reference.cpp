@@ -1,0 +1,35 @@
+#include "dlm/reference.hpp"
+
+#include <cmath>
+
+namespace dlm {
+
+std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
+                                         const std::array<double, 3> &n, double vp, double vs,
+                                         double rho, const std::function<double(double)> &force,
+                                         double t, int samples) {
+  const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+  const double g[3] = {x[0] / r, x[1] / r, x[2] / r};
+  // Near-field integral by Simpson's rule (samples even).
+  const int ns = samples + (samples % 2);
+  const double a = r / vp, b = r / vs, h = (b - a) / ns;
+  double near = 0.0;
+  for (int q = 0; q <= ns; ++q) {
+    const double tau = a + q * h;
+    const double w = (q == 0 || q == ns) ? 1.0 : (q % 2 ? 4.0 : 2.0);
+    near += w * tau * force(t - tau);
+  }
+  near *= h / 3.0;
+  const double fp = force(t - r / vp), fs = force(t - r / vs);
+  std::array<double, 3> u{0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double gg = g[i] * g[j], d = i == j ? 1.0 : 0.0;
+      const double Gij = (3 * gg - d) * near / (r * r * r) + gg * fp / (vp * vp * r) -
+                         (gg - d) * fs / (vs * vs * r);
+      u[i] += Gij * n[j] / (4 * M_PI * rho);
+    }
+  return u;
+}
+
+} // namespace dlm
