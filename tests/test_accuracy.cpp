@@ -12,17 +12,17 @@ TEST_CASE("the Stokes reference satisfies its own far-field limits", "[accuracy]
   // Far away along the force, only the P term survives: u_z = F(t - r/vp)/(4 pi rho vp^2 r)
   // plus a near-field part that decays as 1/r^2 relative to it.
   auto F = [](double t) { return t > 0 ? std::sin(40 * t) * std::exp(-20 * t) : 0.0; };
-  const double vp = 3000, vs = 1700, rho = 2400, r = 3e5;
+  const double vp = 3000, vs = 1700, rho = 2400, r = 3e6;
   for (double t : {r / vp + 0.02, r / vp + 0.05}) {
     const auto u = stokes_point_force({0, 0, r}, {0, 0, 1}, vp, vs, rho, F, t, 200000);
     const double far = F(t - r / vp) / (4 * M_PI * rho * vp * vp * r);
-    CHECK(u[2] / far == Approx(1.0).epsilon(1e-3));
+    CHECK(u[2] / far == Approx(1.0).epsilon(5e-4)); // near field ~ 1/(k r)
     CHECK(std::abs(u[0]) < 1e-12 * std::abs(far));
   }
   // Broadside, only S: u_z = F(t - r/vs) / (4 pi rho vs^2 r).
   const double t = r / vs + 0.03;
   const auto u = stokes_point_force({r, 0, 0}, {0, 0, 1}, vp, vs, rho, F, t, 200000);
-  CHECK(u[2] == Approx(F(t - r / vs) / (4 * M_PI * rho * vs * vs * r)).epsilon(1e-3));
+  CHECK(u[2] / (F(t - r / vs) / (4 * M_PI * rho * vs * vs * r)) == Approx(1.0).epsilon(5e-4));
 }
 
 TEST_CASE("point-force seismograms converge to Stokes at second order", "[accuracy]") {

@@ -206,8 +206,8 @@ TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence"
 TEST_CASE("absorbing layer strength scan", "[.][boundary-scan]") {
   std::printf("%9s %9s %5s %12s %12s %12s\n", "thickness", "strength", "ppw", "R", "R_window",
               "E_ratio");
-  for (int T : {10, 15, 20, 25, 30})
-    for (double s : {5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 40.0, 50.0, 60.0, 80.0})
+  for (int T : {20, 25, 30})
+    for (double s : {12.5, 14.0, 16.0, 17.5})
       for (double ppw : {5.0, 10.0, 20.0}) {
         const Reflection r = normal_incidence<Kokkos::DefaultHostExecutionSpace>(s, T, ppw);
         std::printf("%9d %9.1f %5.0f %12.3e %12.3e %12.3e\n", T, s, ppw, r.R, r.R_window,
