@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <ostream>
 
@@ -555,7 +556,44 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 
 } // namespace
 
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  while (in >> key >> kb) {
+    if (key == "MemAvailable:")
+      return kb * 1024.0;
+    in.ignore(256, '\n');
+  }
+  return INFINITY; // unknown: do not refuse
+}
+
+double estimated_bytes(const Scene &scene) {
+  const FccLayout L(scene.grid.points[0], scene.grid.points[1], scene.grid.points[2]);
+  const double np = double(L.padded_size());
+  const int scalar = scene.precision == "double" ? 8 : 4;
+  // Device: two time levels + energy scratch (3 + 3 + 3 scalars) and the medium;
+  // host: the medium in double while it is built (worst case: 21 + 1 per site).
+  double per = 9.0 * scalar + 8.0;
+  if (scene.model && scene.model->mode == "isotropic")
+    per += 22.0 * scalar + 8.0 * 23;
+  else if (scene.model || scene.representation == "full")
+    per += 22.0 * scalar + 8.0 * 23;
+  else
+    per += 1.0 + 8.0;
+  return per * np;
+}
+
 RunResult run_scene(const Scene &scene, std::ostream &log) {
+  {
+    const double need = estimated_bytes(scene), have = available_memory_bytes();
+    if (need > 0.8 * have)
+      throw InputError(fmt::format(
+          "grid.points: [{}, {}, {}] needs about {:.1f} GiB; allowed: at most 80 % of the {:.1f} GiB "
+          "of memory available (use a larger grid.spacing or a smaller extent)",
+          scene.grid.points[0], scene.grid.points[1], scene.grid.points[2], need / 1073741824.0,
+          have / 1073741824.0));
+  }
   if (scene.model && !scene.regions.empty())
     log << "note: [model] is given, so the [[medium]] regions are ignored\n";
   const SceneMedium sm = build_scene_medium(scene);

@@ -33,3 +33,6 @@ if(DLM_PYTHON)
   add_test(NAME cli_medium_json COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_medium_json.py
     $<TARGET_FILE:dlm>)
 endif()
+add_test(NAME kill9_leaves_no_complete_file
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>
+    ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)

@@ -165,3 +165,13 @@ TEST_CASE("model files: scaled medium runs, bad files are refused", "[run]") {
                       Catch::Contains("model.file") && Catch::Contains("nan") &&
                           Catch::Contains("> 0"));
 }
+
+TEST_CASE("a scene too large for memory is refused before allocating", "[run]") {
+  const fs::path out = temp_dir("huge");
+  std::ostringstream log;
+  const Scene s = parse_scene(base_scene(out, kIso), "huge", {"grid.points=[20000, 20000, 20000]"});
+  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("grid.points") &&
+                                             Catch::Contains("GiB") &&
+                                             Catch::Contains("available"));
+  CHECK_FALSE(fs::exists(out / "t.h5"));
+}
