@@ -13,6 +13,9 @@
 #include <ostream>
 
 namespace dlm {
+
+static_assert(kDefaultAbsorbingThickness == 30, "keep AbsorbingSpec::thickness in scene.hpp equal");
+
 namespace {
 
 bool inside(const RegionSpec &r, const std::array<double, 3> &x) {

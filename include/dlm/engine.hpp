@@ -70,8 +70,8 @@ inline std::size_t halo_source(const FccLayout &L, const std::array<bool, 3> &pe
 // Absorbing layers: eta(d) = eta_max (d / T)^2 over T sites, with
 // eta_max = strength * v_max / (T a). The default strength is measured by
 // tests/test_boundary.cpp (normal-incidence reflection below 1 %).
-inline constexpr int kDefaultAbsorbingThickness = 20;
-inline constexpr double kDefaultAbsorbingStrength = 25.0;
+inline constexpr int kDefaultAbsorbingThickness = 30;
+inline constexpr double kDefaultAbsorbingStrength = 15.0;
 inline double absorbing_eta_max(double strength, int thickness, double v_max, double a) {
   return strength * v_max / (thickness * a);
 }

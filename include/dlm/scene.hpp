@@ -68,7 +68,7 @@ struct SourceSpec {
 struct AbsorbingSpec {
   // faces in the order x-, x+, y-, y+, z- (top), z+ (bottom)
   std::array<bool, 6> faces{true, true, true, true, true, true};
-  int thickness = 20;     // sites
+  int thickness = 30;     // sites; = kDefaultAbsorbingThickness (engine.hpp), checked in run.cpp
   double strength = 0.0;  // 0: default; dimensionless eta_max * L / v_max
 };
 
