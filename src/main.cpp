@@ -26,7 +26,7 @@ int main(int argc, char **argv) {
 
   std::string scene_path;
   std::vector<std::string> overrides;
-  auto *run = app.add_subcommand("run", "run a scene (TOML); see docs/scene.md");
+  auto *run = app.add_subcommand("run", "run a scene (TOML); keys: README.md, Scene file reference");
   run->add_option("scene", scene_path, "scene file")->required();
   run->add_option("--set", overrides, "override a scene key: --set time.duration=0.1");
 

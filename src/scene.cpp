@@ -1,4 +1,4 @@
-// Scene parsing and validation (schema: docs/scene.md).
+// Scene parsing and validation (schema: README.md, "Scene file reference").
 //
 // Every table's keys are checked against the keys allowed in its context
 // before any value is read, so a misspelt key is reported as such (with the

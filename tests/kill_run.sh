@@ -10,7 +10,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 OMP_NUM_THREADS=1 "$dlm" run "$scene" --set output.folder=\"k\" --set output.prefix=\"killed\" \
-  --set time.duration=5.0 >run.log 2>&1 &
+  --set time.duration=2000.0 >run.log 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
   [[ -f k/killed.h5.partial ]] && break

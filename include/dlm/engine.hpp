@@ -355,7 +355,15 @@ private:
       k.px = ox;
       k.py = oy;
       k.pz = oz;
-      Kokkos::parallel_for("dlm::stencil_step", policy, k);
+      if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+        using RowTag =
+            std::conditional_t<std::is_same<Tag, StepTag>::value, RowStepTag, RowAccelTag>;
+        Kokkos::parallel_for("dlm::stencil_rows",
+                             Kokkos::RangePolicy<Space, RowTag>(0, L_.nx * L_.ny),
+                             StencilRowKernel<Scalar, Space>{k});
+      } else {
+        Kokkos::parallel_for("dlm::stencil_sites", policy, k);
+      }
       return;
     }
     SpringStep<Scalar, Space> k = springs_;

@@ -240,11 +240,16 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
         const Scalar c0 = E.s[2][0], c1 = E.s[2][1], c2 = E.s[2][2];
         const Scalar r0 = E.s[E.role][0], r1 = E.s[E.role][1], r2 = E.s[E.role][2];
         const int g = E.group;
+        // Base pointers make every access contiguous in q (vectorisable).
+        const Scalar *x0 = ux + t0 + o0, *y0 = uy + t0 + o0, *z0 = uz + t0 + o0;
+        const Scalar *x1 = ux + t0 + o1, *y1 = uy + t0 + o1, *z1 = uz + t0 + o1;
+        const Scalar *x2 = ux + t0 + o2, *y2 = uy + t0 + o2, *z2 = uz + t0 + o2;
         if (E.sites == 2) {
+#pragma omp simd
           for (int q = 0; q < nb; ++q) {
             const int t = t0 + q;
-            const Scalar delta = a0 * ux[t + o0] + a1 * uy[t + o0] + a2 * uz[t + o0] +
-                                 b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1];
+            const Scalar delta = a0 * x0[q] + a1 * y0[q] + a2 * z0[q] + b0 * x1[q] + b1 * y1[q] +
+                                 b2 * z1[q];
             Scalar cd = coef.bond(g, t + o0, t + o1) * delta;
             if (Masked)
               cd *= Scalar(present[t + o0] & present[t + o1]);
@@ -253,11 +258,11 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
             fz[q] -= cd * r2;
           }
         } else {
+#pragma omp simd
           for (int q = 0; q < nb; ++q) {
             const int t = t0 + q;
-            const Scalar delta = a0 * ux[t + o0] + a1 * uy[t + o0] + a2 * uz[t + o0] +
-                                 b0 * ux[t + o1] + b1 * uy[t + o1] + b2 * uz[t + o1] +
-                                 c0 * ux[t + o2] + c1 * uy[t + o2] + c2 * uz[t + o2];
+            const Scalar delta = a0 * x0[q] + a1 * y0[q] + a2 * z0[q] + b0 * x1[q] + b1 * y1[q] +
+                                 b2 * z1[q] + c0 * x2[q] + c1 * y2[q] + c2 * z2[q];
             Scalar cd = coef.angle(g, t + o0) * delta;
             if (Masked)
               cd *= Scalar(present[t + o0] & present[t + o1] & present[t + o2]);
@@ -328,6 +333,60 @@ template <class Scalar, class Space> struct StencilKernel {
     px(t) = ax;
     py(t) = ay;
     pz(t) = az;
+  }
+};
+
+// Host variant of StencilKernel: one row per work item, the 18 blocks in the
+// outer loop and the row's sites in the inner, vectorised loop.
+template <class Scalar, class Space> struct StencilRowKernel {
+  StencilKernel<Scalar, Space> k;
+  static constexpr int kBlock = 128;
+
+  void operator()(RowStepTag, int r) const {
+    k.damping.g.extent(0) ? row<true, true>(r) : row<true, false>(r);
+  }
+  void operator()(RowAccelTag, int r) const { row<false, false>(r); }
+
+  template <bool Step, bool Damped> void row(int r) const {
+    const FccLayout &L = k.L;
+    const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
+    const int M = L.nz / 2, base = L.index(i, j, 1);
+    const Scalar *ux = k.ux.data(), *uy = k.uy.data(), *uz = k.uz.data();
+    const Scalar *damp = k.damping.g.data();
+    Scalar *px = k.px.data(), *py = k.py.data(), *pz = k.pz.data();
+    for (int m0 = 0; m0 < M; m0 += kBlock) {
+      const int nb = M - m0 < kBlock ? M - m0 : kBlock;
+      const int t0 = base + m0;
+      Scalar fx[kBlock] = {}, fy[kBlock] = {}, fz[kBlock] = {};
+      const Scalar *x0 = ux + t0, *y0 = uy + t0, *z0 = uz + t0;
+      for (int n = 0; n < kStencilCount; ++n) {
+        const int o = k.off[p][n];
+        const Scalar *xn = x0 + o, *yn = y0 + o, *zn = z0 + o;
+        const Scalar K0 = k.K[n][0], K1 = k.K[n][1], K2 = k.K[n][2], K3 = k.K[n][3],
+                     K4 = k.K[n][4], K5 = k.K[n][5], K6 = k.K[n][6], K7 = k.K[n][7],
+                     K8 = k.K[n][8];
+#pragma omp simd
+        for (int q = 0; q < nb; ++q) {
+          const Scalar dx = xn[q] - x0[q], dy = yn[q] - y0[q], dz = zn[q] - z0[q];
+          fx[q] -= K0 * dx + K1 * dy + K2 * dz;
+          fy[q] -= K3 * dx + K4 * dy + K5 * dz;
+          fz[q] -= K6 * dx + K7 * dy + K8 * dz;
+        }
+      }
+      for (int q = 0; q < nb; ++q) {
+        const int t = t0 + q;
+        if (Step) {
+          const Scalar gd = Damped ? damp[t] : Scalar(0), inv = Scalar(1) / (Scalar(1) + gd);
+          px[t] = (Scalar(2) * ux[t] - (Scalar(1) - gd) * px[t] + k.dt2 * fx[q]) * inv;
+          py[t] = (Scalar(2) * uy[t] - (Scalar(1) - gd) * py[t] + k.dt2 * fy[q]) * inv;
+          pz[t] = (Scalar(2) * uz[t] - (Scalar(1) - gd) * pz[t] + k.dt2 * fz[q]) * inv;
+        } else {
+          px[t] = fx[q];
+          py[t] = fy[q];
+          pz[t] = fz[q];
+        }
+      }
+    }
   }
 };
 

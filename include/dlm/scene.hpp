@@ -2,7 +2,7 @@
 //
 // Plain host data in SI units; no Kokkos. Parsing (src/scene.cpp) checks
 // every key and value and throws InputError with one message naming the key,
-// the value and the allowed range. Every key is documented in docs/scene.md.
+// the value and the allowed range. Every key is documented in README.md ("Scene file reference").
 // Coordinates: x, y, z in metres from the grid origin; z is depth (positive
 // down), so the "top" face is z = origin_z.
 #pragma once
