@@ -88,3 +88,7 @@ endif()
 add_executable(dlm_bench perf/bench.cpp)
 target_link_libraries(dlm_bench PRIVATE dlm_engine)
 target_compile_options(dlm_bench PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+add_executable(dlm_accuracy perf/accuracy.cpp)
+target_link_libraries(dlm_accuracy PRIVATE dlm_engine)
+target_compile_options(dlm_accuracy PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
