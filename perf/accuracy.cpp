@@ -2,7 +2,9 @@
 // point force in an isotropic medium, at several spacings, float and double,
 // with the wall time of the time stepping: the data for the speed-accuracy
 // chart in perf/RESULTS.md.
-//   dlm_accuracy [--ppw 5,10,20,40] [--csv FILE]
+//   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--csv FILE]
+// The geometry scales with the S wavelength (receivers 1.5 wavelengths away),
+// so only points per wavelength = vs / (f0 a) matter for the misfit.
 #include "dlm/verify.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -19,16 +21,19 @@ using namespace dlm;
 int main(int argc, char **argv) {
   setenv("OMP_PROC_BIND", "false", 0);
   Kokkos::ScopeGuard guard(argc, argv);
-  std::vector<double> ppws{5, 10, 20, 40};
+  std::vector<double> spacings{10, 5, 2.5};
+  double f0 = 20.0;
   std::string csv;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--ppw") {
-      ppws.clear();
+    if (a == "--spacings") {
+      spacings.clear();
       std::stringstream ss(argv[++i]);
       std::string tok;
       while (std::getline(ss, tok, ','))
-        ppws.push_back(std::stod(tok));
+        spacings.push_back(std::stod(tok));
+    } else if (a == "--f0") {
+      f0 = std::stod(argv[++i]);
     } else if (a == "--csv") {
       csv = argv[++i];
     }
@@ -40,10 +45,11 @@ int main(int argc, char **argv) {
            "predicted_qs_phase_error,predicted_qp_phase_error\n";
   }
   const Medium iso = isotropic(3000, 1700, 2400);
-  for (double ppw : ppws) {
+  for (double a : spacings) {
     StokesCase c;
-    c.ppw = ppw;
-    c.spacing = 10.0;
+    c.spacing = a;
+    c.ppw = c.vs / (f0 * a);
+    const double ppw = c.ppw;
     // Lattice theory beside the measurement: mean phase-velocity error at
     // this many points per S wavelength (qS) and per P wavelength (qP: 1.76x more).
     const StiffnessInversion inv(c.spacing);

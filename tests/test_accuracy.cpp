@@ -28,15 +28,15 @@ TEST_CASE("the Stokes reference satisfies its own far-field limits", "[accuracy]
 TEST_CASE("point-force seismograms converge to Stokes at second order", "[accuracy]") {
   StokesCase c;
   c.spacing = 10;
-  c.ppw = 5;
+  c.ppw = 8;
   const auto coarse = stokes_misfit<double, Kokkos::DefaultExecutionSpace>(c);
-  c.ppw = 10;
+  c.ppw = 16;
   const auto fine = stokes_misfit<double, Kokkos::DefaultExecutionSpace>(c);
-  INFO("misfit at 5 ppw " << coarse.misfit << ", at 10 ppw " << fine.misfit);
-  // At 10 points per S wavelength the lattice's phase error (-1.4 % qS mean,
-  // -2.5 % qP) accumulates to ~0.2-0.3 rad over 1.5 wavelengths: the misfit
-  // is dispersion, and it must shrink like a^2.
-  CHECK(fine.misfit < 0.35);
-  CHECK(coarse.misfit / fine.misfit > 3.0);
-  CHECK(coarse.misfit / fine.misfit < 5.0);
+  INFO("misfit at 8 ppw " << coarse.misfit << ", at 16 ppw " << fine.misfit);
+  // The misfit is the lattice's dispersion (phase error -2.5 % qS mean at 8
+  // points per S wavelength, accumulated over 1.5 wavelengths and the pulse's
+  // higher frequencies); halving the spacing must divide it by about 4.
+  CHECK(fine.misfit < 0.12);
+  CHECK(coarse.misfit / fine.misfit > 3.5);
+  CHECK(coarse.misfit / fine.misfit < 6.0);
 }

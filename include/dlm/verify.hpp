@@ -37,8 +37,10 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   const double a = c.spacing, f0 = c.vs / (c.ppw * a), t0 = 1.2 / f0;
   const double R = c.offset_wavelengths * c.ppw * a;
   const double t_end = R / c.vs + t0 + 1.5 / f0;
-  // Half-width: receivers, one P wavelength, the absorbing layer.
-  const int half = int(std::ceil(R / a + c.vp / (f0 * a) + c.absorbing)) + 1;
+  // Half-width: far enough that nothing reflected from the boundary reaches a
+  // receiver before t_end (source -> layer -> receiver at vp), so the misfit
+  // measures the lattice and not the absorbing layer.
+  const int half = int(std::ceil(0.5 * (c.vp * t_end + R) / a)) + c.absorbing + 2;
   const int n = 2 * half + 2;
   const Medium med = isotropic(c.vp, c.vs, c.rho);
   const StiffnessInversion inv(a);
