@@ -43,7 +43,7 @@ for scalar in ("float", "double"):
     prev = None
     for r in sel:
         slope = "" if prev is None else f"{math.log(prev['misfit'] / r['misfit']) / math.log(r['ppw'] / prev['ppw']):.2f}"
-        lines.append(f"| {scalar} | {r['ppw']:.0f} | {r['spacing_m']:.0f} | {r['f0_hz']:.2f} | {r['steps']:.0f} | "
+        lines.append(f"| {scalar} | {r['ppw']:.1f} | {r['spacing_m']:.1f} | {r['f0_hz']:.2f} | {r['steps']:.0f} | "
                      f"{r['per_step_s']:.4f} | {r['wall_s']:.2f} | {r['misfit']:.4f} | {slope} | "
                      f"{100 * r['predicted_qs_phase_error']:.2f} % / {100 * r['predicted_qp_phase_error']:.2f} % |")
         prev = r

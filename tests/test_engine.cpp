@@ -1,6 +1,7 @@
 // The engine's kernels against theory: plane waves, energy, effective C,
 // heterogeneous invariances, absorbing layers, backends.
 #include "execspaces.hpp"
+#include "host_state.hpp"
 
 #include "dlm/certificate.hpp"
 #include "dlm/engine.hpp"
@@ -11,42 +12,10 @@
 #include <random>
 
 using namespace dlm;
+using dlm::test::for_sites;
+using dlm::test::HostState;
 
 namespace {
-
-// Host view of every interior site: (i, j, k) and its padded index.
-template <class F> void for_sites(const FccLayout &L, F &&f) {
-  for (int i = 0; i < L.nx; ++i)
-    for (int j = 0; j < L.ny; ++j)
-      for (int m = 1; m <= L.nz / 2; ++m)
-        f(i, j, FccLayout::k_of(i, j, m), L.index(i, j, m));
-}
-
-template <class Scalar, class Space> struct HostState {
-  using Mirror = typename Kokkos::View<Scalar *, Kokkos::LayoutRight,
-                                       typename Space::memory_space>::HostMirror;
-  Mirror ux, uy, uz, px, py, pz;
-  explicit HostState(State<Scalar, Space> &s)
-      : ux(Kokkos::create_mirror_view(s.ux)), uy(Kokkos::create_mirror_view(s.uy)),
-        uz(Kokkos::create_mirror_view(s.uz)), px(Kokkos::create_mirror_view(s.px)),
-        py(Kokkos::create_mirror_view(s.py)), pz(Kokkos::create_mirror_view(s.pz)) {}
-  void push(State<Scalar, Space> &s) {
-    Kokkos::deep_copy(s.ux, ux);
-    Kokkos::deep_copy(s.uy, uy);
-    Kokkos::deep_copy(s.uz, uz);
-    Kokkos::deep_copy(s.px, px);
-    Kokkos::deep_copy(s.py, py);
-    Kokkos::deep_copy(s.pz, pz);
-  }
-  void pull(State<Scalar, Space> &s) {
-    Kokkos::deep_copy(ux, s.ux);
-    Kokkos::deep_copy(uy, s.uy);
-    Kokkos::deep_copy(uz, s.uz);
-    Kokkos::deep_copy(px, s.px);
-    Kokkos::deep_copy(py, s.py);
-    Kokkos::deep_copy(pz, s.pz);
-  }
-};
 
 // A Full medium with random (not necessarily physical) coefficients per site.
 SiteMedium random_full_medium(double a, const std::array<int, 3> &n, unsigned seed) {

@@ -282,24 +282,11 @@ public:
     using P = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, EnergyTag>;
     const P policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
     double e = 0;
-    switch (rep_) {
-    case Representation::Uniform:
+    with_coef([&](const auto &coef) {
+      using Coef = std::decay_t<decltype(coef)>;
       Kokkos::parallel_reduce("dlm::spring_energy", policy,
-                              SpringKernel<Scalar, Space, UniformCoef<Scalar, Space>>{k, uniform_}, e);
-      break;
-    case Representation::Scaled:
-      Kokkos::parallel_reduce("dlm::spring_energy", policy,
-                              SpringKernel<Scalar, Space, ScaledCoef<Scalar, Space>>{k, scaled_}, e);
-      break;
-    case Representation::Indexed:
-      Kokkos::parallel_reduce("dlm::spring_energy", policy,
-                              SpringKernel<Scalar, Space, IndexedCoef<Scalar, Space>>{k, indexed_}, e);
-      break;
-    case Representation::Full:
-      Kokkos::parallel_reduce("dlm::spring_energy", policy,
-                              SpringKernel<Scalar, Space, FullCoef<Scalar, Space>>{k, full_}, e);
-      break;
-    }
+                              SpringKernel<Scalar, Space, Coef>{k, coef}, e);
+    });
     return e;
   }
 
@@ -373,19 +360,20 @@ private:
     k.px = ox;
     k.py = oy;
     k.pz = oz;
+    with_coef([&](const auto &coef) { launch_springs(Tag{}, k, coef); });
+  }
+
+  // Calls f with the coefficient policy of this medium's representation.
+  template <class F> void with_coef(F &&f) const {
     switch (rep_) {
     case Representation::Uniform:
-      launch_springs(Tag{}, k, uniform_);
-      break;
+      return f(uniform_);
     case Representation::Scaled:
-      launch_springs(Tag{}, k, scaled_);
-      break;
+      return f(scaled_);
     case Representation::Indexed:
-      launch_springs(Tag{}, k, indexed_);
-      break;
+      return f(indexed_);
     case Representation::Full:
-      launch_springs(Tag{}, k, full_);
-      break;
+      return f(full_);
     }
   }
 
