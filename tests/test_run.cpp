@@ -61,12 +61,14 @@ std::vector<float> read_floats(const std::string &file, const std::string &ds,
 }
 
 void write_model(const fs::path &file, const std::vector<hsize_t> &dims, double vp, double rho,
-                 bool with_nan = false) {
+                 bool with_nan = false, bool with_rho = true) {
   const hid_t f = H5Fcreate(file.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   hsize_t total = 1;
   for (auto x : dims)
     total *= x;
   for (auto [name, value] : {std::pair{"vp", vp}, {"rho", rho}}) {
+    if (!with_rho && std::string(name) == "rho")
+      continue;
     std::vector<double> v(total, value);
     if (with_nan && std::string(name) == "vp")
       v[total / 2] = NAN;
@@ -159,11 +161,20 @@ TEST_CASE("model files: scaled medium runs, bad files are refused", "[run]") {
   write_model(flat, {20, 400}, 3000.0, 2000.0);
   REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(flat), "model"), log),
                       Catch::Contains("model.file") && Catch::Contains("rank 2"));
+  const fs::path norho = out / "norho.h5";
+  write_model(norho, {20, 20, 20}, 3000.0, 2000.0, false, false);
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(norho), "model"), log),
+                      Catch::Contains("model.file") && Catch::Contains("no dataset 'rho'"));
   const fs::path nan = out / "nan.h5";
   write_model(nan, {20, 20, 20}, 3000.0, 2000.0, true);
   REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(nan), "model"), log),
                       Catch::Contains("model.file") && Catch::Contains("nan") &&
                           Catch::Contains("> 0"));
+  const fs::path neg = out / "neg.h5";
+  write_model(neg, {20, 20, 20}, -3000.0, 2000.0);
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(scene_with(neg), "model"), log),
+                      Catch::Contains("model.file") && Catch::Contains("-3000"));
+  CHECK_FALSE(fs::exists(out / "t.h5.partial"));
 }
 
 TEST_CASE("a scene too large for memory is refused before allocating", "[run]") {
