@@ -38,7 +38,8 @@ add_library(dlm_engine STATIC
   src/run.cpp
   src/cli_medium.cpp
   src/scene.cpp
-  src/output.cpp)
+  src/output.cpp
+  src/checkpoint.cpp)
 target_include_directories(dlm_engine PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_engine PUBLIC dlm_host Kokkos::kokkos Kokkos::kokkoskernels
   fmt::fmt HDF5::HDF5 tomlplusplus::tomlplusplus)
@@ -57,7 +58,8 @@ endif()
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
 # (src/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/lattice.cpp src/springs.cpp src/medium.cpp src/stiffness.cpp
-  src/certificate.cpp src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp)
+  src/certificate.cpp src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp
+  src/checkpoint.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp)
 set(DLM_NVCC_WRAPPER OFF)

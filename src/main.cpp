@@ -29,6 +29,9 @@ int main(int argc, char **argv) {
   auto *run = app.add_subcommand("run", "run a scene (TOML); keys: README.md, Scene file reference");
   run->add_option("scene", scene_path, "scene file")->required();
   run->add_option("--set", overrides, "override a scene key: --set time.duration=0.1");
+  std::string restart;
+  run->add_option("--restart", restart,
+                  "continue from a checkpoint (FOLDER/PREFIX.checkpoint.h5) of the same scene");
 
   try {
     app.parse(argc, argv);
@@ -42,7 +45,7 @@ int main(int argc, char **argv) {
     if (*run) {
       const dlm::Scene scene = dlm::load_scene(scene_path, overrides);
       Kokkos::ScopeGuard guard(argc, argv);
-      dlm::run_scene(scene, std::cout);
+      dlm::run_scene(scene, std::cout, restart);
       return 0;
     }
     if (*info) {
@@ -50,6 +53,9 @@ int main(int argc, char **argv) {
       std::cout << dlm::format_build_info(dlm::build_info());
       return 0;
     }
+  } catch (const dlm::Interrupted &e) {
+    std::cerr << "dlm: " << e.what() << "\n";
+    return e.status;
   } catch (const dlm::InputError &e) {
     std::cerr << "dlm: error: " << e.what() << "\n";
     return 2;

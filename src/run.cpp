@@ -1,6 +1,7 @@
 #include "dlm/run.hpp"
 
 #include "dlm/certificate.hpp"
+#include "dlm/checkpoint.hpp"
 #include "dlm/output.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +9,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <ostream>
@@ -342,6 +346,72 @@ template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int 
   return float(sum / n);
 }
 
+// SIGINT / SIGTERM during a run: the handler only records the signal; the
+// time loop checks it after each step.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+
+struct SignalGuard {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  SignalGuard() {
+    g_signal = 0;
+    old_int = std::signal(SIGINT, on_stop_signal);
+    old_term = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, old_int == SIG_ERR ? SIG_DFL : old_int);
+    std::signal(SIGTERM, old_term == SIG_ERR ? SIG_DFL : old_term);
+  }
+  SignalGuard(const SignalGuard &) = delete;
+  SignalGuard &operator=(const SignalGuard &) = delete;
+};
+
+// The numbers of a scene that a checkpoint must match to be continued, as
+// "name=value;" items (output folder, prefix and checkpoint keys may change).
+std::string scene_key(const Scene &scene, const SceneMedium &sm, double dt, long nsteps,
+                      int scalar_bytes) {
+  const GridSpec &g = scene.grid;
+  std::string k =
+      fmt::format("scalar={};representation={};points={};spacing={:.17g};origin={:.17g};"
+                  "periodic={};dt={:.17g};steps={};dt_max={:.17g};vp_max={:.17g};"
+                  "media={};free_surface={};",
+                  scalar_bytes, to_string(sm.sites.rep), fmt::join(g.points, ","), g.spacing,
+                  fmt::join(g.origin, ","), fmt::join(g.periodic, ","), dt, nsteps, sm.dt_max,
+                  sm.vp_max, sm.summary, scene.free_surface);
+  k += fmt::format("absorbing={},{:.17g},{};", scene.absorbing.thickness, scene.absorbing.strength,
+                   fmt::join(scene.absorbing.faces, ","));
+  for (std::size_t q = 0; q < scene.sources.size(); ++q) {
+    const SourceSpec &src = scene.sources[q];
+    k +=
+        fmt::format("source{}={:.17g},{:.17g},{},{:.17g},{:.17g};", q, fmt::join(src.position, ","),
+                    src.amplitude, int(src.wavelet), src.f0, src.t0.value_or(-1.0));
+  }
+  k += fmt::format("receivers={};receiver_every={};energy_every={};", scene.receivers.size(),
+                   scene.output.receiver_every, scene.output.energy_every);
+  for (std::size_t q = 0; q < scene.receivers.size(); ++q)
+    k += fmt::format("receiver{}={:.17g};", q, fmt::join(scene.receivers[q].position, ","));
+  k += fmt::format("snapshots={:.17g}|{}|{}|{:.17g}|{};", fmt::join(scene.snapshots.times, ","),
+                   fmt::join(scene.snapshots.planes, ","), fmt::join(scene.snapshots.fields, ","),
+                   fmt::join(scene.snapshots.through, ","), scene.snapshots.volume);
+  return k;
+}
+
+// The first item of two scene keys that differs, as "checkpoint X, scene Y".
+std::string key_difference(const std::string &a, const std::string &b) {
+  std::size_t p = 0;
+  while (p < a.size() && p < b.size()) {
+    const std::size_t ea = a.find(';', p), eb = b.find(';', p);
+    const std::string ia = a.substr(p, ea - p), ib = b.substr(p, eb - p);
+    if (ia != ib)
+      return "checkpoint " + ia + ", this scene " + ib;
+    if (ea == std::string::npos || eb == std::string::npos)
+      break;
+    p = ea + 1;
+  }
+  return "checkpoint " + a.substr(p) + ", this scene " + b.substr(p);
+}
+
 std::string eta(double s) {
   if (!std::isfinite(s))
     return "?";
@@ -351,7 +421,8 @@ std::string eta(double s) {
 }
 
 template <class Scalar>
-RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::ostream &log) {
+RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::ostream &log,
+                   const std::string &restart, long stop_after_step) {
   using Space = Kokkos::DefaultExecutionSpace;
   const GridSpec &g = scene.grid;
   const double a = g.spacing;
@@ -425,6 +496,15 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   for (std::size_t q = 0; q < scene.snapshots.times.size(); ++q)
     snap_at[std::lround(scene.snapshots.times[q] / dt)].push_back(int(q));
   int snap_index = 0;
+  std::vector<SnapshotRecord> taken; // kept for checkpoints
+  auto emit = [&](SnapshotRecord r) {
+    if (r.volume)
+      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c, r.values);
+    else
+      out.snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
+                         r.values);
+    taken.push_back(std::move(r));
+  };
   auto take_snapshot = [&](double t) {
     auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
     auto hy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
@@ -435,9 +515,14 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     for (const auto &f : scene.snapshots.fields)
       want_v = want_v || f[0] == 'v';
     if (want_v) {
-      vx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().px);
-      vy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().py);
-      vz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().pz);
+      // Always a copy: on host spaces a mirror view would alias the engine's
+      // previous level, and the differences below would overwrite it.
+      vx = decltype(hx)("vx", hx.extent(0));
+      vy = decltype(hx)("vy", hx.extent(0));
+      vz = decltype(hx)("vz", hx.extent(0));
+      Kokkos::deep_copy(vx, eng.state().px);
+      Kokkos::deep_copy(vy, eng.state().py);
+      Kokkos::deep_copy(vz, eng.state().pz);
       for (std::size_t q = 0; q < vx.extent(0); ++q) {
         vx(q) = (hx(q) - vx(q)) / Scalar(dt);
         vy(q) = (hy(q) - vy(q)) / Scalar(dt);
@@ -470,8 +555,16 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
             c[ax_b] = q;
             v[std::size_t(p) * g.points[ax_b] + q] = cubic_value(L, field(f), c[0], c[1], c[2]);
           }
-        out.snapshot_plane(plane, g.origin[n0] + c0 * a, f, snap_index, t, coords(ax_a),
-                           coords(ax_b), v);
+        SnapshotRecord r;
+        r.plane = plane;
+        r.through = g.origin[n0] + c0 * a;
+        r.field = f;
+        r.index = snap_index;
+        r.time = t;
+        r.coord_a = coords(ax_a);
+        r.coord_b = coords(ax_b);
+        r.values = std::move(v);
+        emit(std::move(r));
       }
     }
     if (scene.snapshots.volume)
@@ -481,7 +574,16 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
           for (int j = 0; j < L.ny; ++j)
             for (int k = 0; k < L.nz; ++k)
               v[(std::size_t(i) * L.ny + j) * L.nz + k] = cubic_value(L, field(f), i, j, k);
-        out.snapshot_volume(f, snap_index, t, coords(0), coords(1), coords(2), v);
+        SnapshotRecord r;
+        r.volume = true;
+        r.field = f;
+        r.index = snap_index;
+        r.time = t;
+        r.coord_a = coords(0);
+        r.coord_b = coords(1);
+        r.coord_c = coords(2);
+        r.values = std::move(v);
+        emit(std::move(r));
       }
     ++snap_index;
   };
@@ -494,7 +596,93 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   };
   double last_report = 0;
   const int energy_every = std::max(1, scene.output.energy_every);
-  for (long n = 0; n <= nsteps; ++n) {
+
+  // Checkpoints: the state arrays as raw bytes of Scalar, in a fixed order.
+  const std::string key = scene_key(scene, sm, dt, nsteps, int(sizeof(Scalar)));
+  const std::string ckpt_path =
+      (std::filesystem::path(scene.output.folder) / (scene.output.prefix + ".checkpoint.h5"))
+          .string();
+  auto fields = [&] {
+    auto &st = eng.state();
+    return std::array<typename Engine<Scalar, Space>::Field *, 6>{&st.ux, &st.uy, &st.uz,
+                                                                  &st.px, &st.py, &st.pz};
+  };
+  auto write_ckpt = [&](long n) {
+    Checkpoint c;
+    c.step = n;
+    c.scalar_bytes = int(sizeof(Scalar));
+    c.dims = {L.nx, L.ny, L.nz};
+    c.padded_size = (long long)L.padded_size();
+    c.snap_index = snap_index;
+    c.blowup_reference = check.reference;
+    c.scene_key = key;
+    c.scene = scene.path;
+    const auto f = fields();
+    for (int q = 0; q < 6; ++q) {
+      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), *f[q]);
+      const auto *b = reinterpret_cast<const unsigned char *>(h.data());
+      c.state[q].assign(b, b + h.extent(0) * sizeof(Scalar));
+    }
+    if (!rw.empty()) {
+      auto rec = eng.recorded();
+      c.rec_rows = (long long)rec.extent(0);
+      c.rec_cols = (long long)rec.extent(1);
+      const auto *b = reinterpret_cast<const unsigned char *>(rec.data());
+      c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
+    }
+    c.snapshots = taken;
+    write_checkpoint(ckpt_path, c);
+  };
+  long n_first = 0;
+  if (!restart.empty()) {
+    Checkpoint c = read_checkpoint(restart);
+    const std::string where = "restart: checkpoint '" + restart + "'";
+    if (c.scalar_bytes != int(sizeof(Scalar)))
+      throw InputError(fmt::format("{} holds {}-byte scalars; allowed: a checkpoint of this scene "
+                                   "at precision = \"{}\" ({}-byte scalars)",
+                                   where, c.scalar_bytes, sizeof(Scalar) == 4 ? "float" : "double",
+                                   sizeof(Scalar)));
+    if (c.dims != std::array<long long, 3>{L.nx, L.ny, L.nz} ||
+        c.padded_size != (long long)L.padded_size())
+      throw InputError(fmt::format("{} has grid points [{}]; allowed: a checkpoint of this scene "
+                                   "(grid points [{}, {}, {}])",
+                                   where, fmt::join(c.dims, ", "), L.nx, L.ny, L.nz));
+    if (c.scene_key != key)
+      throw InputError(where + " was written for a different scene (" + c.scene + ": " +
+                       key_difference(c.scene_key, key) +
+                       "); allowed: a checkpoint of the same scene (only output.folder, "
+                       "output.prefix and the checkpoint keys may change)");
+    if (c.step < 0 || c.step > nsteps)
+      throw InputError(
+          fmt::format("{} is at step {}; allowed: 0 .. {} steps", where, c.step, nsteps));
+    const std::size_t nr3 = 3 * rw.size();
+    if (std::size_t(c.rec_rows) != nr3 || (nr3 > 0 && c.rec_cols != samples))
+      throw InputError(fmt::format("{} holds receiver samples [{}][{}]; allowed: [{}][{}]", where,
+                                   c.rec_rows, c.rec_cols, nr3, samples));
+    const auto f = fields();
+    for (int q = 0; q < 6; ++q) {
+      auto h = Kokkos::create_mirror_view(*f[q]);
+      std::memcpy(h.data(), c.state[q].data(), c.state[q].size());
+      Kokkos::deep_copy(*f[q], h);
+    }
+    if (nr3 > 0) {
+      auto h = eng.recorded();
+      std::memcpy(h.data(), c.recorded.data(), c.recorded.size());
+      eng.set_recorded(h);
+    }
+    eng.set_step(c.step);
+    check.reference = c.blowup_reference;
+    for (auto &r : c.snapshots)
+      emit(std::move(r));
+    snap_index = c.snap_index;
+    n_first = c.step;
+    log << fmt::format("restart: from step {} (t = {:.4f} s) of {}\n", c.step, eng.time(), restart);
+  }
+  const SignalGuard signals;
+  const int ckpt_every = scene.output.checkpoint_every;
+  const double ckpt_s = 60.0 * scene.output.checkpoint_minutes;
+  double last_ckpt = 0;
+  for (long n = n_first; n <= nsteps; ++n) {
     const double t = n * dt;
     if (n % every == 0)
       eng.record(int(n / every));
@@ -512,12 +700,29 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     const double el = elapsed();
     if (el - last_report > 5.0 || n + 1 == nsteps) {
       last_report = el;
-      const double rate = (n + 1) / el;
+      const double rate = (n + 1 - n_first) / el;
       log << fmt::format("  step {}/{}  t = {:.4f} s  elapsed {}  ETA {}  ({:.2f} M particle "
                          "updates/s)\n",
                          n + 1, nsteps, eng.time(), eta(el), eta((nsteps - n - 1) / rate),
                          rate * L.sites() / 1e6);
       log.flush();
+    }
+    const long done = n + 1;
+    int sig = g_signal;
+    if (sig == 0 && stop_after_step >= 0 && done >= stop_after_step)
+      sig = SIGTERM;
+    if ((ckpt_every > 0 && done % ckpt_every == 0) || (ckpt_s > 0 && el - last_ckpt >= ckpt_s) ||
+        sig != 0) {
+      write_ckpt(done);
+      last_ckpt = el;
+      log << fmt::format("  checkpoint at step {}: {}\n", done, ckpt_path);
+    }
+    if (sig != 0) {
+      const std::string msg =
+          fmt::format("interrupted at step {}: checkpoint written to {}", done, ckpt_path);
+      log << msg << "\n";
+      log.flush();
+      throw Interrupted(msg, sig == SIGINT ? 130 : 143, done, ckpt_path);
     }
   }
   // Receivers: displacement, and velocity by centred differences.
@@ -587,7 +792,8 @@ double estimated_bytes(const Scene &scene) {
   return per * np;
 }
 
-RunResult run_scene(const Scene &scene, std::ostream &log) {
+RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,
+                    long stop_after_step) {
   {
     const double need = estimated_bytes(scene), have = available_memory_bytes();
     if (need > 0.8 * have)
@@ -612,8 +818,8 @@ RunResult run_scene(const Scene &scene, std::ostream &log) {
   log << fmt::format("dt = {:.6g} s ({:.3f} of the certified dt_max = {:.6g} s)\n", dt,
                      dt / sm.dt_max, sm.dt_max);
   if (scene.precision == "double")
-    return run_with<double>(scene, sm, dt, log);
-  return run_with<float>(scene, sm, dt, log);
+    return run_with<double>(scene, sm, dt, log, restart, stop_after_step);
+  return run_with<float>(scene, sm, dt, log, restart, stop_after_step);
 }
 
 } // namespace dlm

@@ -1092,7 +1092,8 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
   if (!ot)
     return;
   const Tab t(*ot, "output");
-  t.allow({"folder", "prefix", "velocity", "receiver_every", "energy_every"});
+  t.allow({"folder", "prefix", "velocity", "receiver_every", "energy_every", "checkpoint_every",
+           "checkpoint_minutes"});
   o.folder = t.string("folder").value_or(o.folder);
   if (o.folder.empty())
     throw InputError("output.folder: \"\"; allowed: a non-empty path");
@@ -1110,6 +1111,18 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
                          " steps; allowed: an integer >= 1");
       *dst = static_cast<int>(*v);
     }
+  }
+  if (auto v = t.integer("checkpoint_every")) {
+    if (*v < 0 || *v > 1000000000)
+      throw InputError(t.key("checkpoint_every") + ": " + std::to_string(*v) +
+                       " steps; allowed: an integer >= 0 (0: no checkpoints by step count)");
+    o.checkpoint_every = static_cast<int>(*v);
+  }
+  if (auto v = t.number("checkpoint_minutes")) {
+    if (!std::isfinite(*v) || *v < 0)
+      throw InputError(t.key("checkpoint_minutes") + ": " + num(*v) +
+                       " min; allowed: a number >= 0 (0: no checkpoints by wall time)");
+    o.checkpoint_minutes = *v;
   }
 }
 

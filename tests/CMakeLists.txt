@@ -12,7 +12,8 @@ add_executable(dlm_tests
   test_engine.cpp
   test_boundary.cpp
   test_run.cpp
-  test_accuracy.cpp)
+  test_accuracy.cpp
+  test_checkpoint.cpp)
 target_link_libraries(dlm_tests PRIVATE dlm_engine Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -35,4 +36,7 @@ if(DLM_PYTHON)
 endif()
 add_test(NAME kill9_leaves_no_complete_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>
+    ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
+add_test(NAME signal_writes_checkpoint
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal_restart.sh $<TARGET_FILE:dlm>
     ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)

@@ -108,6 +108,8 @@ public:
   const State<Scalar, Space> &state() const { return state_; }
   bool uses_stencil() const { return use_stencil_; }
   long step_index() const { return step_; }
+  // Sets the step counter (restart from a checkpoint: time() = n dt).
+  void set_step(long n) { step_ = n; }
   double time() const { return step_ * opt_.dt; }
   double dt() const { return opt_.dt; }
 
@@ -189,6 +191,14 @@ public:
   // Host copy [3 * receiver + component][sample].
   auto recorded() const {
     return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), record_);
+  }
+
+  // Uploads receiver samples (a host view shaped like recorded()), e.g. those
+  // of a checkpoint.
+  template <class HostView> void set_recorded(const HostView &h) {
+    if (h.extent(0) != record_.extent(0) || h.extent(1) != record_.extent(1))
+      throw std::invalid_argument("Engine::set_recorded: shape differs from set_receivers");
+    Kokkos::deep_copy(record_, h);
   }
 
   // --- time stepping -----------------------------------------------------

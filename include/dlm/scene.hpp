@@ -91,6 +91,8 @@ struct OutputSpec {
   bool velocity = true;    // receiver velocity series too
   int receiver_every = 1;  // record every N steps
   int energy_every = 100;  // energy check every N steps
+  int checkpoint_every = 0;        // write a checkpoint every N steps (0: never)
+  double checkpoint_minutes = 0.0; // and every this many minutes of wall time (0: never)
 };
 
 struct Scene {
