@@ -502,7 +502,8 @@ struct Geometry {
                          " m is outside the grid; allowed: " + grid_ranges());
   }
 
-  // Sources must not sit in an absorbing layer, where they would be damped.
+  // Sources and receivers must not sit in an absorbing layer: the motion there
+  // is damped, so a source would be weakened and a receiver would record less.
   void outside_layers(const std::string &key, const Arr3 &p) const {
     inside(key, p);
     Arr3 l{lo(0), lo(1), lo(2)}, h{hi(0), hi(1), hi(2)};
@@ -987,7 +988,7 @@ void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
     r.name =
         name_of(t, index_name("r", static_cast<long long>(i), singles.size()));
     r.position = t.vec3("position", "[x, y, z] in m");
-    geo.inside(t.key("position"), r.position);
+    geo.outside_layers(t.key("position"), r.position);
     s.receivers.push_back(r);
   }
   const auto lines = root.tables("receiver_line");
@@ -997,8 +998,8 @@ void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
     const std::string name = name_of(t, "line" + std::to_string(l));
     const Arr3 a = t.vec3("from", "[x, y, z] in m");
     const Arr3 b = t.vec3("to", "[x, y, z] in m");
-    geo.inside(t.key("from"), a);
-    geo.inside(t.key("to"), b);
+    geo.outside_layers(t.key("from"), a);
+    geo.outside_layers(t.key("to"), b);
     const auto count = t.integer("count");
     if (!count)
       t.missing("count", "an integer >= 2");
@@ -1039,7 +1040,7 @@ void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
         r.name = index_name(index_name(name, i, n[0]), j, n[1]);
         for (int k = 0; k < 3; ++k)
           r.position[k] = o[k] + i * sa[k] + j * sb[k];
-        geo.inside(t.key("origin") + " + " + std::to_string(i) + "*step_a + " +
+        geo.outside_layers(t.key("origin") + " + " + std::to_string(i) + "*step_a + " +
                        std::to_string(j) + "*step_b",
                    r.position);
         s.receivers.push_back(r);

@@ -182,8 +182,7 @@ receiver_every = 2
 
   CHECK(s.free_surface);
   // y is periodic and z- is the free surface: neither absorbs.
-  CHECK(s.absorbing.faces ==
-        std::array<bool, 6>{true, true, false, false, false, true});
+  CHECK(s.absorbing.faces == std::array<bool, 6>{true, true, false, false, false, true});
   CHECK(s.absorbing.thickness == 10);
   CHECK(s.absorbing.strength == 2.5);
 
@@ -211,8 +210,7 @@ receiver_every = 2
 
 TEST_CASE("defaults of the minimal scene", "[scene]") {
   const Scene s = parse(kBase);
-  CHECK(s.absorbing.faces ==
-        std::array<bool, 6>{true, true, true, true, true, true});
+  CHECK(s.absorbing.faces == std::array<bool, 6>{true, true, true, true, true, true});
   CHECK_FALSE(s.free_surface);
   CHECK_FALSE(s.time.dt);
   CHECK(s.sources[0].direction == std::array<double, 3>{0, 0, 1});
@@ -221,16 +219,13 @@ TEST_CASE("defaults of the minimal scene", "[scene]") {
   CHECK(s.output.prefix == "test");
   // Free surface alone drops z- from the default absorbing faces.
   const Scene fs = parse(kBase + "free_surface = true\n");
-  CHECK(fs.absorbing.faces ==
-        std::array<bool, 6>{true, true, true, true, false, true});
+  CHECK(fs.absorbing.faces == std::array<bool, 6>{true, true, true, true, false, true});
 }
 
-TEST_CASE("overrides from --set replace and add values before validation",
-          "[scene]") {
+TEST_CASE("overrides from --set replace and add values before validation", "[scene]") {
   const Scene s =
-      parse(kBase, {"time.duration=0.05", "grid.spacing=10", "source.0.f0=15",
-                    "source[0].t0 = 0.1", "output.folder=\"x y\"",
-                    "output.prefix=bare", "grid.points=[20, 30, 40]",
+      parse(kBase, {"time.duration=0.05", "grid.spacing=10", "source.0.f0=15", "source[0].t0 = 0.1",
+                    "output.folder=\"x y\"", "output.prefix=bare", "grid.points=[20, 30, 40]",
                     "medium[0].vs=1500", "snapshots.times=[0.01]"});
   CHECK(s.time.duration == 0.05);
   CHECK(s.grid.spacing == 10.0);
@@ -243,22 +238,18 @@ TEST_CASE("overrides from --set replace and add values before validation",
   CHECK(s.regions[0].medium.C(3, 3) == Approx(2400.0 * 1500.0 * 1500.0));
   CHECK(s.snapshots.times == std::vector<double>{0.01});
   // A single element of an inline array.
-  CHECK(parse(kBase, {"source.0.position.2=150"}).sources[0].position[2] ==
-        150.0);
+  CHECK(parse(kBase, {"source.0.position.2=150"}).sources[0].position[2] == 150.0);
 }
 
 TEST_CASE("bad --set overrides name the key and the override", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(kBase, {"time.durration=0.1"}),
-      Contains("time.durration: unknown key; did you mean time.duration?") &&
-          Contains("--set 'time.durration=0.1'"));
+  REQUIRE_THROWS_WITH(parse(kBase, {"time.durration=0.1"}),
+                      Contains("time.durration: unknown key; did you mean time.duration?") &&
+                          Contains("--set 'time.durration=0.1'"));
   REQUIRE_THROWS_WITH(parse(kBase, {"source.0.f00=15"}),
-                      Contains("source[0].f00") &&
-                          Contains("did you mean source[0].f0?"));
+                      Contains("source[0].f00") && Contains("did you mean source[0].f0?"));
   REQUIRE_THROWS_WITH(parse(kBase, {"sorce.0.f0=15"}),
                       Contains("sorce: unknown key; did you mean source?"));
-  REQUIRE_THROWS_WITH(parse(kBase, {"time.duration"}),
-                      Contains("--set 'time.duration'"));
+  REQUIRE_THROWS_WITH(parse(kBase, {"time.duration"}), Contains("--set 'time.duration'"));
   REQUIRE_THROWS_WITH(parse(kBase, {"source.3.f0=15"}),
                       Contains("source[3]") && Contains("1 elements"));
   REQUIRE_THROWS_WITH(parse(kBase, {"time.duration=-1"}),
@@ -267,49 +258,38 @@ TEST_CASE("bad --set overrides name the key and the override", "[scene]") {
 
 TEST_CASE("malformed TOML gives the line and column", "[scene]") {
   REQUIRE_THROWS_WITH(parse("[grid]\nspacing = = 5\n"),
-                      Contains("test.toml:2:") && Contains("malformed TOML") &&
-                          Contains("line 2"));
+                      Contains("test.toml:2:") && Contains("malformed TOML") && Contains("line 2"));
 }
 
 TEST_CASE("unknown keys suggest the nearest valid key", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(edit("spacing = 5.0", "spacng = 5.0")),
-      Contains("grid.spacng: unknown key; did you mean grid.spacing?"));
+  REQUIRE_THROWS_WITH(parse(edit("spacing = 5.0", "spacng = 5.0")),
+                      Contains("grid.spacng: unknown key; did you mean grid.spacing?"));
   REQUIRE_THROWS_WITH(parse(edit("[grid]", "[gird]")),
                       Contains("gird: unknown key; did you mean grid?"));
   REQUIRE_THROWS_WITH(parse(edit("vs = 1730.0", "vs0 = 1730.0")),
-                      Contains("medium[0].vs0: not used with") &&
-                          Contains("type = \"isotropic\""));
-  REQUIRE_THROWS_WITH(
-      parse(edit("vs = 1730.0", "vss = 1730.0")),
-      Contains("medium[0].vss: unknown key; did you mean medium[0].vs?"));
-  REQUIRE_THROWS_WITH(
-      parse(kBase + "zzzzzzzz = 1\n"),
-      Contains("boundary.zzzzzzzz: unknown key; allowed keys: free_surface"));
+                      Contains("medium[0].vs0: not used with") && Contains("type = \"isotropic\""));
+  REQUIRE_THROWS_WITH(parse(edit("vs = 1730.0", "vss = 1730.0")),
+                      Contains("medium[0].vss: unknown key; did you mean medium[0].vs?"));
+  REQUIRE_THROWS_WITH(parse(kBase + "zzzzzzzz = 1\n"),
+                      Contains("boundary.zzzzzzzz: unknown key; allowed keys: free_surface"));
 }
 
 TEST_CASE("missing required keys", "[scene]") {
-  REQUIRE_THROWS_WITH(parse(edit("spacing = 5.0", "")),
-                      Contains("grid.spacing: missing"));
-  REQUIRE_THROWS_WITH(parse(edit("duration = 0.1", "")),
-                      Contains("time.duration: missing"));
+  REQUIRE_THROWS_WITH(parse(edit("spacing = 5.0", "")), Contains("grid.spacing: missing"));
+  REQUIRE_THROWS_WITH(parse(edit("duration = 0.1", "")), Contains("time.duration: missing"));
   REQUIRE_THROWS_WITH(parse(edit("position = [100.0, 100.0, 100.0]", "")),
                       Contains("source[0].position: missing"));
   REQUIRE_THROWS_WITH(parse(edit("points = [40, 40, 40]", "")),
-                      Contains("grid.extent: missing") &&
-                          Contains("grid.points"));
+                      Contains("grid.extent: missing") && Contains("grid.points"));
 }
 
 TEST_CASE("wrong types", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(edit("spacing = 5.0", "spacing = \"five\"")),
-      Contains("grid.spacing: \"five\" is a string; allowed: a number"));
-  REQUIRE_THROWS_WITH(
-      parse(edit("points = [40, 40, 40]", "points = [40, 40.5, 40]")),
-      Contains("grid.points: [40, 40.5, 40]") && Contains("3 integers"));
+  REQUIRE_THROWS_WITH(parse(edit("spacing = 5.0", "spacing = \"five\"")),
+                      Contains("grid.spacing: \"five\" is a string; allowed: a number"));
+  REQUIRE_THROWS_WITH(parse(edit("points = [40, 40, 40]", "points = [40, 40.5, 40]")),
+                      Contains("grid.points: [40, 40.5, 40]") && Contains("3 integers"));
   REQUIRE_THROWS_WITH(parse(edit("[[source]]", "[source]")),
-                      Contains("source: is a single table") &&
-                          Contains("[[source]]"));
+                      Contains("source: is a single table") && Contains("[[source]]"));
 }
 
 TEST_CASE("non-positive or non-finite spacing, dt and duration", "[scene]") {
@@ -317,26 +297,21 @@ TEST_CASE("non-positive or non-finite spacing, dt and duration", "[scene]") {
                       Contains("grid.spacing: 0 m; allowed: finite and > 0"));
   REQUIRE_THROWS_WITH(parse(edit("spacing = 5.0", "spacing = inf")),
                       Contains("grid.spacing: inf m"));
-  REQUIRE_THROWS_WITH(
-      parse(edit("duration = 0.1", "duration = -0.1")),
-      Contains("time.duration: -0.1 s; allowed: finite and > 0"));
+  REQUIRE_THROWS_WITH(parse(edit("duration = 0.1", "duration = -0.1")),
+                      Contains("time.duration: -0.1 s; allowed: finite and > 0"));
   REQUIRE_THROWS_WITH(parse(edit("duration = 0.1", "duration = 0.1\ndt = nan")),
                       Contains("time.dt: nan s"));
-  REQUIRE_THROWS_WITH(
-      parse(edit("duration = 0.1", "duration = 0.1\ndt_fraction = 1.5")),
-      Contains("time.dt_fraction: 1.5; allowed: in (0, 1]"));
-  REQUIRE_THROWS_WITH(
-      parse(edit("points = [40, 40, 40]", "points = [40, 41, 40]")),
-      Contains("grid.points: [40, 41, 40]") && Contains("even"));
+  REQUIRE_THROWS_WITH(parse(edit("duration = 0.1", "duration = 0.1\ndt_fraction = 1.5")),
+                      Contains("time.dt_fraction: 1.5; allowed: in (0, 1]"));
+  REQUIRE_THROWS_WITH(parse(edit("points = [40, 40, 40]", "points = [40, 41, 40]")),
+                      Contains("grid.points: [40, 41, 40]") && Contains("even"));
 }
 
 TEST_CASE("medium errors carry the key path", "[scene]") {
-  REQUIRE_THROWS_WITH(parse(edit("vs = 1730.0", "vs = 3500.0")),
-                      Contains("medium[0]: vs: 3500"));
-  REQUIRE_THROWS_WITH(
-      parse(edit("type = \"isotropic\"", "type = \"isotropc\"")),
-      Contains("medium[0].type: \"isotropc\" is not allowed") &&
-          Contains("\"isotropic\", \"vti\", \"igel1995\", \"voigt\""));
+  REQUIRE_THROWS_WITH(parse(edit("vs = 1730.0", "vs = 3500.0")), Contains("medium[0]: vs: 3500"));
+  REQUIRE_THROWS_WITH(parse(edit("type = \"isotropic\"", "type = \"isotropc\"")),
+                      Contains("medium[0].type: \"isotropc\" is not allowed") &&
+                          Contains("\"isotropic\", \"vti\", \"igel1995\", \"voigt\""));
   const std::string voigt = R"(
 [[medium]]
 type = "voigt"
@@ -345,19 +320,16 @@ C = [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0],
      [0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, -1]]
 unit = "GPa"
 )";
-  REQUIRE_THROWS_WITH(parse(kBase + voigt),
-                      Contains("medium[1]: C is not positive definite"));
-  REQUIRE_THROWS_WITH(
-      parse(kBase + "[[medium]]\nregion = \"box\"\n"
-                    "min = [0, 0, 0]\nmax = [0, 10, 10]\n"
-                    "type = \"isotropic\"\nvp = 3000\nvs = 1000\n"
-                    "rho = 2000\n"),
-      Contains("medium[1].min: [0, 0, 0]") && Contains("min < max"));
+  REQUIRE_THROWS_WITH(parse(kBase + voigt), Contains("medium[1]: C is not positive definite"));
+  REQUIRE_THROWS_WITH(parse(kBase + "[[medium]]\nregion = \"box\"\n"
+                                    "min = [0, 0, 0]\nmax = [0, 10, 10]\n"
+                                    "type = \"isotropic\"\nvp = 3000\nvs = 1000\n"
+                                    "rho = 2000\n"),
+                      Contains("medium[1].min: [0, 0, 0]") && Contains("min < max"));
   // A box alone leaves most of the grid without a medium.
   REQUIRE_THROWS_WITH(
-      parse(edit("type = \"isotropic\"",
-                 "region = \"box\"\nmin = [0, 0, 0]\nmax = [50, 50, 50]\n"
-                 "type = \"isotropic\"")),
+      parse(edit("type = \"isotropic\"", "region = \"box\"\nmin = [0, 0, 0]\nmax = [50, 50, 50]\n"
+                                         "type = \"isotropic\"")),
       Contains("medium: the regions leave part of the grid without a medium"));
 }
 
@@ -389,84 +361,72 @@ f0 = 20.0
 [boundary]
 thickness = 5
 )";
-  REQUIRE_THROWS_WITH(parse(nomedium),
-                      Contains("medium: missing") && Contains("[model]"));
+  REQUIRE_THROWS_WITH(parse(nomedium), Contains("medium: missing") && Contains("[model]"));
   std::string nosource = kBase;
   nosource.erase(nosource.find("[[source]]"),
                  nosource.find("[boundary]") - nosource.find("[[source]]"));
   REQUIRE_THROWS_WITH(parse(nosource), Contains("source: missing"));
 }
 
-TEST_CASE("sources and receivers outside the grid or in an absorbing layer",
-          "[scene]") {
+TEST_CASE("sources and receivers outside the grid or in an absorbing layer", "[scene]") {
   // points 40 at a = 5: x in [0, 195]; 5 layer sites = 25 m.
+  REQUIRE_THROWS_WITH(parse(edit("[100.0, 100.0, 100.0]", "[1200.0, 0.0, 0.0]")),
+                      Contains("source[0].position: [1200, 0, 0] m is outside the grid") &&
+                          Contains("x in [0, 195]"));
+  REQUIRE_THROWS_WITH(parse(edit("[100.0, 100.0, 100.0]", "[10.0, 100.0, 100.0]")),
+                      Contains("source[0].position: [10, 100, 100] m is inside the absorbing "
+                               "layer on face x-") &&
+                          Contains("x in [25, 170]"));
+  REQUIRE_THROWS_WITH(parse(kBase + "[[receiver]]\nname = \"r\"\nposition = [0.0, 0.0, -1.0]\n"),
+                      Contains("receiver[0].position: [0, 0, -1] m is outside the grid"));
   REQUIRE_THROWS_WITH(
-      parse(edit("[100.0, 100.0, 100.0]", "[1200.0, 0.0, 0.0]")),
-      Contains("source[0].position: [1200, 0, 0] m is outside the grid") &&
-          Contains("x in [0, 195]"));
+      parse(kBase + "[[receiver_line]]\nfrom = [50.0, 50.0, 50.0]\nto = [300.0, 50.0, 50.0]\n"
+                    "count = 3\n"),
+      Contains("receiver_line[0].to: [300, 50, 50] m is outside the grid"));
   REQUIRE_THROWS_WITH(
-      parse(edit("[100.0, 100.0, 100.0]", "[10.0, 100.0, 100.0]")),
-      Contains("source[0].position: [10, 100, 100] m is inside the absorbing "
-               "layer on face x-") &&
-          Contains("x in [25, 170]"));
-  REQUIRE_THROWS_WITH(
-      parse(kBase +
-            "[[receiver]]\nname = \"r\"\nposition = [0.0, 0.0, -1.0]\n"),
-      Contains("receiver[0].position: [0, 0, -1] m is outside the grid"));
-  REQUIRE_THROWS_WITH(
-      parse(
-          kBase +
-          "[[receiver_line]]\nfrom = [0.0, 0.0, 0.0]\nto = [300.0, 0.0, 0.0]\n"
-          "count = 3\n"),
-      Contains("receiver_line[0].to: [300, 0, 0] m is outside the grid"));
-  REQUIRE_THROWS_WITH(
-      parse(
-          kBase +
-          "[[receiver_line]]\nfrom = [0.0, 0.0, 0.0]\nto = [100.0, 0.0, 0.0]\n"
-          "count = 1\n"),
+      parse(kBase + "[[receiver_line]]\nfrom = [50.0, 50.0, 50.0]\nto = [100.0, 50.0, 50.0]\n"
+                    "count = 1\n"),
       Contains("receiver_line[0].count: 1; allowed"));
+  REQUIRE_THROWS_WITH(parse(kBase + "[[receiver]]\nname = \"a\"\nposition = [50.0, 50.0, 50.0]\n"
+                                    "[[receiver]]\nname = \"a\"\nposition = [55.0, 50.0, 50.0]\n"),
+                      Contains("\"a\" is used twice"));
+}
+
+TEST_CASE("a receiver inside an absorbing layer is refused", "[scene]") {
   REQUIRE_THROWS_WITH(
-      parse(kBase + "[[receiver]]\nname = \"a\"\nposition = [0.0, 0.0, 0.0]\n"
-                    "[[receiver]]\nname = \"a\"\nposition = [5.0, 0.0, 0.0]\n"),
-      Contains("\"a\" is used twice"));
+      parse(kBase + "[[receiver]]\nname = \"edge\"\nposition = [5.0, 100.0, 100.0]\n"),
+      Contains("receiver[0].position: [5, 100, 100] m is inside the absorbing "
+               "layer"));
 }
 
 TEST_CASE("absorbing layers thicker than the grid", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(edit("thickness = 5", "thickness = 20")),
-      Contains("boundary.thickness: 20 sites; allowed: at most 19"));
-  REQUIRE_THROWS_WITH(parse(edit("thickness = 5",
-                                 "thickness = 5\nabsorbing = [\"x-\", \"q\"]")),
+  REQUIRE_THROWS_WITH(parse(edit("thickness = 5", "thickness = 20")),
+                      Contains("boundary.thickness: 20 sites; allowed: at most 19"));
+  REQUIRE_THROWS_WITH(parse(edit("thickness = 5", "thickness = 5\nabsorbing = [\"x-\", \"q\"]")),
                       Contains("boundary.absorbing: \"q\" is not allowed") &&
                           Contains("\"x-\", \"x+\""));
   REQUIRE_THROWS_WITH(
-      parse(edit(
-          "thickness = 5",
-          "thickness = 5\nfree_surface = true\nabsorbing = [\"z-\", \"z+\"]")),
+      parse(edit("thickness = 5",
+                 "thickness = 5\nfree_surface = true\nabsorbing = [\"z-\", \"z+\"]")),
       Contains("boundary.absorbing: \"z-\" with boundary.free_surface = true"));
 }
 
 TEST_CASE("snapshot times outside [0, duration]", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(kBase + "[snapshots]\ntimes = [0.05, 0.5]\n"),
-      Contains("snapshots.times[1]: 0.5 s; allowed: in [0, 0.1]"));
-  REQUIRE_THROWS_WITH(
-      parse(kBase + "[snapshots]\ntimes = [0.05]\nplanes = [\"xx\"]\n"),
-      Contains("snapshots.planes: \"xx\" is not allowed") &&
-          Contains("\"xy\", \"xz\", \"yz\""));
+  REQUIRE_THROWS_WITH(parse(kBase + "[snapshots]\ntimes = [0.05, 0.5]\n"),
+                      Contains("snapshots.times[1]: 0.5 s; allowed: in [0, 0.1]"));
+  REQUIRE_THROWS_WITH(parse(kBase + "[snapshots]\ntimes = [0.05]\nplanes = [\"xx\"]\n"),
+                      Contains("snapshots.planes: \"xx\" is not allowed") &&
+                          Contains("\"xy\", \"xz\", \"yz\""));
 }
 
 TEST_CASE("unknown enum strings list the allowed values", "[scene]") {
-  REQUIRE_THROWS_WITH(
-      parse(kBase + "[lattice]\nprecision = \"half\"\n"),
-      Contains("lattice.precision: \"half\" is not allowed; allowed: "
-               "\"float\", \"double\""));
-  REQUIRE_THROWS_WITH(
-      parse(edit("f0 = 20.0", "f0 = 20.0\nwavelet = \"gabor\"")),
-      Contains("source[0].wavelet: \"gabor\"") && Contains("\"ricker\""));
-  REQUIRE_THROWS_WITH(
-      parse(edit("f0 = 20.0", "f0 = 20.0\ndirection = [0, 0, 0]")),
-      Contains("source[0].direction: [0, 0, 0]; allowed: a non-zero vector"));
+  REQUIRE_THROWS_WITH(parse(kBase + "[lattice]\nprecision = \"half\"\n"),
+                      Contains("lattice.precision: \"half\" is not allowed; allowed: "
+                               "\"float\", \"double\""));
+  REQUIRE_THROWS_WITH(parse(edit("f0 = 20.0", "f0 = 20.0\nwavelet = \"gabor\"")),
+                      Contains("source[0].wavelet: \"gabor\"") && Contains("\"ricker\""));
+  REQUIRE_THROWS_WITH(parse(edit("f0 = 20.0", "f0 = 20.0\ndirection = [0, 0, 0]")),
+                      Contains("source[0].direction: [0, 0, 0]; allowed: a non-zero vector"));
   REQUIRE_THROWS_WITH(parse(edit("f0 = 20.0", "f0 = -3.0")),
                       Contains("source[0].f0: -3 Hz; allowed: finite and > 0"));
 }
@@ -475,23 +435,18 @@ TEST_CASE("wavelet and model files", "[scene]") {
   const fs::path dir = temp_dir();
   write(dir / "bad.txt", "0.0 0.0\n0.001 1.0\n0.001 0.5\n");
   const std::string wav =
-      edit("f0 = 20.0",
-           "wavelet = \"file\"\nfile = \"" + (dir / "bad.txt").string() + "\"");
-  REQUIRE_THROWS_WITH(parse(wav), Contains("source[0].file") &&
-                                      Contains("line 3") &&
+      edit("f0 = 20.0", "wavelet = \"file\"\nfile = \"" + (dir / "bad.txt").string() + "\"");
+  REQUIRE_THROWS_WITH(parse(wav), Contains("source[0].file") && Contains("line 3") &&
                                       Contains("strictly increasing"));
   const std::string missing =
-      edit("f0 = 20.0", "wavelet = \"file\"\nfile = \"" +
-                            (dir / "nope.txt").string() + "\"");
-  REQUIRE_THROWS_WITH(parse(missing),
-                      Contains("source[0].file") && Contains("nope.txt"));
+      edit("f0 = 20.0", "wavelet = \"file\"\nfile = \"" + (dir / "nope.txt").string() + "\"");
+  REQUIRE_THROWS_WITH(parse(missing), Contains("source[0].file") && Contains("nope.txt"));
 
-  const std::string model = "[model]\nfile = \"" + (dir / "model.h5").string() +
-                            "\"\nmode = \"isotropic\"\n";
+  const std::string model =
+      "[model]\nfile = \"" + (dir / "model.h5").string() + "\"\nmode = \"isotropic\"\n";
   fs::remove(dir / "model.h5");
-  REQUIRE_THROWS_WITH(parse(kBase + model), Contains("model.file") &&
-                                                Contains("model.h5") &&
-                                                Contains("not readable"));
+  REQUIRE_THROWS_WITH(parse(kBase + model),
+                      Contains("model.file") && Contains("model.h5") && Contains("not readable"));
   write(dir / "model.h5", "not really hdf5; the parser does not open it\n");
   const Scene s = parse(kBase + model);
   REQUIRE(s.model);
@@ -500,20 +455,18 @@ TEST_CASE("wavelet and model files", "[scene]") {
 
   // A scene file: relative paths resolve against the scene's folder.
   write(dir / "ok.txt", "0 0\n0.001 1\n");
-  write(dir / "scene.toml",
-        edit("f0 = 20.0", "wavelet = \"file\"\nfile = \"ok.txt\""));
+  write(dir / "scene.toml", edit("f0 = 20.0", "wavelet = \"file\"\nfile = \"ok.txt\""));
   const Scene f = load_scene((dir / "scene.toml").string());
   CHECK(f.sources[0].file_v == std::vector<double>{0.0, 1.0});
   CHECK(f.output.prefix == "scene");
 }
 
 TEST_CASE("generated model with a scaled base medium", "[scene]") {
-  const std::string text =
-      edit("[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\n"
-           "rho = 2400.0\n",
-           "[model]\ngenerate = \"thrust_fold\"\nvp_range = [2000.0, "
-           "5000.0]\nbase = { type = \"igel1995\", vp = 3000.0, rho = "
-           "2000.0, order = \"paper\" }\n");
+  const std::string text = edit("[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\n"
+                                "rho = 2400.0\n",
+                                "[model]\ngenerate = \"thrust_fold\"\nvp_range = [2000.0, "
+                                "5000.0]\nbase = { type = \"igel1995\", vp = 3000.0, rho = "
+                                "2000.0, order = \"paper\" }\n");
   const Scene s = parse(text);
   REQUIRE(s.model);
   CHECK(s.model->generate == "thrust_fold");
@@ -523,9 +476,8 @@ TEST_CASE("generated model with a scaled base medium", "[scene]") {
   CHECK(s.regions.empty());
   std::string bad = text;
   bad.replace(bad.find("vp = 3000.0, rho"), 2, "vq");
-  REQUIRE_THROWS_WITH(parse(bad),
-                      Contains("model.base.vq: unknown key; did you mean "
-                               "model.base.vp?"));
+  REQUIRE_THROWS_WITH(parse(bad), Contains("model.base.vq: unknown key; did you mean "
+                                           "model.base.vp?"));
 }
 
 TEST_CASE("the example scenes in inputs/ parse", "[scene]") {
@@ -533,8 +485,7 @@ TEST_CASE("the example scenes in inputs/ parse", "[scene]") {
   const fs::path dir = fs::path(DLM_SOURCE_DIR) / "inputs";
 #else
   // No DLM_SOURCE_DIR from the build: this file's own location.
-  const fs::path dir =
-      fs::path(__FILE__).parent_path().parent_path() / "inputs";
+  const fs::path dir = fs::path(__FILE__).parent_path().parent_path() / "inputs";
 #endif
   if (!fs::exists(dir)) {
     WARN("no inputs/ folder at " << dir << "; skipped");
