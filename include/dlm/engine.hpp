@@ -346,12 +346,7 @@ private:
     Field ox = accel ? ax_ : state_.px, oy = accel ? ay_ : state_.py, oz = accel ? az_ : state_.pz;
     if (use_stencil_) {
       StencilKernel<Scalar, Space> k = stencil_;
-      k.ux = state_.ux;
-      k.uy = state_.uy;
-      k.uz = state_.uz;
-      k.px = ox;
-      k.py = oy;
-      k.pz = oz;
+      bind_fields(k, ox, oy, oz);
       if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
         using RowTag =
             std::conditional_t<std::is_same<Tag, StepTag>::value, RowStepTag, RowAccelTag>;
@@ -364,13 +359,18 @@ private:
       return;
     }
     SpringStep<Scalar, Space> k = springs_;
+    bind_fields(k, ox, oy, oz);
+    with_coef([&](const auto &coef) { launch_springs(Tag{}, k, coef); });
+  }
+
+  // Points a kernel at the current state (input) and at its output arrays.
+  template <class K> void bind_fields(K &k, Field ox, Field oy, Field oz) const {
     k.ux = state_.ux;
     k.uy = state_.uy;
     k.uz = state_.uz;
     k.px = ox;
     k.py = oy;
     k.pz = oz;
-    with_coef([&](const auto &coef) { launch_springs(Tag{}, k, coef); });
   }
 
   // Calls f with the coefficient policy of this medium's representation.
