@@ -4,6 +4,8 @@
 
 #include "dlm/state.hpp"
 
+#include <random>
+
 namespace dlm::test {
 
 template <class F> void for_sites(const FccLayout &L, F &&f) {
@@ -31,6 +33,16 @@ template <class Scalar, class Space> struct HostState {
     Kokkos::deep_copy(s.px, px);
     Kokkos::deep_copy(s.py, py);
     Kokkos::deep_copy(s.pz, pz);
+  }
+  // Random displacements (normal, scaled by amp) at rest: u(t - dt) = u(t).
+  void random_at_rest(const FccLayout &L, unsigned seed, double amp) {
+    std::mt19937 gen(seed);
+    std::normal_distribution<double> nd;
+    for_sites(L, [&](int, int, int, int s) {
+      ux(s) = px(s) = amp * nd(gen);
+      uy(s) = py(s) = amp * nd(gen);
+      uz(s) = pz(s) = amp * nd(gen);
+    });
   }
   void pull(State<Scalar, Space> &s) {
     Kokkos::deep_copy(ux, s.ux);

@@ -349,13 +349,7 @@ TEMPLATE_LIST_TEST_CASE("free surface keeps the energy bounded", "[boundary]",
     Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
     REQUIRE_FALSE(eng.uses_stencil()); // the truncated lattice needs the spring gather
     HostState<double, TEST_EXECSPACE> h(eng.state());
-    std::mt19937 gen(5);
-    std::normal_distribution<double> nd;
-    for_sites(eng.layout(), [&](int, int, int, int s) {
-      h.ux(s) = h.px(s) = 1e-3 * nd(gen);
-      h.uy(s) = h.py(s) = 1e-3 * nd(gen);
-      h.uz(s) = h.pz(s) = 1e-3 * nd(gen);
-    });
+    h.random_at_rest(eng.layout(), 5, 1e-3);
     h.push(eng.state());
     const double e0 = eng.energy().total();
     REQUIRE(e0 > 0);

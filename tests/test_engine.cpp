@@ -110,13 +110,7 @@ TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at
     opt.periodic = {true, true, true};
     Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
     HostState<double, TEST_EXECSPACE> h(eng.state());
-    std::mt19937 gen(1);
-    std::normal_distribution<double> nd;
-    for_sites(eng.layout(), [&](int, int, int, int s) {
-      h.ux(s) = h.px(s) = 1e-3 * nd(gen);
-      h.uy(s) = h.py(s) = 1e-3 * nd(gen);
-      h.uz(s) = h.pz(s) = 1e-3 * nd(gen);
-    });
+    h.random_at_rest(eng.layout(), 1, 1e-3);
     h.push(eng.state());
     BlowUpCheck check;
     const double e0 = eng.energy().total();
