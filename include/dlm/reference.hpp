@@ -16,4 +16,29 @@ std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
                                          double rho, const std::function<double(double)> &force,
                                          double t, int samples = 400);
 
+// A force time function with its first and second time integrals
+// (once(t) = int_-inf^t F, twice(t) = int_-inf^t once), all in closed form.
+struct PulseIntegrals {
+  std::function<double(double)> f, once, twice;
+};
+
+// The Stokes solution with the P and the S waves driven by different time
+// functions: 4 pi rho u_i = n_j [ (3 g_i g_j - d_ij) / r^3 (P(t - r/vp) - S(t - r/vs))
+//   + g_i g_j p.f(t - r/vp) / (vp^2 r) - (g_i g_j - d_ij) s.f(t - r/vs) / (vs^2 r) ],
+// P = twice + (r/vp) once of the P pulse (S likewise): A&R 4.23 with its
+// near-field integral done by parts. With p = s it is A&R 4.23. A force
+// density spread as a Gaussian of width sigma radiates, beyond a few sigma,
+// exactly this with each wave's pulse smoothed by a Gaussian of width
+// sigma / v in time (see smoothed_ricker): the reference for spread sources.
+std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
+                                         const std::array<double, 3> &n, double vp, double vs,
+                                         double rho, const PulseIntegrals &p,
+                                         const PulseIntegrals &s, double t);
+
+// The Ricker wavelet of source.hpp convolved with a unit-area Gaussian of
+// standard deviation sigma_t (s): still a Ricker shape, wider and lower,
+// (s0/S)^3 (1 - u^2/S^2) exp(-u^2 / (2 S^2)), u = t - t0, S^2 = s0^2 + sigma_t^2,
+// s0 = 1 / (sqrt(2) pi f0). sigma_t = 0 gives ricker(t, f0, t0).
+PulseIntegrals smoothed_ricker(double f0, double t0, double sigma_t);
+
 } // namespace dlm
