@@ -1,10 +1,10 @@
-// dlm_accuracy: misfit against the Stokes solution (Aki & Richards 4.23) for a
-// point force in an isotropic medium, at several spacings, float and double,
-// with the wall time of the time stepping: the data for the speed-accuracy
-// chart in perf/RESULTS.md.
-//   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--csv FILE]
-// The geometry scales with the S wavelength (receivers 1.5 wavelengths away),
-// so only points per wavelength = vs / (f0 a) matter for the misfit.
+// dlm_accuracy: the data for the speed-accuracy chart in perf/RESULTS.md, at
+// several spacings, float and double, with the wall time of the time stepping:
+//   isotropic: a point force against the Stokes solution (A&R 4.23); the
+//     geometry scales with the S wavelength (receivers 1.5 wavelengths away);
+//   igel: a spread force in the paper's triclinic medium on a periodic box
+//     against the exact continuum mode sum of the same box (fixed geometry).
+//   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--media isotropic,igel] [--csv FILE]
 #include "dlm/verify.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -23,7 +23,7 @@ int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
   std::vector<double> spacings{10, 5, 2.5};
   double f0 = 20.0;
-  std::string csv;
+  std::string csv, media = "isotropic,igel";
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--spacings") {
@@ -34,6 +34,8 @@ int main(int argc, char **argv) {
         spacings.push_back(std::stod(tok));
     } else if (a == "--f0") {
       f0 = std::stod(argv[++i]);
+    } else if (a == "--media") {
+      media = argv[++i];
     } else if (a == "--csv") {
       csv = argv[++i];
     }
@@ -46,6 +48,8 @@ int main(int argc, char **argv) {
   }
   const Medium iso = isotropic(3000, 1700, 2400);
   for (double a : spacings) {
+    if (media.find("isotropic") == std::string::npos)
+      break;
     StokesCase c;
     c.spacing = a;
     c.ppw = c.vs / (f0 * a);
@@ -68,6 +72,42 @@ int main(int argc, char **argv) {
         out << "isotropic," << (prec ? "double" : "float") << "," << ppw << "," << c.spacing << ","
             << r.f0 << "," << r.points << "," << r.steps << "," << r.wall_s << "," << r.per_step_s
             << "," << r.misfit << "," << qs << "," << qp << "\n";
+    }
+  }
+  // The Igel medium (vp 3000 on C33, rho 2400): points per wavelength of the
+  // slowest qS direction (729 m/s); the mean qS2 speed is 1733 m/s.
+  const Medium igel = igel1995(3000, 2400, VoigtOrder::Standard);
+  for (double a : spacings) {
+    if (media.find("igel") == std::string::npos)
+      break;
+    ContinuumCase c;
+    c.medium = igel;
+    c.f0 = f0;
+    c.spacing = a;
+    const double ppw = min_qs_velocity(igel) / (f0 * a);
+    const StiffnessInversion inv(a);
+    const auto coef = inv.solve(igel);
+    // Lattice theory at f0: each wave type at its own mean wavelength.
+    double vmean[3] = {0, 0, 0};
+    const auto dirs = sphere_directions(2000);
+    for (const Vec3 &d : dirs)
+      for (int q = 0; q < 3; ++q)
+        vmean[q] += christoffel_velocities(igel, d)[q] / dirs.size();
+    const double qs = phase_error(igel, inv, coef, vmean[0] / (f0 * a), 400).mean[0];
+    const double qp = phase_error(igel, inv, coef, vmean[2] / (f0 * a), 400).mean[2];
+    for (int prec = 0; prec < 2; ++prec) {
+      const ContinuumResult r = prec ? continuum_misfit<double, Kokkos::DefaultExecutionSpace>(c)
+                                     : continuum_misfit<float, Kokkos::DefaultExecutionSpace>(c);
+      std::printf("igel      %-6s ppw %5.1f a %.2f m f0 %.2f Hz n %d steps %ld wall %.2f s "
+                  "(%.4f s/step) misfit %.4f [reference %ld modes, %.1f s] | predicted qS2 "
+                  "%.3f %%, qP %.3f %%\n",
+                  prec ? "double" : "float", ppw, a, f0, r.points, r.steps, r.wall_s, r.per_step_s,
+                  r.misfit, r.modes, r.reference_s, 100 * qs, 100 * qp);
+      std::fflush(stdout);
+      if (out)
+        out << "igel," << (prec ? "double" : "float") << "," << ppw << "," << a << "," << f0 << ","
+            << r.points << "," << r.steps << "," << r.wall_s << "," << r.per_step_s << ","
+            << r.misfit << "," << qs << "," << qp << "\n";
     }
   }
   return 0;

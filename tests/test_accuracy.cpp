@@ -40,3 +40,24 @@ TEST_CASE("point-force seismograms converge to Stokes at second order", "[accura
   CHECK(coarse.misfit / fine.misfit > 3.5);
   CHECK(coarse.misfit / fine.misfit < 6.0);
 }
+
+TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution", "[accuracy]") {
+  // The triclinic tensor of the paper on a periodic box, against the exact
+  // mode sum of the same box (tests/test_continuum.cpp checks that sum
+  // against Stokes). Receivers 110 m (1.5 slowest-qS wavelengths at 20 Hz).
+  ContinuumCase c;
+  c.medium = igel1995(3000, 2400, VoigtOrder::Standard);
+  c.spacing = 5;
+  const auto coarse = continuum_misfit<double, Kokkos::DefaultExecutionSpace>(c);
+  c.spacing = 2.5;
+  const auto fine = continuum_misfit<double, Kokkos::DefaultExecutionSpace>(c);
+  INFO("misfit at " << coarse.ppw << " ppw " << coarse.misfit << ", at " << fine.ppw << " ppw "
+                    << fine.misfit << " (" << fine.modes << " modes)");
+  // Points per wavelength count the slowest qS direction (729 m/s; the mean
+  // qS2 speed is 1733 m/s). Measured 0.234 and 0.079: order 1.6 here, not yet
+  // the asymptotic 2 that the isotropic medium shows through the same
+  // pipeline (perf/RESULTS.md has the finer spacings).
+  CHECK(fine.misfit < 0.1);
+  CHECK(coarse.misfit / fine.misfit > 2.5);
+  CHECK(coarse.misfit / fine.misfit < 6.0);
+}

@@ -1,8 +1,11 @@
 // Verification runs shared by tests/ and perf/: a point force in a
-// homogeneous isotropic medium against the Stokes solution.
+// homogeneous isotropic medium against the Stokes solution, and a spread
+// force in any homogeneous medium on a periodic box against the continuum
+// mode sum.
 #pragma once
 
 #include "dlm/certificate.hpp"
+#include "dlm/continuum.hpp"
 #include "dlm/engine.hpp"
 #include "dlm/reference.hpp"
 
@@ -14,8 +17,8 @@ namespace dlm {
 
 struct StokesCase {
   double vp = 3000, vs = 1700, rho = 2400;
-  double ppw = 10;            // spacings per S wavelength at the Ricker's f0
-  double spacing = 10;        // a, m
+  double ppw = 10;                 // spacings per S wavelength at the Ricker's f0
+  double spacing = 10;             // a, m
   double offset_wavelengths = 1.5; // receiver distance in S wavelengths
   double dt_fraction = 0.5;
   int absorbing = 20;
@@ -25,9 +28,9 @@ struct StokesResult {
   double f0 = 0, dt = 0;
   int points = 0;
   long steps = 0;
-  double wall_s = 0;      // time stepping only
+  double wall_s = 0; // time stepping only
   double per_step_s = 0;
-  double misfit = 0;      // relative L2 over all receivers and significant components
+  double misfit = 0; // relative L2 over all receivers and significant components
   std::vector<double> receiver_misfit;
 };
 
@@ -59,7 +62,8 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   eng.add_source({SiteForce{s0, {0.0, 0.0, F}}});
   // Receivers on sites (even offset parity) nearest to R along each direction.
   std::vector<std::array<int, 3>> offs;
-  for (const auto &d : std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
+  for (const auto &d :
+       std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
     const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     std::array<int, 3> o;
     for (int q = 0; q < 3; ++q)
@@ -105,6 +109,117 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
         rd += ref[s][q] * ref[s][q];
       }
     }
+    res.receiver_misfit.push_back(std::sqrt(rn / rd));
+    num += rn;
+    den += rd;
+  }
+  res.misfit = std::sqrt(num / den);
+  return res;
+}
+
+// Slowest qS phase velocity over the sphere: it sets points per wavelength.
+inline double min_qs_velocity(const Medium &m) {
+  double v = 1e300;
+  for (const Vec3 &d : sphere_directions(4000))
+    v = std::min(v, christoffel_velocities(m, d)[0]);
+  return v;
+}
+
+// A Gaussian-spread force (width sigma) with a Ricker wavelet in a periodic
+// box of side `box` filled with `medium`; receivers on sites about `offset`
+// from the source along [100], [110], [111], [201], [-121], [01-1]. The
+// lattice and the continuum solve the same periodic problem, so the misfit
+// is the lattice's alone, images included. The geometry is fixed in metres:
+// only the spacing changes between runs.
+struct ContinuumCase {
+  Medium medium;
+  double f0 = 20;      // Hz
+  double spacing = 10; // a, m; box / a must be a multiple of 4
+  double box = 320;    // m per axis
+  double sigma = 10;   // m
+  double offset = 110; // m
+  double dt_fraction = 0.5;
+};
+
+struct ContinuumResult {
+  double dt = 0, ppw = 0; // points per slowest-qS wavelength at f0
+  int points = 0;
+  long steps = 0, modes = 0;
+  double wall_s = 0, per_step_s = 0, reference_s = 0;
+  double misfit = 0;
+  std::vector<double> receiver_misfit;
+};
+
+template <class Scalar, class Space> ContinuumResult continuum_misfit(const ContinuumCase &c) {
+  const double a = c.spacing, f0 = c.f0, t0 = 1.2 / f0;
+  const int n = int(std::lround(c.box / a));
+  if (n % 4 != 0 || std::abs(n * a - c.box) > 1e-9 * c.box)
+    throw std::invalid_argument("continuum_misfit: box / spacing must be a multiple of 4");
+  const double vs = min_qs_velocity(c.medium);
+  const double t_end = c.offset / vs + t0 + 1.5 / f0;
+  const StiffnessInversion inv(a);
+  const auto cert = certify(c.medium, inv, inv.solve(c.medium));
+  require_stable(cert);
+  ContinuumResult res;
+  res.ppw = vs / (f0 * a);
+  res.points = n;
+  res.dt = c.dt_fraction * cert.dt_max;
+  res.steps = long(std::ceil(t_end / res.dt));
+  EngineOptions opt;
+  opt.dt = res.dt;
+  opt.periodic = {true, true, true};
+  Engine<Scalar, Space> eng(uniform_site_medium(c.medium, a, {n, n, n}), opt);
+  const std::array<int, 3> s0{n / 2, n / 2, n / 2};
+  const Vec3 force = Vec3(0.3, -0.5, 0.8).normalized() * 1e10;
+  std::vector<SiteForce> forces;
+  for (const auto &w : gaussian_site_weights(s0, c.sigma, a, {n, n, n}))
+    forces.push_back({w.site, {w.w * force[0], w.w * force[1], w.w * force[2]}});
+  eng.add_source(forces);
+  std::vector<std::vector<SiteWeight>> rw;
+  std::vector<std::array<double, 3>> xr;
+  for (const auto &d : std::vector<std::array<double, 3>>{
+           {1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}, {-1, 2, 1}, {0, 1, -1}}) {
+    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    std::array<int, 3> o;
+    for (int q = 0; q < 3; ++q)
+      o[q] = int(std::lround(c.offset / a * d[q] / norm));
+    if ((o[0] + o[1] + o[2]) % 2)
+      o[0] += 1;
+    rw.push_back({SiteWeight{{s0[0] + o[0], s0[1] + o[1], s0[2] + o[2]}, 1.0}});
+    xr.push_back({(s0[0] + o[0]) * a, (s0[1] + o[1]) * a, (s0[2] + o[2]) * a});
+  }
+  eng.set_receivers(rw, int(res.steps) + 1);
+  auto start = std::chrono::steady_clock::now();
+  for (long s = 0; s <= res.steps; ++s) {
+    eng.record(int(s));
+    if (s < res.steps)
+      eng.step({ricker(s * res.dt, f0, t0)});
+  }
+  Space().fence();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.per_step_s = res.wall_s / res.steps;
+  const auto rec = eng.recorded();
+
+  PeriodicBox pb;
+  pb.medium = c.medium;
+  pb.length = {n * a, n * a, n * a};
+  pb.source = {s0[0] * a, s0[1] * a, s0[2] * a};
+  pb.force = force;
+  pb.sigma = c.sigma;
+  start = std::chrono::steady_clock::now();
+  const Seismograms ref = periodic_box_response(
+      pb, xr, [&](double t) { return ricker(t, f0, t0); }, res.dt, int(res.steps) + 1);
+  res.reference_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  res.modes = ref.modes;
+  double num = 0, den = 0;
+  for (int r = 0; r < int(xr.size()); ++r) {
+    double rn = 0, rd = 0;
+    for (int q = 0; q < 3; ++q)
+      for (int s = 0; s <= int(res.steps); ++s) {
+        const double d = rec(3 * r + q, s) - ref.at(r, q, s);
+        rn += d * d;
+        rd += ref.at(r, q, s) * ref.at(r, q, s);
+      }
     res.receiver_misfit.push_back(std::sqrt(rn / rd));
     num += rn;
     den += rd;
