@@ -4,7 +4,8 @@
 //     geometry scales with the S wavelength (receivers 1.5 wavelengths away);
 //   igel: a spread force in the paper's triclinic medium on a periodic box
 //     against the exact continuum mode sum of the same box (fixed geometry).
-//   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--media isotropic,igel] [--csv FILE]
+//   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--igel-spacings LIST]
+//                [--media isotropic,igel] [--csv FILE]
 #include "dlm/verify.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -21,7 +22,7 @@ using namespace dlm;
 int main(int argc, char **argv) {
   setenv("OMP_PROC_BIND", "false", 0);
   Kokkos::ScopeGuard guard(argc, argv);
-  std::vector<double> spacings{10, 5, 2.5};
+  std::vector<double> spacings{10, 5, 2.5}, igel_spacings;
   double f0 = 20.0;
   std::string csv, media = "isotropic,igel";
   for (int i = 1; i + 1 < argc; ++i) {
@@ -34,6 +35,12 @@ int main(int argc, char **argv) {
         spacings.push_back(std::stod(tok));
     } else if (a == "--f0") {
       f0 = std::stod(argv[++i]);
+    } else if (a == "--igel-spacings") {
+      igel_spacings.clear();
+      std::stringstream ss(argv[++i]);
+      std::string tok;
+      while (std::getline(ss, tok, ','))
+        igel_spacings.push_back(std::stod(tok));
     } else if (a == "--media") {
       media = argv[++i];
     } else if (a == "--csv") {
@@ -77,7 +84,9 @@ int main(int argc, char **argv) {
   // The Igel medium (vp 3000 on C33, rho 2400): points per wavelength of the
   // slowest qS direction (729 m/s); the mean qS2 speed is 1733 m/s.
   const Medium igel = igel1995(3000, 2400, VoigtOrder::Standard);
-  for (double a : spacings) {
+  if (igel_spacings.empty())
+    igel_spacings = spacings;
+  for (double a : igel_spacings) {
     if (media.find("igel") == std::string::npos)
       break;
     ContinuumCase c;

@@ -4,7 +4,7 @@
 // same program on the same machine, and the roofline fraction.
 //
 //   dlm_bench [--sizes 64,128,256] [--steps 10] [--reps 5] [--space openmp|serial]
-//             [--reps-stream 10] [--csv FILE]
+//             [--reps-stream 10] [--media uniform,scaled,indexed,full] [--csv FILE]
 // Run it once per thread count (OMP_NUM_THREADS=1, 2): perf/run_bench.sh does.
 #include "dlm/engine.hpp"
 
@@ -24,8 +24,7 @@ using namespace dlm;
 namespace {
 
 double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double median(std::vector<double> v) {
@@ -73,9 +72,8 @@ template <class Space> double stream_triad(std::size_t n, int reps) {
     Space().fence();
     const double t0 = now();
     Kokkos::parallel_for(
-        "triad", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(std::size_t i) {
-          a(i) = b(i) + 3.0 * c(i);
-        });
+        "triad", Kokkos::RangePolicy<Space>(0, n),
+        KOKKOS_LAMBDA(std::size_t i) { a(i) = b(i) + 3.0 * c(i); });
     Space().fence();
     t.push_back(now() - t0);
   }
@@ -164,9 +162,18 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   const long sites = long(med.layout.sites());
   const double mlups = double(sites) * steps / median(t) / 1e6;
   const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)));
-  Row row{Space::name(), sizeof(Scalar) == 4 ? "float" : "double", to_string(rep),
-          eng.uses_stencil() ? "stencil" : "springs", Space().concurrency(), n, sites, mlups,
-          c.bytes, c.flops, bw, peak};
+  Row row{Space::name(),
+          sizeof(Scalar) == 4 ? "float" : "double",
+          to_string(rep),
+          eng.uses_stencil() ? "stencil" : "springs",
+          Space().concurrency(),
+          n,
+          sites,
+          mlups,
+          c.bytes,
+          c.flops,
+          bw,
+          peak};
   return row;
 }
 
@@ -180,7 +187,8 @@ std::vector<int> parse_list(const std::string &s) {
 }
 
 template <class Space>
-void run_space(const std::vector<int> &sizes, int steps, int reps, std::vector<Row> &rows) {
+void run_space(const std::vector<int> &sizes, int steps, int reps, const std::string &media,
+               std::vector<Row> &rows) {
   const double bw = stream_triad<Space>(std::size_t(1) << 25, 10);
   const double pf = peak_gflops<float, Space>(5), pd = peak_gflops<double, Space>(5);
   std::printf("# %s, %d threads: STREAM triad %.2f GB/s, peak %.1f GFLOP/s float, %.1f double\n",
@@ -188,6 +196,8 @@ void run_space(const std::vector<int> &sizes, int steps, int reps, std::vector<R
   for (int n : sizes)
     for (Representation rep : {Representation::Uniform, Representation::Scaled,
                                Representation::Indexed, Representation::Full}) {
+      if (media.find(to_string(rep)) == std::string::npos)
+        continue;
       rows.push_back(bench_one<float, Space>(rep, n, steps, reps, bw, pf));
       rows.push_back(bench_one<double, Space>(rep, n, steps, reps, bw, pd));
       for (int q = 2; q > 0; --q) {
@@ -211,7 +221,7 @@ int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
   std::vector<int> sizes{64, 128, 256};
   int steps = 10, reps = 5;
-  std::string space = "default", csv;
+  std::string space = "default", csv, media = "uniform,scaled,indexed,full";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -225,14 +235,16 @@ int main(int argc, char **argv) {
       space = next();
     else if (a == "--csv")
       csv = next();
+    else if (a == "--media")
+      media = next();
   }
   std::vector<Row> rows;
 #ifdef KOKKOS_ENABLE_SERIAL
   if (space == "serial")
-    run_space<Kokkos::Serial>(sizes, steps, reps, rows);
+    run_space<Kokkos::Serial>(sizes, steps, reps, media, rows);
 #endif
   if (space == "default")
-    run_space<Kokkos::DefaultExecutionSpace>(sizes, steps, reps, rows);
+    run_space<Kokkos::DefaultExecutionSpace>(sizes, steps, reps, media, rows);
   if (!csv.empty()) {
     std::ofstream f(csv, std::ios::app);
     for (const auto &r : rows)
