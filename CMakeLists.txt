@@ -25,9 +25,16 @@ add_library(dlm_host STATIC
   src/medium.cpp
   src/stiffness.cpp
   src/certificate.cpp
-  src/reference.cpp)
+  src/reference.cpp
+  src/continuum.cpp
+  src/group_velocity.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen)
+# The continuum reference sums many wavenumbers; OpenMP shares them out.
+find_package(OpenMP)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(dlm_host PUBLIC OpenMP::OpenMP_CXX)
+endif()
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 
 # Device side and command line.
@@ -58,10 +65,12 @@ endif()
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
 # (src/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/lattice.cpp src/springs.cpp src/medium.cpp src/stiffness.cpp
-  src/certificate.cpp src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp
+  src/certificate.cpp src/reference.cpp src/continuum.cpp src/group_velocity.cpp
+  src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp
   src/checkpoint.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
-  tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp)
+  tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
+  tests/test_continuum.cpp)
 set(DLM_NVCC_WRAPPER OFF)
 if(Kokkos_ENABLE_CUDA)
   target_compile_definitions(dlm_host PUBLIC EIGEN_NO_CUDA)
@@ -94,3 +103,11 @@ target_compile_options(dlm_bench PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra
 add_executable(dlm_accuracy perf/accuracy.cpp)
 target_link_libraries(dlm_accuracy PRIVATE dlm_engine)
 target_compile_options(dlm_accuracy PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+add_executable(dlm_stability perf/stability.cpp)
+target_link_libraries(dlm_stability PRIVATE dlm_engine)
+target_compile_options(dlm_stability PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+add_executable(dlm_arrivals perf/arrivals.cpp)
+target_link_libraries(dlm_arrivals PRIVATE dlm_engine)
+target_compile_options(dlm_arrivals PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
