@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 args=("$@")
-[[ ${#args[@]} -eq 0 ]] && args=(--f0 20 --spacings 20,10,5,2.5 --igel-spacings 10,5,2.5,1.25)
+[[ ${#args[@]} -eq 0 ]] && args=(--f0 20 --spacings 20,10,8.5,5,2.5 --igel-spacings 10,5,2.5,1.25)
 OMP_PROC_BIND=false OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(nproc)} \
   build/dlm_accuracy --csv perf/accuracy.csv "${args[@]}" | tee perf/accuracy.log
 cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2- | sed 's/^ //')

@@ -41,8 +41,8 @@ SiteMedium random_full_medium(double a, const std::array<int, 3> &n, unsigned se
 
 } // namespace
 
-TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity",
-                        "[engine]", dlm::test::ExecSpaces) {
+TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity", "[engine]",
+                        dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   const double a = 5.0;
   const int n = 16;
@@ -59,7 +59,8 @@ TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity"
         Eigen::SelfAdjointEigenSolver<Mat3> eig(dynamical_matrix(st, a, k).real());
         const int mode = 2; // qP
         const Vec3 U = eig.eigenvectors().col(mode);
-        const double omega = 2 / dt * std::asin(0.5 * dt * std::sqrt(eig.eigenvalues()[mode] / mass));
+        const double omega =
+            2 / dt * std::asin(0.5 * dt * std::sqrt(eig.eigenvalues()[mode] / mass));
 
         EngineOptions opt;
         opt.dt = dt;
@@ -97,8 +98,8 @@ TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity"
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at 1.05",
-                        "[engine]", dlm::test::ExecSpaces) {
+TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at 1.05", "[engine]",
+                        dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   const double a = 5.0;
   const Medium med = igel1995(3000, 2000, VoigtOrder::Paper);
@@ -140,6 +141,38 @@ TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at
       CHECK_THAT(stop, Catch::Contains("blow-up") && Catch::Contains("step"));
     }
   }
+}
+
+TEST_CASE("the blow-up check sees kinetic growth that Verlet's conserved total hides", "[engine]") {
+  // Above dt_max the discrete energy is indefinite: its total stays put while
+  // the kinetic part grows without bound (perf/RESULTS.md, stability table).
+  struct E {
+    double kinetic, potential;
+    double total() const { return kinetic + potential; }
+  };
+  struct X {
+    bool finite = true;
+    std::array<int, 3> site{0, 0, 0};
+  };
+  BlowUpCheck c;
+  c.source_end = 1.0;
+  CHECK(c.check(0, 0.5, E{1.0, 0.0}, X{}, 1.0).empty());
+  CHECK(c.check(1, 2.0, E{50.0, -49.0}, X{}, 1.0).empty());
+  CHECK_THAT(c.check(2, 3.0, E{1e6, -1e6 + 1.0}, X{}, 1.0), Catch::Contains("blow-up"));
+}
+
+TEST_CASE("sources and receivers off the lattice's sites are refused", "[engine]") {
+  const Medium med = isotropic(3000, 1700, 2400);
+  EngineOptions opt;
+  opt.dt = 1e-4;
+  Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, 5, {8, 8, 8}), opt);
+  CHECK_THROWS_WITH(eng.add_source({SiteForce{{1, 2, 2}, {0, 0, 1}}}),
+                    Catch::Contains("not a lattice site"));
+  CHECK_THROWS_WITH(eng.add_source({SiteForce{{8, 2, 2}, {0, 0, 1}}}),
+                    Catch::Contains("not a lattice site"));
+  CHECK_THROWS_WITH(eng.set_receivers({{SiteWeight{{3, 3, 3}, 1.0}}}, 10),
+                    Catch::Contains("not a lattice site"));
+  CHECK_NOTHROW(eng.add_source({SiteForce{{1, 2, 3}, {0, 0, 1}}}));
 }
 
 TEMPLATE_LIST_TEST_CASE("effective C through the engine's force kernel equals the input",
@@ -187,7 +220,8 @@ TEMPLATE_LIST_TEST_CASE("effective C through the engine's force kernel equals th
           G -= 0.5 * nx * nx * K[q];
         }
         INFO(med.label << (springs ? " springs" : " stencil"));
-        CHECK((G - V * christoffel(med.C, dir)).norm() < 1e-10 * V * christoffel(med.C, dir).norm());
+        CHECK((G - V * christoffel(med.C, dir)).norm() <
+              1e-10 * V * christoffel(med.C, dir).norm());
       }
       if (!springs)
         continue;
@@ -199,8 +233,8 @@ TEMPLATE_LIST_TEST_CASE("effective C through the engine's force kernel equals th
       HostState<double, TEST_EXECSPACE> hs(strained.state());
       auto energy = [&](const Vec6 &eps) {
         Mat3 G;
-        G << eps[0], eps[5] / 2, eps[4] / 2, eps[5] / 2, eps[1], eps[3] / 2, eps[4] / 2,
-            eps[3] / 2, eps[2];
+        G << eps[0], eps[5] / 2, eps[4] / 2, eps[5] / 2, eps[1], eps[3] / 2, eps[4] / 2, eps[3] / 2,
+            eps[2];
         for (int i = -2; i < n + 2; ++i)
           for (int j = -2; j < n + 2; ++j)
             for (int m = 0; m < L.nzh; ++m) { // halo too: the strain continues
@@ -229,7 +263,8 @@ TEMPLATE_LIST_TEST_CASE("heterogeneous operator is symmetric, translation and ro
                         "[engine]", dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   const double a = 5.0;
-  for (Representation rep : {Representation::Full, Representation::Scaled, Representation::Indexed}) {
+  for (Representation rep :
+       {Representation::Full, Representation::Scaled, Representation::Indexed}) {
     SiteMedium med = random_full_medium(a, {8, 8, 8}, 3);
     if (rep == Representation::Scaled) {
       med.rep = rep;

@@ -79,10 +79,10 @@ inline double absorbing_eta_max(double strength, int thickness, double v_max, do
 struct EngineOptions {
   double dt = 0.0;
   std::array<bool, 3> periodic{false, false, false};
-  bool free_surface = false;              // truncated lattice at the top (k < 0)
+  bool free_surface = false;                      // truncated lattice at the top (k < 0)
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
-  double absorbing_eta_max = 0.0;         // 1/s at the outer edge
-  bool force_spring_kernel = false;       // use the spring gather even if uniform
+  double absorbing_eta_max = 0.0;                 // 1/s at the outer edge
+  bool force_spring_kernel = false;               // use the spring gather even if uniform
 };
 
 template <class Scalar, class Space> class Engine {
@@ -92,13 +92,13 @@ public:
   using Policy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
 
   Engine(const SiteMedium &med, const EngineOptions &opt)
-      : L_(med.layout), state_(med.layout), opt_(opt), rep_(med.rep),
-        ax_("ax", 0), ay_("ay", 0), az_("az", 0) {
+      : L_(med.layout), state_(med.layout), opt_(opt), rep_(med.rep), ax_("ax", 0), ay_("ay", 0),
+        az_("az", 0) {
     if (opt.dt <= 0)
       throw std::invalid_argument("Engine: dt must be positive");
     dt2_ = Scalar(opt.dt * opt.dt);
-    use_stencil_ = med.rep == Representation::Uniform && !opt.free_surface &&
-                   !opt.force_spring_kernel;
+    use_stencil_ =
+        med.rep == Representation::Uniform && !opt.free_surface && !opt.force_spring_kernel;
     build_medium(med);
     build_boundaries(med);
   }
@@ -113,6 +113,17 @@ public:
   double time() const { return step_ * opt_.dt; }
   double dt() const { return opt_.dt; }
 
+  // Sources and receivers sit on sites: i + j + k even, inside the grid.
+  void require_site(const std::array<int, 3> &p, const char *who) const {
+    const bool inside =
+        p[0] >= 0 && p[0] < L_.nx && p[1] >= 0 && p[1] < L_.ny && p[2] >= 0 && p[2] < L_.nz;
+    if (!inside || ((p[0] + p[1] + p[2]) & 1) != 0)
+      throw std::invalid_argument(
+          std::string("Engine::") + who + ": (" + std::to_string(p[0]) + "," +
+          std::to_string(p[1]) + "," + std::to_string(p[2]) +
+          ") is not a lattice site (needs i + j + k even, inside the grid)");
+  }
+
   // --- sources -----------------------------------------------------------
   // Adds a source: site forces (N per unit of the time function). Returns its id.
   int add_source(const std::vector<SiteForce> &forces) {
@@ -123,6 +134,7 @@ public:
     auto hw = Kokkos::create_mirror_view(s.w);
     for (std::size_t e = 0; e < forces.size(); ++e) {
       const auto &p = forces[e].site;
+      require_site(p, "add_source");
       const int idx = L_.index(p[0], p[1], FccLayout::m_of(p[2]));
       hs(e) = idx;
       // dt^2 / m / (1 + g): the force enters the same update as the springs'.
@@ -142,6 +154,7 @@ public:
     std::vector<double> w;
     for (const auto &r : weights) {
       for (const auto &sw : r) {
+        require_site(sw.site, "set_receivers");
         site.push_back(L_.index(sw.site[0], sw.site[1], FccLayout::m_of(sw.site[2])));
         w.push_back(sw.w);
       }
@@ -162,8 +175,8 @@ public:
     Kokkos::deep_copy(rec_ptr_, hp);
     Kokkos::deep_copy(rec_site_, hs);
     Kokkos::deep_copy(rec_w_, hw);
-    record_ = Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem>("receivers", 3 * weights.size(),
-                                                                samples);
+    record_ =
+        Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem>("receivers", 3 * weights.size(), samples);
     nrec_ = int(weights.size());
   }
   // Samples u(t) at every receiver into column `sample`.
@@ -233,10 +246,10 @@ public:
     if (rep_ == Representation::Uniform) {
       // One mass: BLAS-1 dots over the padded arrays (halo accelerations are 0).
       const double m = uniform_mass_;
-      const double pot = -0.5 * m *
-                         (double(KokkosBlas::dot(state_.px, ax_)) +
-                          double(KokkosBlas::dot(state_.py, ay_)) +
-                          double(KokkosBlas::dot(state_.pz, az_)));
+      const double pot =
+          -0.5 * m *
+          (double(KokkosBlas::dot(state_.px, ax_)) + double(KokkosBlas::dot(state_.py, ay_)) +
+           double(KokkosBlas::dot(state_.pz, az_)));
       e.potential = pot;
       e.kinetic = 0.5 * m / dt2 * kinetic_sum(false);
     } else {
@@ -259,7 +272,7 @@ public:
     const FccLayout L = L_;
     Kokkos::parallel_reduce(
         "dlm::max_u", Kokkos::RangePolicy<Space>(0, int(L.padded_size())),
-        KOKKOS_LAMBDA(int s, typename Red::value_type & acc) {
+        KOKKOS_LAMBDA(int s, typename Red::value_type &acc) {
           const double a = double(ux(s)) * ux(s) + double(uy(s)) * uy(s) + double(uz(s)) * uz(s);
           const double val = (a == a && a <= 1e300) ? a : 1e308; // NaN/Inf -> huge
           if (val > acc.val) {
@@ -663,13 +676,16 @@ struct BlowUpCheck {
   // Returns an empty string, or the message that stops the run.
   template <class Energy, class Extreme>
   std::string check(long step, double t, const Energy &e, const Extreme &x, double spacing) {
-    const double E = e.total();
+    // Verlet conserves its discrete energy even above dt_max (it is then
+    // indefinite, and the kinetic part grows while the total stays put), so
+    // the kinetic part is watched too.
+    const double E = std::max(std::abs(e.total()), e.kinetic);
     auto where = [&] {
       return "step " + std::to_string(step) + ", t = " + std::to_string(t) + " s, site (" +
              std::to_string(x.site[0]) + "," + std::to_string(x.site[1]) + "," +
-             std::to_string(x.site[2]) + ") at x = (" + std::to_string(x.site[0] * spacing) +
-             ", " + std::to_string(x.site[1] * spacing) + ", " +
-             std::to_string(x.site[2] * spacing) + ") m";
+             std::to_string(x.site[2]) + ") at x = (" + std::to_string(x.site[0] * spacing) + ", " +
+             std::to_string(x.site[1] * spacing) + ", " + std::to_string(x.site[2] * spacing) +
+             ") m";
     };
     const std::string cause = "; likely cause: a time step above the stability limit or a "
                               "lattice-unstable medium (run `dlm medium` on it)";

@@ -65,7 +65,7 @@ template <class Scalar, class Space> struct ScaledCoef {
 // A small integer per particle into a table of coefficient sets.
 template <class Scalar, class Space> struct IndexedCoef {
   Kokkos::View<const Scalar **, Kokkos::LayoutRight, typename Space::memory_space> table; // [n][21]
-  typename Fields<Scalar, Space>::ConstView table_inv_mass;                                 // [n]
+  typename Fields<Scalar, Space>::ConstView table_inv_mass;                               // [n]
   Kokkos::View<const std::uint8_t *, typename Space::memory_space> index;
   KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return table(index(p), g); }
   KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
@@ -87,11 +87,11 @@ template <class Scalar, class Space> struct FullCoef {
 
 // One (spring, role) pair seen from the site that receives the force.
 template <class Scalar> struct GatherEntry {
-  int sites;        // 2 (bond) or 3 (angle)
-  int role;         // which of the spring's sites the receiving site is
-  int group;        // coefficient group
-  int off[2][3];    // compact offset from the receiver to each spring site, per row parity
-  Scalar s[3][3];   // s vectors of the spring's sites
+  int sites;      // 2 (bond) or 3 (angle)
+  int role;       // which of the spring's sites the receiving site is
+  int group;      // coefficient group
+  int off[2][3];  // compact offset from the receiver to each spring site, per row parity
+  Scalar s[3][3]; // s vectors of the spring's sites
 };
 
 template <class Scalar, class Space> struct SpringStep {
@@ -106,8 +106,8 @@ template <class Scalar, class Space> struct SpringStep {
   Scalar dt2;
 
   template <class Coef>
-  KOKKOS_INLINE_FUNCTION void accel(const Coef &coef, int i, int j, int m, Scalar &ax,
-                                    Scalar &ay, Scalar &az) const {
+  KOKKOS_INLINE_FUNCTION void accel(const Coef &coef, int i, int j, int m, Scalar &ax, Scalar &ay,
+                                    Scalar &az) const {
     const int p = FccLayout::parity(i, j);
     const int t = L.index(i, j, m);
     Scalar fx = 0, fy = 0, fz = 0;
@@ -127,8 +127,8 @@ template <class Scalar, class Space> struct SpringStep {
         delta += E.s[l][0] * ux(s) + E.s[l][1] * uy(s) + E.s[l][2] * uz(s);
       }
       const int owner = t + E.off[p][0];
-      const Scalar c = E.sites == 2 ? coef.bond(E.group, owner, t + E.off[p][1])
-                                    : coef.angle(E.group, owner);
+      const Scalar c =
+          E.sites == 2 ? coef.bond(E.group, owner, t + E.off[p][1]) : coef.angle(E.group, owner);
       const Scalar cd = c * delta;
       fx -= cd * E.s[E.role][0];
       fy -= cd * E.s[E.role][1];
@@ -162,7 +162,8 @@ template <class Scalar, class Space> struct SpringStep {
         const int s = t + E.off[p][l];
         delta += double(E.s[l][0]) * ux(s) + double(E.s[l][1]) * uy(s) + double(E.s[l][2]) * uz(s);
       }
-      const double c = E.sites == 2 ? coef.bond(E.group, t, t + E.off[p][1]) : coef.angle(E.group, t);
+      const double c =
+          E.sites == 2 ? coef.bond(E.group, t, t + E.off[p][1]) : coef.angle(E.group, t);
       e += 0.5 * c * delta * delta;
     }
     return e;
@@ -248,8 +249,8 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
 #pragma omp simd
           for (int q = 0; q < nb; ++q) {
             const int t = t0 + q;
-            const Scalar delta = a0 * x0[q] + a1 * y0[q] + a2 * z0[q] + b0 * x1[q] + b1 * y1[q] +
-                                 b2 * z1[q];
+            const Scalar delta =
+                a0 * x0[q] + a1 * y0[q] + a2 * z0[q] + b0 * x1[q] + b1 * y1[q] + b2 * z1[q];
             Scalar cd = coef.bond(g, t + o0, t + o1) * delta;
             if (Masked)
               cd *= Scalar(present[t + o0] & present[t + o1]);
@@ -348,6 +349,51 @@ template <class Scalar, class Space> struct StencilRowKernel {
   void operator()(RowAccelTag, int r) const { row<false, false>(r); }
 
   template <bool Step, bool Damped> void row(int r) const {
+#ifdef DLM_OLD_STENCIL
+    old_row<Step, Damped>(r);
+#else
+    // Register blocking: each site's force stays in registers over its 18
+    // neighbours (no per-neighbour pass over an L1 accumulator), the loop
+    // over the row's sites is the vector loop.
+    const FccLayout &L = k.L;
+    const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
+    const int M = L.nz / 2, base = L.index(i, j, 1);
+    const Scalar *__restrict ux = k.ux.data() + base, *__restrict uy = k.uy.data() + base,
+                             *__restrict uz = k.uz.data() + base;
+    const Scalar *__restrict damp = Damped ? k.damping.g.data() + base : nullptr;
+    Scalar *__restrict px = k.px.data() + base, *__restrict py = k.py.data() + base,
+                       *__restrict pz = k.pz.data() + base;
+    int off[kStencilCount];
+    for (int n = 0; n < kStencilCount; ++n)
+      off[n] = k.off[p][n];
+    const Scalar dt2 = k.dt2;
+#pragma omp simd
+    for (int q = 0; q < M; ++q) {
+      const Scalar x = ux[q], y = uy[q], z = uz[q];
+      Scalar fx = 0, fy = 0, fz = 0;
+#pragma GCC unroll 18
+      for (int n = 0; n < kStencilCount; ++n) {
+        const int o = off[n] + q;
+        const Scalar dx = ux[o] - x, dy = uy[o] - y, dz = uz[o] - z;
+        fx -= k.K[n][0] * dx + k.K[n][1] * dy + k.K[n][2] * dz;
+        fy -= k.K[n][3] * dx + k.K[n][4] * dy + k.K[n][5] * dz;
+        fz -= k.K[n][6] * dx + k.K[n][7] * dy + k.K[n][8] * dz;
+      }
+      if (Step) {
+        const Scalar gd = Damped ? damp[q] : Scalar(0), inv = Scalar(1) / (Scalar(1) + gd);
+        px[q] = (Scalar(2) * x - (Scalar(1) - gd) * px[q] + dt2 * fx) * inv;
+        py[q] = (Scalar(2) * y - (Scalar(1) - gd) * py[q] + dt2 * fy) * inv;
+        pz[q] = (Scalar(2) * z - (Scalar(1) - gd) * pz[q] + dt2 * fz) * inv;
+      } else {
+        px[q] = fx;
+        py[q] = fy;
+        pz[q] = fz;
+      }
+    }
+#endif
+  }
+
+  template <bool Step, bool Damped> void old_row(int r) const {
     const FccLayout &L = k.L;
     const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
     const int M = L.nz / 2, base = L.index(i, j, 1);
@@ -362,9 +408,8 @@ template <class Scalar, class Space> struct StencilRowKernel {
       for (int n = 0; n < kStencilCount; ++n) {
         const int o = k.off[p][n];
         const Scalar *xn = x0 + o, *yn = y0 + o, *zn = z0 + o;
-        const Scalar K0 = k.K[n][0], K1 = k.K[n][1], K2 = k.K[n][2], K3 = k.K[n][3],
-                     K4 = k.K[n][4], K5 = k.K[n][5], K6 = k.K[n][6], K7 = k.K[n][7],
-                     K8 = k.K[n][8];
+        const Scalar K0 = k.K[n][0], K1 = k.K[n][1], K2 = k.K[n][2], K3 = k.K[n][3], K4 = k.K[n][4],
+                     K5 = k.K[n][5], K6 = k.K[n][6], K7 = k.K[n][7], K8 = k.K[n][8];
 #pragma omp simd
         for (int q = 0; q < nb; ++q) {
           const Scalar dx = xn[q] - x0[q], dy = yn[q] - y0[q], dz = zn[q] - z0[q];

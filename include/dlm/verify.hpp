@@ -43,7 +43,8 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   // Half-width: far enough that nothing reflected from the boundary reaches a
   // receiver before t_end (source -> layer -> receiver at vp), so the misfit
   // measures the lattice and not the absorbing layer.
-  const int half = int(std::ceil(0.5 * (c.vp * t_end + R) / a)) + c.absorbing + 2;
+  int half = int(std::ceil(0.5 * (c.vp * t_end + R) / a)) + c.absorbing + 2;
+  half += half % 2; // the source (half, half, half) must be a site: 3 half even
   const int n = 2 * half + 2;
   const Medium med = isotropic(c.vp, c.vs, c.rho);
   const StiffnessInversion inv(a);
