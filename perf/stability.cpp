@@ -393,11 +393,7 @@ Reflection plane_reflection(const Medium &m1, const Medium &m2, double a, double
       rw.push_back(w);
     }
     eng.set_receivers(rw, int(steps) + 1);
-    for (long s = 0; s <= steps; ++s) {
-      eng.record(int(s));
-      if (s < steps)
-        eng.step({ricker(s * dt, f0, t0)});
-    }
+    record_ricker(eng, steps, dt, f0, t0);
     return eng.recorded();
   };
   const auto one = traces(m1, {k_rec, k_src + path});
@@ -453,21 +449,12 @@ template <class Scalar> std::vector<double> point_force_traces(const StokesCase 
   std::vector<std::vector<SiteWeight>> rw;
   for (const auto &d :
        std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
-    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    std::array<int, 3> o;
-    for (int q = 0; q < 3; ++q)
-      o[q] = int(std::lround(R / a * d[q] / norm));
-    if ((o[0] + o[1] + o[2]) % 2)
-      o[0] += 1;
+    const std::array<int, 3> o = site_offset_along(d, R / a);
     rw.push_back({SiteWeight{{s0[0] + o[0], s0[1] + o[1], s0[2] + o[2]}, 1.0}});
   }
   const long steps = long(std::ceil(t_end / dt));
   eng.set_receivers(rw, int(steps) + 1);
-  for (long s = 0; s <= steps; ++s) {
-    eng.record(int(s));
-    if (s < steps)
-      eng.step({ricker(s * dt, f0, t0)});
-  }
+  record_ricker(eng, steps, dt, f0, t0);
   const auto rec = eng.recorded();
   std::vector<double> out;
   for (std::size_t r = 0; r < rec.extent(0); ++r)

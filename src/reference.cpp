@@ -4,12 +4,31 @@
 
 namespace dlm {
 
+namespace {
+// A&R 4.23 from its three time terms: the near-field integral and the P and
+// S pulses at their arrival times.
+std::array<double, 3> stokes_terms(const std::array<double, 3> &x, const std::array<double, 3> &n,
+                                   double vp, double vs, double rho, double near, double fp,
+                                   double fs) {
+  const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+  const double g[3] = {x[0] / r, x[1] / r, x[2] / r};
+  std::array<double, 3> u{0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double gg = g[i] * g[j], d = i == j ? 1.0 : 0.0;
+      const double Gij = (3 * gg - d) * near / (r * r * r) + gg * fp / (vp * vp * r) -
+                         (gg - d) * fs / (vs * vs * r);
+      u[i] += Gij * n[j] / (4 * M_PI * rho);
+    }
+  return u;
+}
+} // namespace
+
 std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
                                          const std::array<double, 3> &n, double vp, double vs,
                                          double rho, const std::function<double(double)> &force,
                                          double t, int samples) {
   const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-  const double g[3] = {x[0] / r, x[1] / r, x[2] / r};
   // Near-field integral by Simpson's rule (samples even).
   const int ns = samples + (samples % 2);
   const double a = r / vp, b = r / vs, h = (b - a) / ns;
@@ -21,15 +40,7 @@ std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
   }
   near *= h / 3.0;
   const double fp = force(t - r / vp), fs = force(t - r / vs);
-  std::array<double, 3> u{0, 0, 0};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const double gg = g[i] * g[j], d = i == j ? 1.0 : 0.0;
-      const double Gij = (3 * gg - d) * near / (r * r * r) + gg * fp / (vp * vp * r) -
-                         (gg - d) * fs / (vs * vs * r);
-      u[i] += Gij * n[j] / (4 * M_PI * rho);
-    }
-  return u;
+  return stokes_terms(x, n, vp, vs, rho, near, fp, fs);
 }
 
 std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
@@ -37,20 +48,11 @@ std::array<double, 3> stokes_point_force(const std::array<double, 3> &x,
                                          double rho, const PulseIntegrals &p,
                                          const PulseIntegrals &s, double t) {
   const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-  const double g[3] = {x[0] / r, x[1] / r, x[2] / r};
   const double tp = t - r / vp, ts = t - r / vs;
   // int_{r/vp}^{r/vs} tau F(t - tau) dtau by parts, each wave with its own F.
   const double near = (p.twice(tp) + r / vp * p.once(tp)) - (s.twice(ts) + r / vs * s.once(ts));
   const double fp = p.f(tp), fs = s.f(ts);
-  std::array<double, 3> u{0, 0, 0};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      const double gg = g[i] * g[j], d = i == j ? 1.0 : 0.0;
-      const double Gij = (3 * gg - d) * near / (r * r * r) + gg * fp / (vp * vp * r) -
-                         (gg - d) * fs / (vs * vs * r);
-      u[i] += Gij * n[j] / (4 * M_PI * rho);
-    }
-  return u;
+  return stokes_terms(x, n, vp, vs, rho, near, fp, fs);
 }
 
 PulseIntegrals smoothed_ricker(double f0, double t0, double sigma_t) {

@@ -5,6 +5,7 @@
 #include "dlm/engine.hpp"
 #include "dlm/group_velocity.hpp"
 #include "dlm/reference.hpp"
+#include "dlm/verify.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -315,11 +316,7 @@ lattice_traces(const Medium &m, double a, int n, double dt, double f0, double t0
   for (const auto &o : offs)
     rw.push_back({SiteWeight{{(o[0] % n + n) % n, (o[1] % n + n) % n, (o[2] % n + n) % n}, 1.0}});
   eng.set_receivers(rw, samples);
-  for (int s = 0; s < samples; ++s) {
-    eng.record(s);
-    if (s + 1 < samples)
-      eng.step({ricker(s * dt, f0, t0)});
-  }
+  record_ricker(eng, samples - 1, dt, f0, t0);
   Kokkos::fence();
   const auto rec = eng.recorded();
   std::vector<std::vector<double>> out(rec.extent(0), std::vector<double>(samples));

@@ -15,6 +15,29 @@
 
 namespace dlm {
 
+// The site offset nearest to `cells` spacings along d (i + j + k even).
+inline std::array<int, 3> site_offset_along(const std::array<double, 3> &d, double cells) {
+  const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  std::array<int, 3> o;
+  for (int q = 0; q < 3; ++q)
+    o[q] = int(std::lround(cells * d[q] / norm));
+  if ((o[0] + o[1] + o[2]) % 2)
+    o[0] += 1;
+  return o;
+}
+
+// Steps the engine `steps` times under its one source's Ricker wavelet,
+// recording the receivers before every step and after the last (steps + 1
+// samples).
+template <class Engine>
+void record_ricker(Engine &eng, long steps, double dt, double f0, double t0) {
+  for (long s = 0; s <= steps; ++s) {
+    eng.record(int(s));
+    if (s < steps)
+      eng.step({ricker(s * dt, f0, t0)});
+  }
+}
+
 struct StokesCase {
   double vp = 3000, vs = 1700, rho = 2400;
   double ppw = 10;                 // spacings per S wavelength at the Ricker's f0
@@ -64,26 +87,15 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   // Receivers on sites (even offset parity) nearest to R along each direction.
   std::vector<std::array<int, 3>> offs;
   for (const auto &d :
-       std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
-    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    std::array<int, 3> o;
-    for (int q = 0; q < 3; ++q)
-      o[q] = int(std::lround(R / a * d[q] / norm));
-    if ((o[0] + o[1] + o[2]) % 2)
-      o[0] += 1;
-    offs.push_back(o);
-  }
+       std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}})
+    offs.push_back(site_offset_along(d, R / a));
   std::vector<std::vector<SiteWeight>> rw;
   for (const auto &o : offs)
     rw.push_back({SiteWeight{{s0[0] + o[0], s0[1] + o[1], s0[2] + o[2]}, 1.0}});
   res.steps = long(std::ceil(t_end / res.dt));
   eng.set_receivers(rw, int(res.steps) + 1);
   const auto start = std::chrono::steady_clock::now();
-  for (long s = 0; s <= res.steps; ++s) {
-    eng.record(int(s));
-    if (s < res.steps)
-      eng.step({ricker(s * res.dt, f0, t0)});
-  }
+  record_ricker(eng, res.steps, res.dt, f0, t0);
   Space().fence();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   res.per_step_s = res.wall_s / res.steps;
@@ -180,22 +192,13 @@ template <class Scalar, class Space> ContinuumResult continuum_misfit(const Cont
   std::vector<std::array<double, 3>> xr;
   for (const auto &d : std::vector<std::array<double, 3>>{
            {1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}, {-1, 2, 1}, {0, 1, -1}}) {
-    const double norm = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    std::array<int, 3> o;
-    for (int q = 0; q < 3; ++q)
-      o[q] = int(std::lround(c.offset / a * d[q] / norm));
-    if ((o[0] + o[1] + o[2]) % 2)
-      o[0] += 1;
+    const std::array<int, 3> o = site_offset_along(d, c.offset / a);
     rw.push_back({SiteWeight{{s0[0] + o[0], s0[1] + o[1], s0[2] + o[2]}, 1.0}});
     xr.push_back({(s0[0] + o[0]) * a, (s0[1] + o[1]) * a, (s0[2] + o[2]) * a});
   }
   eng.set_receivers(rw, int(res.steps) + 1);
   auto start = std::chrono::steady_clock::now();
-  for (long s = 0; s <= res.steps; ++s) {
-    eng.record(int(s));
-    if (s < res.steps)
-      eng.step({ricker(s * res.dt, f0, t0)});
-  }
+  record_ricker(eng, res.steps, res.dt, f0, t0);
   Space().fence();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   res.per_step_s = res.wall_s / res.steps;
