@@ -80,11 +80,13 @@ template <class Space> double stream_triad(std::size_t n, int reps) {
   return 3.0 * 8.0 * n / median(t) / 1e9; // GB/s
 }
 
-// Independent FMA chains, 64 per work item, kept in registers and written as
-// an inner loop the compiler vectorises: the compute roof of this machine.
+// Independent FMA chains, 256 bytes of them per work item (8 AVX2 registers:
+// enough to cover the FMA latency of both pipes, few enough not to spill),
+// written as an inner loop the compiler vectorises: the compute roof of this
+// machine. (A fixed 64 chains spilled in double and halved its roof.)
 template <class Scalar, class Space> double peak_gflops(int reps) {
   const int n = 1 << 12, iters = 4000;
-  constexpr int W = 64;
+  constexpr int W = 256 / int(sizeof(Scalar));
   Kokkos::View<Scalar *, typename Space::memory_space> out("out", n);
   std::vector<double> t;
   for (int r = 0; r < reps; ++r) {
