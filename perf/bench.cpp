@@ -141,6 +141,7 @@ struct Row {
   int threads, n;
   long sites;
   double mlups, bytes, flops, bw_gbs, gflops;
+  double mlups_min, mlups_max; // slowest and fastest repeat
 };
 
 template <class Scalar, class Space>
@@ -163,6 +164,8 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   }
   const long sites = long(med.layout.sites());
   const double mlups = double(sites) * steps / median(t) / 1e6;
+  const double slowest = *std::max_element(t.begin(), t.end()),
+               fastest = *std::min_element(t.begin(), t.end());
   const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)));
   Row row{Space::name(),
           sizeof(Scalar) == 4 ? "float" : "double",
@@ -175,7 +178,9 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
           c.bytes,
           c.flops,
           bw,
-          peak};
+          peak,
+          double(sites) * steps / slowest / 1e6,
+          double(sites) * steps / fastest / 1e6};
   return row;
 }
 
@@ -252,7 +257,7 @@ int main(int argc, char **argv) {
     for (const auto &r : rows)
       f << r.space << "," << r.threads << "," << r.scalar << "," << r.rep << "," << r.kernel << ","
         << r.n << "," << r.sites << "," << r.mlups << "," << r.bytes << "," << r.flops << ","
-        << r.bw_gbs << "," << r.gflops << "\n";
+        << r.bw_gbs << "," << r.gflops << "," << r.mlups_min << "," << r.mlups_max << "\n";
   }
   return 0;
 }

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates perf/results.csv, perf/mlups.png and the table in perf/RESULTS.md.
-#   perf/run_bench.sh [--sizes 64,128,256] [--steps 5] [--reps 3]
+#   perf/run_bench.sh [--sizes 64,128,256] [--steps 5] [--reps 5]
 # Needs build/dlm_bench (scripts/setup.sh builds it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 args=("$@")
-[[ ${#args[@]} -eq 0 ]] && args=(--sizes 64,128,256 --steps 5 --reps 3)
+[[ ${#args[@]} -eq 0 ]] && args=(--sizes 64,128,256 --steps 5 --reps 5)
 csv=perf/results.csv
-echo "space,threads,scalar,representation,kernel,n,sites,mlups,bytes_per_update,flops_per_update,stream_gbs,peak_gflops" >"$csv"
+echo "space,threads,scalar,representation,kernel,n,sites,mlups,bytes_per_update,flops_per_update,stream_gbs,peak_gflops,mlups_min,mlups_max" >"$csv"
 log=perf/bench.log
 : >"$log"
 OMP_PROC_BIND=false OMP_NUM_THREADS=1 build/dlm_bench --space serial --csv "$csv" "${args[@]}" | tee -a "$log"
