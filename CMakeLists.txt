@@ -67,7 +67,7 @@ endif()
 set(DLM_HOST_ONLY_SOURCES src/lattice.cpp src/springs.cpp src/medium.cpp src/stiffness.cpp
   src/certificate.cpp src/reference.cpp src/continuum.cpp src/group_velocity.cpp
   src/source.cpp src/cli_medium.cpp src/scene.cpp src/output.cpp
-  src/checkpoint.cpp)
+  src/checkpoint.cpp src/gather_table_gen.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
   tests/test_continuum.cpp)
@@ -82,6 +82,20 @@ if(Kokkos_ENABLE_CUDA)
       CXX_COMPILER_LAUNCHER ${CMAKE_CXX_COMPILER_LAUNCHER})
   endif()
 endif()
+
+# The spring gather's geometry as constants for the host row kernel
+# (src/gather_table_gen.cpp says why), written at build time from SpringSet.
+add_executable(dlm_gather_table_gen src/gather_table_gen.cpp)
+target_link_libraries(dlm_gather_table_gen PRIVATE dlm_host)
+set(DLM_GATHER_TABLE ${PROJECT_BINARY_DIR}/generated/dlm/gather_table.hpp)
+add_custom_command(OUTPUT ${DLM_GATHER_TABLE}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/generated/dlm
+  COMMAND dlm_gather_table_gen ${DLM_GATHER_TABLE}
+  DEPENDS dlm_gather_table_gen
+  COMMENT "Writing the spring gather table")
+add_custom_target(dlm_gather_table DEPENDS ${DLM_GATHER_TABLE})
+add_dependencies(dlm_engine dlm_gather_table)
+target_include_directories(dlm_engine PUBLIC ${PROJECT_BINARY_DIR}/generated)
 
 add_executable(dlm src/main.cpp)
 target_link_libraries(dlm PRIVATE dlm_engine CLI11::CLI11)

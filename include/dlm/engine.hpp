@@ -553,6 +553,7 @@ private:
     springs_.L = L_;
     springs_.entries = dev;
     springs_.dt2 = dt2_;
+    springs_.a2 = Scalar(med.spacing * med.spacing);
     switch (med.rep) {
     case Representation::Uniform:
       for (int g = 0; g < kCoefficientCount; ++g)

@@ -17,12 +17,14 @@
 // AccelTag (acceleration only, written out for the energy).
 #pragma once
 
+#include "dlm/gather_table.hpp" // generated at build time (src/gather_table_gen.cpp)
 #include "dlm/springs.hpp"
 #include "dlm/state.hpp"
 
 #include <Kokkos_Core.hpp>
 
 #include <cstdint>
+#include <utility>
 
 namespace dlm {
 
@@ -104,6 +106,7 @@ template <class Scalar, class Space> struct SpringStep {
   Kokkos::View<const std::uint8_t *, typename Space::memory_space> present; // empty: all
   Damping<Scalar, Space> damping;
   Scalar dt2;
+  Scalar a2 = 1; // spacing squared: the host row kernel's table is at spacing 1
 
   template <class Coef>
   KOKKOS_INLINE_FUNCTION void accel(const Coef &coef, int i, int j, int m, Scalar &ax, Scalar &ay,
@@ -196,6 +199,67 @@ template <class Scalar, class Space, class Coef> struct SpringKernel {
   }
 };
 
+// Host vectors for the row kernels: GCC/Clang vector extensions of 32 bytes
+// (one AVX2 register); unaligned loads go through memcpy.
+template <class Scalar> struct HostVector {
+  typedef Scalar type __attribute__((vector_size(32)));
+  static constexpr int lanes = 32 / int(sizeof(Scalar));
+};
+template <class Scalar> inline typename HostVector<Scalar>::type vload(const Scalar *p) {
+  typename HostVector<Scalar>::type v;
+  __builtin_memcpy(&v, p, sizeof(v));
+  return v;
+}
+
+// A spring's coefficient over the lanes of a vector of receiving sites (a:
+// the owner, b: a bond's other end), per coefficient policy; the generic form
+// fills the lanes one by one (IndexedCoef: a table lookup per lane).
+template <class Scalar, class Coef>
+inline typename HostVector<Scalar>::type angle_lanes(const Coef &coef, int g, int a) {
+  typename HostVector<Scalar>::type v;
+  for (int l = 0; l < HostVector<Scalar>::lanes; ++l)
+    v[l] = coef.angle(g, a + l);
+  return v;
+}
+template <class Scalar, class Coef>
+inline typename HostVector<Scalar>::type bond_lanes(const Coef &coef, int g, int a, int b) {
+  typename HostVector<Scalar>::type v;
+  for (int l = 0; l < HostVector<Scalar>::lanes; ++l)
+    v[l] = coef.bond(g, a + l, b + l);
+  return v;
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+angle_lanes(const UniformCoef<Scalar, Space> &coef, int g, int) {
+  return typename HostVector<Scalar>::type{} + coef.c[g];
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+bond_lanes(const UniformCoef<Scalar, Space> &coef, int g, int, int) {
+  return typename HostVector<Scalar>::type{} + coef.c[g];
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+angle_lanes(const ScaledCoef<Scalar, Space> &coef, int g, int a) {
+  return coef.c[g] * vload(coef.scale.data() + a);
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+bond_lanes(const ScaledCoef<Scalar, Space> &coef, int g, int a, int b) {
+  const Scalar *s = coef.scale.data();
+  return (Scalar(0.5) * coef.c[g]) * (vload(s + a) + vload(s + b));
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+angle_lanes(const FullCoef<Scalar, Space> &coef, int g, int a) {
+  return vload(&coef.c(g, a));
+}
+template <class Scalar, class Space>
+inline typename HostVector<Scalar>::type
+bond_lanes(const FullCoef<Scalar, Space> &coef, int g, int a, int b) {
+  return Scalar(0.5) * (vload(&coef.c(g, a)) + vload(&coef.c(g, b)));
+}
+
 // Host variant of SpringKernel: one row (i, j) per work item, the entries in
 // the outer loop and the sites of the row in the inner loop, so the inner
 // loop runs over contiguous memory with fixed offsets and vectorises. Same
@@ -220,14 +284,114 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
     k.present.extent(0) != 0 ? row<false, true, false>(r) : row<false, false, false>(r);
   }
 
+  using V = typename HostVector<Scalar>::type;
+  static constexpr int kLanes = HostVector<Scalar>::lanes;
+
+  // Rows of at least one vector take the fixed-geometry tiles; the last,
+  // partial tile of a row is recomputed over the row's last kLanes sites and
+  // only its new sites are updated. Shorter rows take the blocked loop.
   template <bool Step, bool Masked, bool Damped> void row(int r) const {
     const FccLayout &L = k.L;
     const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
     const int M = L.nz / 2, base = L.index(i, j, 1);
+    if (M < kLanes || int(k.entries.extent(0)) != gather_table::kEntries) {
+      row_blocked<Step, Masked, Damped>(base, M, p);
+      return;
+    }
+    const std::make_index_sequence<gather_table::kEntries> all;
+    int q0 = 0;
+    for (; q0 + kLanes <= M; q0 += kLanes)
+      tile<Step, Masked, Damped>(all, base + q0, p, 0);
+    if (q0 < M)
+      tile<Step, Masked, Damped>(all, base + M - kLanes, p, q0 - (M - kLanes));
+  }
+
+  // One vector of sites t0 .. t0 + kLanes - 1, their force in registers over
+  // all 120 entries, whose s components are compile-time constants (zeros
+  // vanish); only the compact offsets are read from the entry list. Angles'
+  // s scale as 1/a, so bonds are weighted by a^2 and the sum by 1/a^2.
+  template <bool Step, bool Masked, bool Damped, std::size_t... E>
+  void tile(std::index_sequence<E...>, int t0, int p, int first) const {
+    const GatherEntry<Scalar> *entries = k.entries.data();
+    V f[3] = {};
+    (entry<E, Masked>(entries[E].off[p], t0, f), ...);
+    const Scalar inv_a2 = Scalar(1) / k.a2;
+    Scalar fx[kLanes], fy[kLanes], fz[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      fx[l] = f[0][l] * inv_a2;
+      fy[l] = f[1][l] * inv_a2;
+      fz[l] = f[2][l] * inv_a2;
+    }
+    update<Step, Damped>(t0, first, kLanes, fx, fy, fz);
+  }
+
+  // s[l] . u(site l) over the lanes, the zero components left out at compile time.
+  template <int E, int l> V stretch_term(int o) const {
+    constexpr const gather_table::Entry &T = gather_table::kEntry[E];
+    V d = {};
+    if constexpr (T.s[l][0] != 0)
+      d += Scalar(T.s[l][0]) * vload(k.ux.data() + o);
+    if constexpr (T.s[l][1] != 0)
+      d += Scalar(T.s[l][1]) * vload(k.uy.data() + o);
+    if constexpr (T.s[l][2] != 0)
+      d += Scalar(T.s[l][2]) * vload(k.uz.data() + o);
+    return d;
+  }
+
+  template <int E, bool Masked> void entry(const int *off, int t0, V *f) const {
+    constexpr const gather_table::Entry &T = gather_table::kEntry[E];
+    const int a = t0 + off[0], b = t0 + off[1], c = t0 + off[2];
+    V delta = stretch_term<E, 0>(a) + stretch_term<E, 1>(b);
+    V cd;
+    if constexpr (T.sites == 3) {
+      delta += stretch_term<E, 2>(c);
+      cd = angle_lanes<Scalar>(coef, T.group, a) * delta;
+    } else {
+      cd = (k.a2 * bond_lanes<Scalar>(coef, T.group, a, b)) * delta;
+    }
+    if constexpr (Masked) {
+      const std::uint8_t *present = k.present.data();
+      V m;
+      for (int l = 0; l < kLanes; ++l)
+        m[l] = Scalar(present[a + l] & present[b + l] & (T.sites == 3 ? present[c + l] : 1));
+      cd *= m;
+    }
+    if constexpr (T.s[T.role][0] != 0)
+      f[0] -= cd * Scalar(T.s[T.role][0]);
+    if constexpr (T.s[T.role][1] != 0)
+      f[1] -= cd * Scalar(T.s[T.role][1]);
+    if constexpr (T.s[T.role][2] != 0)
+      f[2] -= cd * Scalar(T.s[T.role][2]);
+  }
+
+  // u(t+dt) (Step) or the acceleration, for sites t0 + q, q in [first, n).
+  template <bool Step, bool Damped>
+  void update(int t0, int first, int n, const Scalar *fx, const Scalar *fy,
+              const Scalar *fz) const {
     const Scalar *ux = k.ux.data(), *uy = k.uy.data(), *uz = k.uz.data();
-    const std::uint8_t *present = k.present.data();
     const Scalar *damp = k.damping.g.data();
     Scalar *px = k.px.data(), *py = k.py.data(), *pz = k.pz.data();
+    for (int q = first; q < n; ++q) {
+      const int t = t0 + q;
+      const Scalar im = coef.inv_mass(t);
+      const Scalar ax = fx[q] * im, ay = fy[q] * im, az = fz[q] * im;
+      if (Step) {
+        const Scalar gd = Damped ? damp[t] : Scalar(0), inv = Scalar(1) / (Scalar(1) + gd);
+        px[t] = (Scalar(2) * ux[t] - (Scalar(1) - gd) * px[t] + k.dt2 * ax) * inv;
+        py[t] = (Scalar(2) * uy[t] - (Scalar(1) - gd) * py[t] + k.dt2 * ay) * inv;
+        pz[t] = (Scalar(2) * uz[t] - (Scalar(1) - gd) * pz[t] + k.dt2 * az) * inv;
+      } else {
+        px[t] = ax;
+        py[t] = ay;
+        pz[t] = az;
+      }
+    }
+  }
+
+  // Entries outer, blocks of sites inner (rows shorter than a vector).
+  template <bool Step, bool Masked, bool Damped> void row_blocked(int base, int M, int p) const {
+    const Scalar *ux = k.ux.data(), *uy = k.uy.data(), *uz = k.uz.data();
+    const std::uint8_t *present = k.present.data();
     const int ne = int(k.entries.extent(0));
     for (int m0 = 0; m0 < M; m0 += kBlock) {
       const int nb = M - m0 < kBlock ? M - m0 : kBlock;
@@ -273,21 +437,7 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
           }
         }
       }
-      for (int q = 0; q < nb; ++q) {
-        const int t = t0 + q;
-        const Scalar im = coef.inv_mass(t);
-        const Scalar ax = fx[q] * im, ay = fy[q] * im, az = fz[q] * im;
-        if (Step) {
-          const Scalar gd = Damped ? damp[t] : Scalar(0), inv = Scalar(1) / (Scalar(1) + gd);
-          px[t] = (Scalar(2) * ux[t] - (Scalar(1) - gd) * px[t] + k.dt2 * ax) * inv;
-          py[t] = (Scalar(2) * uy[t] - (Scalar(1) - gd) * py[t] + k.dt2 * ay) * inv;
-          pz[t] = (Scalar(2) * uz[t] - (Scalar(1) - gd) * pz[t] + k.dt2 * az) * inv;
-        } else {
-          px[t] = ax;
-          py[t] = ay;
-          pz[t] = az;
-        }
-      }
+      update<Step, Damped>(t0, 0, nb, fx, fy, fz);
     }
   }
 };
