@@ -37,15 +37,40 @@ double median(std::vector<double> v) {
 struct Cost {
   double bytes, flops;
 };
-Cost cost(Representation rep, bool stencil, int scalar) {
+// Per entry: the stretch (a mul and an add per nonzero s component, less
+// one add), the coefficient (angle: scale x c, x delta; bond: mean of two
+// scales, x c/2, x a^2, x delta) and the force (a multiply-add per nonzero
+// component of the receiver's s); then 1/a^2, 1/m and the update.
+constexpr double host_gather_flops() {
+  double f = 0;
+  for (const auto &T : gather_table::kEntry) {
+    int nz = 0, nr = 0;
+    for (int l = 0; l < T.sites; ++l)
+      for (int c = 0; c < 3; ++c)
+        nz += T.s[l][c] != 0;
+    for (int c = 0; c < 3; ++c)
+      nr += T.s[T.role][c] != 0;
+    f += 2 * nz - 1 + (T.sites == 3 ? 2 : 4) + 2 * nr;
+  }
+  return f + 3 + 3 + 3 * 5;
+}
+
+Cost cost(Representation rep, bool stencil, int scalar, bool host) {
   // u(t) read (3), u(t-dt) read and u(t+dt) written in place (6).
   double words = 9, extra_bytes = 0, flops = 0;
   if (stencil) {
     flops = 18 * (3 + 9 + 9) + 3 * 5; // differences, 3x3 block, update
+  } else if (host) {
+    // The host row kernel's fixed-geometry tiles: counted from the build-time
+    // table, whose zero s components the compiler drops.
+    flops = host_gather_flops();
   } else {
-    // 12 bond entries: delta 6 mul + 5 add, coefficient ~3, force 3 mul + 3 sub, cd 1
-    // 108 angle entries: delta 9 mul + 8 add, coefficient ~1, force 6, cd 1
+    // Device kernel, all s components: 12 bond entries: delta 6 mul + 5 add,
+    // coefficient ~3, force 3 mul + 3 sub, cd 1; 108 angle entries: delta 9
+    // mul + 8 add, coefficient ~1, force 6, cd 1.
     flops = 12 * (11 + 3 + 6 + 1) + 108 * (17 + 1 + 6 + 1) + 3 + 3 * 5;
+  }
+  if (!stencil) {
     switch (rep) {
     case Representation::Uniform:
       break;
@@ -166,7 +191,9 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   const double mlups = double(sites) * steps / median(t) / 1e6;
   const double slowest = *std::max_element(t.begin(), t.end()),
                fastest = *std::min_element(t.begin(), t.end());
-  const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)));
+  const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)),
+                      Kokkos::SpaceAccessibility<Kokkos::HostSpace,
+                                                 typename Space::memory_space>::accessible);
   Row row{Space::name(),
           sizeof(Scalar) == 4 ? "float" : "double",
           to_string(rep),
