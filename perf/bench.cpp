@@ -102,7 +102,9 @@ template <class Space> double stream_triad(std::size_t n, int reps) {
     Space().fence();
     t.push_back(now() - t0);
   }
-  return 3.0 * 8.0 * n / median(t) / 1e9; // GB/s
+  // The fastest repeat, as STREAM reports: a ceiling is what the machine can
+  // do, and on a shared host slow repeats say nothing about that.
+  return 3.0 * 8.0 * n / *std::min_element(t.begin(), t.end()) / 1e9; // GB/s
 }
 
 // Independent FMA chains, 256 bytes of them per work item (8 AVX2 registers:
@@ -134,7 +136,7 @@ template <class Scalar, class Space> double peak_gflops(int reps) {
     Space().fence();
     t.push_back(now() - t0);
   }
-  return 2.0 * W * iters * double(n) / median(t) / 1e9;
+  return 2.0 * W * iters * double(n) / *std::min_element(t.begin(), t.end()) / 1e9; // fastest
 }
 
 SiteMedium make_medium(Representation rep, int n) {
