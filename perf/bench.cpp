@@ -193,9 +193,9 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   const double mlups = double(sites) * steps / median(t) / 1e6;
   const double slowest = *std::max_element(t.begin(), t.end()),
                fastest = *std::min_element(t.begin(), t.end());
-  const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)),
-                      Kokkos::SpaceAccessibility<Kokkos::HostSpace,
-                                                 typename Space::memory_space>::accessible);
+  const Cost c =
+      cost(rep, eng.uses_stencil(), int(sizeof(Scalar)),
+           Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible);
   Row row{Space::name(),
           sizeof(Scalar) == 4 ? "float" : "double",
           to_string(rep),

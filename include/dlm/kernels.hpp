@@ -229,34 +229,34 @@ inline typename HostVector<Scalar>::type bond_lanes(const Coef &coef, int g, int
   return v;
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-angle_lanes(const UniformCoef<Scalar, Space> &coef, int g, int) {
+inline typename HostVector<Scalar>::type angle_lanes(const UniformCoef<Scalar, Space> &coef, int g,
+                                                     int) {
   return typename HostVector<Scalar>::type{} + coef.c[g];
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-bond_lanes(const UniformCoef<Scalar, Space> &coef, int g, int, int) {
+inline typename HostVector<Scalar>::type bond_lanes(const UniformCoef<Scalar, Space> &coef, int g,
+                                                    int, int) {
   return typename HostVector<Scalar>::type{} + coef.c[g];
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-angle_lanes(const ScaledCoef<Scalar, Space> &coef, int g, int a) {
+inline typename HostVector<Scalar>::type angle_lanes(const ScaledCoef<Scalar, Space> &coef, int g,
+                                                     int a) {
   return coef.c[g] * vload(coef.scale.data() + a);
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-bond_lanes(const ScaledCoef<Scalar, Space> &coef, int g, int a, int b) {
+inline typename HostVector<Scalar>::type bond_lanes(const ScaledCoef<Scalar, Space> &coef, int g,
+                                                    int a, int b) {
   const Scalar *s = coef.scale.data();
   return (Scalar(0.5) * coef.c[g]) * (vload(s + a) + vload(s + b));
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-angle_lanes(const FullCoef<Scalar, Space> &coef, int g, int a) {
+inline typename HostVector<Scalar>::type angle_lanes(const FullCoef<Scalar, Space> &coef, int g,
+                                                     int a) {
   return vload(&coef.c(g, a));
 }
 template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type
-bond_lanes(const FullCoef<Scalar, Space> &coef, int g, int a, int b) {
+inline typename HostVector<Scalar>::type bond_lanes(const FullCoef<Scalar, Space> &coef, int g,
+                                                    int a, int b) {
   return Scalar(0.5) * (vload(&coef.c(g, a)) + vload(&coef.c(g, b)));
 }
 
