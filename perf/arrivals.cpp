@@ -49,35 +49,6 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Displacement [3 * receiver + component][sample] for a force F ricker(t) at
-// site (0, 0, 0) of a periodic n^3 box; receivers at the given offsets.
-template <class Scalar>
-std::vector<std::vector<double>>
-lattice_traces(const Medium &m, double a, int n, double dt, double f0, double t0, const Vec3 &F,
-               const std::vector<std::array<int, 3>> &offs, int samples) {
-  EngineOptions opt;
-  opt.dt = dt;
-  opt.periodic = {true, true, true};
-  Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(m, a, {n, n, n}), opt);
-  eng.add_source({SiteForce{{0, 0, 0}, {F[0], F[1], F[2]}}});
-  std::vector<std::vector<SiteWeight>> rw;
-  for (const auto &o : offs) {
-    std::array<int, 3> s;
-    for (int q = 0; q < 3; ++q)
-      s[q] = ((o[q] % n) + n) % n;
-    rw.push_back({SiteWeight{s, 1.0}});
-  }
-  eng.set_receivers(rw, samples);
-  record_ricker(eng, samples - 1, dt, f0, t0);
-  Kokkos::fence();
-  const auto rec = eng.recorded();
-  std::vector<std::vector<double>> out(rec.extent(0), std::vector<double>(samples));
-  for (std::size_t r = 0; r < rec.extent(0); ++r)
-    for (int s = 0; s < samples; ++s)
-      out[r][s] = double(rec(r, s));
-  return out;
-}
-
 std::vector<Vec3> ray_directions(int fibonacci) {
   std::vector<Vec3> dirs;
   for (int i = -1; i <= 1; ++i)

@@ -6,8 +6,9 @@
 // what limits it (perf/RESULTS.md). The s vectors are fixed lattice geometry:
 // bonds' are unit bond directions, angles' scale as 1/a. Written at spacing 1
 // as constants, the compiler folds them into the code and drops the zeros.
-// The table comes from SpringSet itself, so there is one source of truth;
-// tests/test_engine.cpp checks it against build_gather_entries.
+// The table comes from SpringSet itself, in build_gather_entries' order (the
+// kernel pairs entry E of both); tests/test_engine.cpp checks the kernel
+// against the springs summed one by one, which any mismatch would fail.
 #include "dlm/springs.hpp"
 
 #include <cstdio>

@@ -38,6 +38,32 @@ void record_ricker(Engine &eng, long steps, double dt, double f0, double t0) {
   }
 }
 
+// Displacement [3 * receiver + component][sample] for a force F ricker(t) at
+// site (0, 0, 0) of a periodic n^3 box of a homogeneous medium, receivers at
+// the given offsets (wrapped into the box), samples samples.
+template <class Scalar>
+std::vector<std::vector<double>>
+lattice_traces(const Medium &m, double a, int n, double dt, double f0, double t0, const Vec3 &F,
+               const std::vector<std::array<int, 3>> &offs, int samples) {
+  EngineOptions opt;
+  opt.dt = dt;
+  opt.periodic = {true, true, true};
+  Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(m, a, {n, n, n}), opt);
+  eng.add_source({SiteForce{{0, 0, 0}, {F[0], F[1], F[2]}}});
+  std::vector<std::vector<SiteWeight>> rw;
+  for (const auto &o : offs)
+    rw.push_back({SiteWeight{{(o[0] % n + n) % n, (o[1] % n + n) % n, (o[2] % n + n) % n}, 1.0}});
+  eng.set_receivers(rw, samples);
+  record_ricker(eng, samples - 1, dt, f0, t0);
+  Kokkos::fence();
+  const auto rec = eng.recorded();
+  std::vector<std::vector<double>> out(rec.extent(0), std::vector<double>(samples));
+  for (std::size_t r = 0; r < rec.extent(0); ++r)
+    for (int s = 0; s < samples; ++s)
+      out[r][s] = double(rec(r, s));
+  return out;
+}
+
 struct StokesCase {
   double vp = 3000, vs = 1700, rho = 2400;
   double ppw = 10;                 // spacings per S wavelength at the Ricker's f0
