@@ -55,11 +55,24 @@ constexpr double host_gather_flops() {
   return f + 3 + 3 + 3 * 5;
 }
 
+// The scaled medium's owner blocks (host, whole lattice): a multiply-add per
+// nonzero block component, per owner f -= scale x sum (3 multiply-adds), then
+// 1/m and the update.
+constexpr double host_owner_block_flops() {
+  int owners = 0;
+  for (int b = 0; b < gather_table::kBlocks; ++b)
+    owners += b + 1 == gather_table::kBlocks ||
+              gather_table::kBlock[b + 1].owner != gather_table::kBlock[b].owner;
+  return 2.0 * gather_table::kBlockNonzeros + 6.0 * owners + 3 + 3 * 5;
+}
+
 Cost cost(Representation rep, bool stencil, int scalar, bool host) {
   // u(t) read (3), u(t-dt) read and u(t+dt) written in place (6).
   double words = 9, extra_bytes = 0, flops = 0;
   if (stencil) {
     flops = 18 * (3 + 9 + 9) + 3 * 5; // differences, 3x3 block, update
+  } else if (host && rep == Representation::Scaled) {
+    flops = host_owner_block_flops();
   } else if (host) {
     // The host row kernel's fixed-geometry tiles: counted from the build-time
     // table, whose zero s components the compiler drops.
@@ -193,13 +206,15 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   const double mlups = double(sites) * steps / median(t) / 1e6;
   const double slowest = *std::max_element(t.begin(), t.end()),
                fastest = *std::min_element(t.begin(), t.end());
-  const Cost c =
-      cost(rep, eng.uses_stencil(), int(sizeof(Scalar)),
-           Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible);
+  constexpr bool host =
+      Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+  const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)), host);
   Row row{Space::name(),
           sizeof(Scalar) == 4 ? "float" : "double",
           to_string(rep),
-          eng.uses_stencil() ? "stencil" : "springs",
+          eng.uses_stencil()                      ? "stencil"
+          : host && rep == Representation::Scaled ? "blocks"
+                                                  : "springs",
           Space().concurrency(),
           n,
           sites,

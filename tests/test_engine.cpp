@@ -354,6 +354,39 @@ TEMPLATE_LIST_TEST_CASE("the host spring gather equals the springs summed one by
   }
 }
 
+// The scaled medium's owner blocks split the homogeneous operator by owner:
+// with every scale 1 they must add up, site by site, to build_stencil's 3x3
+// blocks, which are summed spring by spring in other code (src/springs.cpp).
+TEST_CASE("the scaled medium's owner blocks sum to the homogeneous stencil", "[engine]") {
+  const double a = 5.0;
+  const SpringSet set(a);
+  const Coefficients c = StiffnessInversion(a).solve(igel1995(3000, 2000, VoigtOrder::Standard));
+  const std::vector<double> packed = build_owner_blocks<double>(set, c);
+  REQUIRE(int(packed.size()) == gather_table::kBlockNonzeros);
+  std::array<Mat3, 1 + kStencilCount> sum;
+  sum.fill(Mat3::Zero());
+  std::array<int, 1 + kStencilCount> owners_of{};
+  for (const auto &T : gather_table::kBlock) {
+    int q = T.first;
+    for (int bit = 0; bit < 9; ++bit)
+      if ((T.mask >> bit) & 1)
+        sum[T.site](bit / 3, bit % 3) += packed[q++];
+    ++owners_of[T.site];
+  }
+  const Stencil st = build_stencil(set, c);
+  double big = st.self.cwiseAbs().maxCoeff(), worst = (sum[0] - st.self).cwiseAbs().maxCoeff();
+  for (int q = 0; q < kStencilCount; ++q) {
+    big = std::max(big, st.neighbour[q].cwiseAbs().maxCoeff());
+    worst = std::max(worst, (sum[1 + q] - st.neighbour[q]).cwiseAbs().maxCoeff());
+  }
+  INFO("largest difference " << worst << " against largest component " << big);
+  CHECK(worst < 1e-12 * big);
+  // Every site of the stencil is reached, the receiver by all 13 owners.
+  CHECK(owners_of[0] == 1 + kNearestCount);
+  for (int q = 0; q < kStencilCount; ++q)
+    CHECK(owners_of[1 + q] > 0);
+}
+
 TEMPLATE_LIST_TEST_CASE("heterogeneous operator is symmetric, translation and rotation invariant",
                         "[engine]", dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;

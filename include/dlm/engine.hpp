@@ -406,7 +406,7 @@ private:
     if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
       using RowTag = std::conditional_t<std::is_same<Tag, StepTag>::value, RowStepTag, RowAccelTag>;
       Kokkos::parallel_for("dlm::spring_rows", Kokkos::RangePolicy<Space, RowTag>(0, L_.nx * L_.ny),
-                           SpringRowKernel<Scalar, Space, Coef>{k, coef});
+                           SpringRowKernel<Scalar, Space, Coef>{k, coef, scaled_blocks_});
     } else {
       using TagPolicy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>;
       const TagPolicy policy({0, 0, 1}, {L_.nx, L_.ny, L_.nz / 2 + 1});
@@ -565,6 +565,15 @@ private:
         scaled_.c[g] = Scalar(med.table[0][g]);
       scaled_.scale = to_device<Field>("scale", med.scale);
       scaled_.inv_mass_ = to_device<Field>("inv_mass", inv_mass);
+      if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+        // The row kernel's owner blocks, each value over a vector's lanes.
+        const auto b = build_owner_blocks<Scalar>(set, med.table[0]);
+        constexpr int lanes = HostVector<Scalar>::lanes;
+        Kokkos::View<Scalar *, Mem> v("owner_blocks", b.size() * lanes);
+        for (std::size_t q = 0; q < v.extent(0); ++q)
+          v(q) = b[q / lanes];
+        scaled_blocks_ = v;
+      }
       break;
     case Representation::Indexed: {
       Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> table("table", med.table.size(),
@@ -655,6 +664,7 @@ private:
   SpringStep<Scalar, Space> springs_{};
   UniformCoef<Scalar, Space> uniform_{};
   ScaledCoef<Scalar, Space> scaled_{};
+  Kokkos::View<const Scalar *, Mem> scaled_blocks_; // host row kernel, scaled medium
   IndexedCoef<Scalar, Space> indexed_{};
   FullCoef<Scalar, Space> full_{};
   Field ax_, ay_, az_;

@@ -23,8 +23,14 @@
 
 #include <Kokkos_Core.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace dlm {
 
@@ -269,6 +275,11 @@ struct RowAccelTag {};
 template <class Scalar, class Space, class Coef> struct SpringRowKernel {
   SpringStep<Scalar, Space> k;
   Coef coef;
+  // ScaledCoef: the owner blocks' packed values (build_owner_blocks), each
+  // repeated over a vector's lanes (AVX2 has no multiply-add with a broadcast
+  // operand; measured about 8 % faster than broadcasting); empty for the other
+  // policies.
+  Kokkos::View<const Scalar *, typename Space::memory_space> blocks;
   static constexpr int kBlock = 64;
 
   // Loop-invariant branches become template arguments so that the inner
@@ -298,6 +309,23 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
       row_blocked<Step, Masked, Damped>(base, M, p);
       return;
     }
+    // The scaled medium on a whole lattice: 3x3 blocks per owner, not springs.
+    if constexpr (!Masked && std::is_same<Coef, ScaledCoef<Scalar, Space>>::value) {
+      if (int(blocks.extent(0)) == gather_table::kBlockNonzeros * kLanes) {
+        int off[1 + kStencilCount] = {0};
+        for (int q = 0; q < kStencilCount; ++q) {
+          const Offset &d = stencil_offsets()[q];
+          off[1 + q] = L.offset(d[0], d[1], d[2], p);
+        }
+        const std::make_index_sequence<gather_table::kBlocks> all_blocks;
+        int q0 = 0;
+        for (; q0 + kLanes <= M; q0 += kLanes)
+          block_tile<Step, Damped>(all_blocks, off, base + q0, 0);
+        if (q0 < M)
+          block_tile<Step, Damped>(all_blocks, off, base + M - kLanes, q0 - (M - kLanes));
+        return;
+      }
+    }
     const std::make_index_sequence<gather_table::kEntries> all;
     int q0 = 0;
     for (; q0 + kLanes <= M; q0 += kLanes)
@@ -326,7 +354,7 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
   }
 
   // s[l] . u(site l) over the lanes, the zero components left out at compile time.
-  template <int E, int l> V stretch_term(int o) const {
+  template <int E, int l> [[gnu::always_inline]] V stretch_term(int o) const {
     constexpr const gather_table::Entry &T = gather_table::kEntry[E];
     V d = {};
     if constexpr (T.s[l][0] != 0)
@@ -338,7 +366,8 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
     return d;
   }
 
-  template <int E, bool Masked> void entry(const int *off, int t0, V *f) const {
+  template <int E, bool Masked>
+  [[gnu::always_inline]] void entry(const int *off, int t0, V *f) const {
     constexpr const gather_table::Entry &T = gather_table::kEntry[E];
     const int a = t0 + off[0], b = t0 + off[1], c = t0 + off[2];
     V delta = stretch_term<E, 0>(a) + stretch_term<E, 1>(b);
@@ -362,6 +391,59 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
       f[1] -= cd * Scalar(T.s[T.role][1]);
     if constexpr (T.s[T.role][2] != 0)
       f[2] -= cd * Scalar(T.s[T.role][2]);
+  }
+
+  // Scaled medium, one vector of sites: f = -sum_o scale(o) sum_n B_on u_n,
+  // the owners' sums in registers, block by block in the table's order (sorted
+  // by owner); which components are nonzero is known at compile time.
+  template <bool Step, bool Damped, std::size_t... B>
+  void block_tile(std::index_sequence<B...>, const int *off, int t0, int first) const {
+    const Scalar *bv = blocks.data();
+    V f[3] = {}, acc[3] = {};
+    (owner_block<B>(bv, off, t0, f, acc), ...);
+    Scalar fx[kLanes], fy[kLanes], fz[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      fx[l] = f[0][l];
+      fy[l] = f[1][l];
+      fz[l] = f[2][l];
+    }
+    update<Step, Damped>(t0, first, kLanes, fx, fy, fz);
+  }
+
+  // acc_r += B(r, c) u_c for one component (r, c) = (Bit / 3, Bit % 3).
+  template <int Mask, int First, std::size_t... Bit>
+  [[gnu::always_inline]] static void block_terms(std::index_sequence<Bit...>, const Scalar *bv,
+                                                 const V *u, V *acc) {
+    ((((Mask >> Bit) & 1)
+          ? void(acc[Bit / 3] +=
+                 vload(bv + kLanes * (First + __builtin_popcount(Mask & ((1 << Bit) - 1)))) *
+                 u[Bit % 3])
+          : void()),
+     ...);
+  }
+
+  template <int B>
+  [[gnu::always_inline]] void owner_block(const Scalar *bv, const int *off, int t0, V *f,
+                                          V *acc) const {
+    constexpr const gather_table::Block &T = gather_table::kBlock[B];
+    constexpr int col[3] = {0x49, 0x92, 0x124}; // mask bits of columns x, y, z
+    const int o = t0 + off[T.site];
+    V u[3] = {};
+    if constexpr ((T.mask & col[0]) != 0)
+      u[0] = vload(k.ux.data() + o);
+    if constexpr ((T.mask & col[1]) != 0)
+      u[1] = vload(k.uy.data() + o);
+    if constexpr ((T.mask & col[2]) != 0)
+      u[2] = vload(k.uz.data() + o);
+    block_terms<T.mask, T.first>(std::make_index_sequence<9>{}, bv, u, acc);
+    // The owner's last block: scale its sum by the owner's scale.
+    if constexpr (B + 1 == gather_table::kBlocks || gather_table::kBlock[B + 1].owner != T.owner) {
+      const V sc = vload(coef.scale.data() + t0 + off[T.owner]);
+      for (int r = 0; r < 3; ++r) {
+        f[r] -= sc * acc[r];
+        acc[r] = V{};
+      }
+    }
   }
 
   // u(t+dt) (Step) or the acceleration, for sites t0 + q, q in [first, n).
@@ -605,6 +687,48 @@ std::vector<GatherEntry<Scalar>> build_gather_entries(const SpringSet &set, cons
       out.push_back(e);
     }
   }
+  return out;
+}
+
+// Host: the scaled medium's owner blocks B_on (see src/gather_table_gen.cpp)
+// for base coefficients c, packed in the order and by the masks of
+// gather_table::kBlock. Bonds put half their coefficient on each end. A block
+// or component the table leaves out that is not zero (to rounding) means the
+// table and SpringSet disagree: std::logic_error.
+template <class Scalar>
+std::vector<Scalar> build_owner_blocks(const SpringSet &set,
+                                       const std::array<double, kCoefficientCount> &c) {
+  std::map<std::pair<int, int>, Mat3> B;
+  double big = 0;
+  for (const auto &sp : set.springs())
+    for (int role = 0; role < sp.sites; ++role)
+      for (int w = 0; w < (sp.sites == 2 ? 2 : 1); ++w)
+        for (int l = 0; l < sp.sites; ++l) {
+          const int o = site_index(sp.site[w] - sp.site[role]);
+          const int n = site_index(sp.site[l] - sp.site[role]);
+          auto it = B.try_emplace({o, n}, Mat3::Zero()).first;
+          it->second +=
+              (sp.sites == 2 ? 0.5 : 1.0) * c[sp.group] * sp.s[role] * sp.s[l].transpose();
+          big = std::max(big, it->second.cwiseAbs().maxCoeff());
+        }
+  std::vector<Scalar> out(gather_table::kBlockNonzeros);
+  std::size_t found = 0;
+  for (const auto &T : gather_table::kBlock) {
+    auto it = B.find({T.owner, T.site});
+    if (it == B.end())
+      continue; // a block of zeros
+    ++found;
+    int q = T.first;
+    for (int bit = 0; bit < 9; ++bit) {
+      const double v = it->second(bit / 3, bit % 3);
+      if ((T.mask >> bit) & 1)
+        out[q++] = Scalar(v);
+      else if (std::abs(v) > 1e-12 * big)
+        throw std::logic_error("build_owner_blocks: a nonzero outside the gather table's masks");
+    }
+  }
+  if (found != B.size())
+    throw std::logic_error("build_owner_blocks: a block missing from the gather table");
   return out;
 }
 

@@ -38,6 +38,12 @@ const std::array<Offset, kStencilCount> &stencil_offsets();
 // Index in stencil_offsets() of an offset, or -1 if it is not a neighbour.
 int stencil_index(const Offset &d);
 
+// The site itself and its 18 neighbours numbered 0 (the origin) and 1 + q
+// (stencil_offsets()[q]); -1 for any other offset.
+inline int site_index(const Offset &d) {
+  return d == Offset{0, 0, 0} ? 0 : (stencil_index(d) < 0 ? -1 : 1 + stencil_index(d));
+}
+
 inline Offset operator+(const Offset &a, const Offset &b) {
   return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
 }
