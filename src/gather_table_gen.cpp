@@ -9,6 +9,7 @@
 // The table comes from SpringSet itself, in build_gather_entries' order (the
 // kernel pairs entry E of both); tests/test_engine.cpp checks the kernel
 // against the springs summed one by one, which any mismatch would fail.
+#include "dlm/owner_terms.hpp"
 #include "dlm/springs.hpp"
 
 #include <cstdio>
@@ -57,26 +58,26 @@ int main(int argc, char **argv) {
   // scale(owner) (angles: the pivot; bonds: half at each end), so the force on
   // a receiver is -sum_o scale(o) sum_n B_on u_n, B_on = sum of c_g s_role s_l^T
   // over the springs of owner o that hold the receiver. Owners and sites are
-  // all among the receiver and its 18 stencil neighbours (site_index). The
+  // all among the receiver and its 18 stencil neighbours (for_each_owner_term). The
   // values depend on the medium and are built on the host at setup; only which
   // of each block's 9 components can be nonzero is geometry, written here.
   std::map<std::pair<int, int>, int> mask; // (owner, site) -> nonzero components
-  for (const auto &sp : set.springs())
-    for (int role = 0; role < sp.sites; ++role)
-      for (int w = 0; w < (sp.sites == 2 ? 2 : 1); ++w)
-        for (int l = 0; l < sp.sites; ++l) {
-          const int o = site_index(sp.site[w] - sp.site[role]);
-          const int n = site_index(sp.site[l] - sp.site[role]);
-          if (o < 0 || n < 0) {
-            std::fprintf(stderr, "dlm_gather_table_gen: a spring site outside the stencil\n");
-            return 1;
-          }
-          int &m = mask[{o, n}];
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c)
-              if (sp.s[role][r] != 0 && sp.s[l][c] != 0)
-                m |= 1 << (3 * r + c);
-        }
+  bool off_stencil = false;
+  for_each_owner_term(set, [&](const Spring &sp, int role, int l, int o, int n, double) {
+    if (o < 0 || n < 0) {
+      off_stencil = true;
+      return;
+    }
+    int &m = mask[{o, n}];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        if (sp.s[role][r] != 0 && sp.s[l][c] != 0)
+          m |= 1 << (3 * r + c);
+  });
+  if (off_stencil) {
+    std::fprintf(stderr, "dlm_gather_table_gen: a spring site outside the stencil\n");
+    return 1;
+  }
   std::string blocks;
   int nblocks = 0, nonzeros = 0;
   for (const auto &[key, m] : mask) {

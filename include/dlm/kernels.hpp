@@ -18,6 +18,7 @@
 #pragma once
 
 #include "dlm/gather_table.hpp" // generated at build time (src/gather_table_gen.cpp)
+#include "dlm/owner_terms.hpp"
 #include "dlm/springs.hpp"
 #include "dlm/state.hpp"
 
@@ -700,17 +701,11 @@ std::vector<Scalar> build_owner_blocks(const SpringSet &set,
                                        const std::array<double, kCoefficientCount> &c) {
   std::map<std::pair<int, int>, Mat3> B;
   double big = 0;
-  for (const auto &sp : set.springs())
-    for (int role = 0; role < sp.sites; ++role)
-      for (int w = 0; w < (sp.sites == 2 ? 2 : 1); ++w)
-        for (int l = 0; l < sp.sites; ++l) {
-          const int o = site_index(sp.site[w] - sp.site[role]);
-          const int n = site_index(sp.site[l] - sp.site[role]);
-          auto it = B.try_emplace({o, n}, Mat3::Zero()).first;
-          it->second +=
-              (sp.sites == 2 ? 0.5 : 1.0) * c[sp.group] * sp.s[role] * sp.s[l].transpose();
-          big = std::max(big, it->second.cwiseAbs().maxCoeff());
-        }
+  for_each_owner_term(set, [&](const Spring &sp, int role, int l, int o, int n, double share) {
+    auto it = B.try_emplace({o, n}, Mat3::Zero()).first;
+    it->second += share * c[sp.group] * sp.s[role] * sp.s[l].transpose();
+    big = std::max(big, it->second.cwiseAbs().maxCoeff());
+  });
   std::vector<Scalar> out(gather_table::kBlockNonzeros);
   std::size_t found = 0;
   for (const auto &T : gather_table::kBlock) {
