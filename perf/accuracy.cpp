@@ -6,7 +6,7 @@
 //     against the exact continuum mode sum of the same box (fixed geometry).
 //   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--igel-spacings LIST]
 //                [--media isotropic,igel] [--csv FILE]
-#include "dlm/verify.hpp"
+#include "dlm/verify/verify.hpp"
 
 #include <Kokkos_Core.hpp>
 

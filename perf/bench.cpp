@@ -6,7 +6,7 @@
 //   dlm_bench [--sizes 64,128,256] [--steps 10] [--reps 5] [--space openmp|serial]
 //             [--reps-stream 10] [--media uniform,scaled,indexed,full] [--csv FILE]
 // Run it once per thread count (OMP_NUM_THREADS=1, 2): perf/run_bench.sh does.
-#include "dlm/engine.hpp"
+#include "dlm/engine/engine.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -33,7 +33,7 @@ double median(std::vector<double> v) {
 }
 
 // Bytes that must cross DRAM per particle update, and flops per update, for
-// each kernel variant (counted from kernels.hpp; see perf/RESULTS.md).
+// each kernel variant (counted from include/dlm/engine/; see perf/RESULTS.md).
 struct Cost {
   double bytes, flops;
 };

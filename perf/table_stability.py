@@ -232,7 +232,7 @@ def main():
             n = r["notes"]
             lines.append(
                 f"Float against double seismograms (point force in the geometry of stokes_misfit, "
-                f"include/dlm/verify.hpp, vp 3000, vs 1700, at 10 points per S wavelength, "
+                f"include/dlm/verify/verify.hpp, vp 3000, vs 1700, at 10 points per S wavelength, "
                 f"{int(num(n['points']))}^3 points, {int(num(n['steps']))} steps, absorbing layers "
                 f"of {int(num(n['absorbing']))} sites): relative L2 difference of all "
                 f"receiver samples {num(n['float_double_rel_l2']):.2e}; misfit to Stokes "

@@ -3,7 +3,7 @@
 // stencil.
 #pragma once
 
-#include "dlm/springs.hpp"
+#include "dlm/lattice/springs.hpp"
 
 #include <vector>
 

@@ -2,7 +2,7 @@
 // host copies of the six state arrays.
 #pragma once
 
-#include "dlm/state.hpp"
+#include "dlm/engine/state.hpp"
 
 #include <random>
 

@@ -1,6 +1,6 @@
 // The engine against the Stokes solution (Aki & Richards 4.23): a point force
 // in a homogeneous isotropic whole space, receivers 1.5 S wavelengths away.
-#include "dlm/verify.hpp"
+#include "dlm/verify/verify.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -4,8 +4,9 @@
 #include "execspaces.hpp"
 #include "host_state.hpp"
 
-#include "dlm/certificate.hpp"
-#include "dlm/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
+#include "dlm/engine/engine.hpp"
+#include "dlm/scene/absorbing.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -1,5 +1,5 @@
 // The stability certificate and dispersion, against the continuum.
-#include "dlm/certificate.hpp"
+#include "dlm/lattice/certificate.hpp"
 
 #include <catch2/catch.hpp>
 

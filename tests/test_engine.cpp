@@ -3,8 +3,11 @@
 #include "execspaces.hpp"
 #include "host_state.hpp"
 
-#include "dlm/certificate.hpp"
-#include "dlm/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
+#include "dlm/engine/engine.hpp"
+#include "dlm/engine/blow_up.hpp"
+#include "dlm/engine/owner_blocks.hpp"
+#include "dlm/lattice/gather_table.hpp" // generated at build time
 
 #include <catch2/catch.hpp>
 
@@ -356,7 +359,7 @@ TEMPLATE_LIST_TEST_CASE("the host spring gather equals the springs summed one by
 
 // The scaled medium's owner blocks split the homogeneous operator by owner:
 // with every scale 1 they must add up, site by site, to build_stencil's 3x3
-// blocks, which are summed spring by spring in other code (src/springs.cpp).
+// blocks, which are summed spring by spring in other code (src/lattice/springs.cpp).
 TEST_CASE("the scaled medium's owner blocks sum to the homogeneous stencil", "[engine]") {
   const double a = 5.0;
   const SpringSet set(a);

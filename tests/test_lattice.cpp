@@ -2,7 +2,7 @@
 // the spring energy it came from.
 #include "host_lattice.hpp"
 
-#include "dlm/springs.hpp"
+#include "dlm/lattice/springs.hpp"
 
 #include <catch2/catch.hpp>
 

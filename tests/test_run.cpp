@@ -1,5 +1,5 @@
 // Whole runs from scene text: symmetry of seismograms, refusals, model files.
-#include "dlm/run.hpp"
+#include "dlm/run/run.hpp"
 
 #include <catch2/catch.hpp>
 #include <hdf5.h>

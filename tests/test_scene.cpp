@@ -1,6 +1,6 @@
 // Scene parsing: a full valid scene, the --set overrides, the example scenes
 // in inputs/, and one message per class of bad input.
-#include "dlm/scene.hpp"
+#include "dlm/scene/scene.hpp"
 
 #include <catch2/catch.hpp>
 

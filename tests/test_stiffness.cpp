@@ -1,5 +1,5 @@
 // The stiffness inversion and the media it takes.
-#include "dlm/stiffness.hpp"
+#include "dlm/lattice/stiffness.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -1,0 +1,159 @@
+// The time-domain DLM solver: state, kernels, absorbing layers, free surface,
+// sources and receivers, templated on the time-stepping scalar and the Kokkos
+// execution space. Everything here is built from host data (SiteMedium) made
+// once, in double precision, on the host.
+//
+// Declarations only: the members are defined in engine/engine.tpp and
+// instantiated once per (Scalar, Space) (engine/backends.hpp).
+#pragma once
+
+#include "dlm/engine/backends.hpp"
+#include "dlm/engine/launch.hpp"
+#include "dlm/engine/state.hpp"
+#include "dlm/medium/site_medium.hpp"
+#include "dlm/scene/source.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <array>
+#include <stdexcept>
+#include <vector>
+
+namespace dlm {
+
+struct EngineOptions {
+  double dt = 0.0;
+  std::array<bool, 3> periodic{false, false, false};
+  bool free_surface = false;                      // truncated lattice at the top (k < 0)
+  std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
+  double absorbing_eta_max = 0.0;                 // 1/s at the outer edge
+  bool force_spring_kernel = false;               // use the spring gather even if uniform
+};
+
+template <class Scalar, class Space> class Engine {
+public:
+  using Mem = typename Space::memory_space;
+  using Field = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
+  using Policy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
+
+  Engine(const SiteMedium &med, const EngineOptions &opt);
+
+  const FccLayout &layout() const { return L_; }
+  State<Scalar, Space> &state() { return state_; }
+  const State<Scalar, Space> &state() const { return state_; }
+  bool uses_stencil() const { return use_stencil_; }
+  long step_index() const { return step_; }
+  // Sets the step counter (restart from a checkpoint: time() = n dt).
+  void set_step(long n) { step_ = n; }
+  double time() const { return step_ * opt_.dt; }
+  double dt() const { return opt_.dt; }
+
+  // Sources and receivers sit on sites: i + j + k even, inside the grid.
+  void require_site(const std::array<int, 3> &p, const char *who) const;
+
+  // --- sources -----------------------------------------------------------
+  // Adds a source: site forces (N per unit of the time function). Returns its id.
+  int add_source(const std::vector<SiteForce> &forces);
+
+  // --- receivers ---------------------------------------------------------
+  void set_receivers(const std::vector<std::vector<SiteWeight>> &weights, int samples);
+  // Samples u(t) at every receiver into column `sample`.
+  void record(int sample);
+  // Host copy [3 * receiver + component][sample].
+  auto recorded() const {
+    return Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), record_);
+  }
+  // Uploads receiver samples (a host view shaped like recorded()), e.g. those
+  // of a checkpoint.
+  template <class HostView> void set_recorded(const HostView &h) {
+    if (h.extent(0) != record_.extent(0) || h.extent(1) != record_.extent(1))
+      throw std::invalid_argument("Engine::set_recorded: shape differs from set_receivers");
+    Kokkos::deep_copy(record_, h);
+  }
+
+  // --- time stepping -----------------------------------------------------
+  // One Verlet step from t_n to t_(n+1); `amplitudes[s]` is source s's time
+  // function at t_n.
+  void step(const std::vector<double> &amplitudes = {});
+
+  // Discrete energy E_(n-1/2) = sum m |u_n - u_(n-1)|^2 / (2 dt^2) + 1/2 u_(n-1).K u_n,
+  // exactly conserved by Verlet without sources and damping. Also gives kinetic
+  // and potential parts.
+  struct Energy {
+    double kinetic = 0, potential = 0;
+    double total() const { return kinetic + potential; }
+  };
+  Energy energy();
+
+  // Largest |u| over the sites and its cubic index; non-finite values win.
+  struct Extreme {
+    double value = 0;
+    std::array<int, 3> site{0, 0, 0};
+    bool finite = true;
+  };
+  Extreme max_displacement() const;
+
+  double mass_at(int s) const { return mass_host_(s); }
+
+  // Energy of the current displacements summed spring by spring through the
+  // spring gather's own entries and coefficients (any representation).
+  double spring_energy();
+
+  // Accelerations f/m of the current state (halo filled first), host copies.
+  std::array<std::vector<double>, 3> accelerations();
+
+  // nvcc rejects an extended __host__ __device__ lambda (KOKKOS_LAMBDA) inside
+  // a private or protected member function, or one whose signature names a
+  // private type, so the members below that launch lambdas (and SourceDev)
+  // are public. They are implementation details of step(), energy() and
+  // friends, not part of the interface.
+  struct SourceDev {
+    Kokkos::View<int *, Mem> site;
+    Kokkos::View<Scalar *[3], Mem> w;
+  };
+  void inject(const SourceDev &s, Scalar amp);
+  double kinetic_sum(bool weighted) const;
+  double potential_sum() const;
+  // Periodic axes: copy the opposite side into the halo (z, then y, then x).
+  void fill_halo(Field f);
+  void fill_halos();
+
+private:
+  void run_kernel(Pass pass);
+  // Calls f with the coefficient policy of this medium's representation.
+  template <class F> void with_coef(F &&f) const;
+  void ensure_scratch();
+  void build_medium(const SiteMedium &in);
+  void build_boundaries();
+
+  FccLayout L_;
+  State<Scalar, Space> state_;
+  EngineOptions opt_;
+  Representation rep_;
+  Scalar dt2_ = 0;
+  bool use_stencil_ = false;
+  long step_ = 0;
+  double uniform_mass_ = 0;
+  StencilKernel<Scalar, Space> stencil_{};
+  SpringStep<Scalar, Space> springs_{};
+  UniformCoef<Scalar, Space> uniform_{};
+  ScaledCoef<Scalar, Space> scaled_{};
+  Kokkos::View<const Scalar *, Mem> scaled_blocks_; // host row kernel, scaled medium
+  IndexedCoef<Scalar, Space> indexed_{};
+  FullCoef<Scalar, Space> full_{};
+  Field ax_, ay_, az_;
+  Kokkos::View<double *, Mem> mass_dev_;
+  Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
+  std::vector<double> damping_host_;
+  std::vector<SourceDev> sources_;
+  int nrec_ = 0;
+  Kokkos::View<int *, Mem> rec_ptr_, rec_site_;
+  Kokkos::View<Scalar *, Mem> rec_w_;
+  Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> record_;
+};
+
+#define DLM_EXTERN_ENGINE(T, S) extern template class Engine<T, S>;
+DLM_FOR_EACH_BACKEND(DLM_EXTERN_ENGINE)
+#undef DLM_EXTERN_ENGINE
+
+} // namespace dlm

@@ -1,0 +1,506 @@
+// Definitions of engine/engine.hpp; included only by the generated
+// instantiation units (CMakeLists.txt, DLM_INSTANTIATIONS).
+#pragma once
+
+#include "dlm/engine/engine.hpp"
+#include "dlm/engine/host_vector.hpp"
+#include "dlm/engine/owner_blocks.hpp"
+#include "dlm/lattice/stiffness.hpp"
+
+#include <KokkosBlas1_dot.hpp>
+#include <Kokkos_Core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace dlm {
+
+template <class Scalar, class Space>
+Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
+    : L_(med.layout), state_(med.layout), opt_(opt), rep_(med.rep), ax_("ax", 0), ay_("ay", 0),
+      az_("az", 0) {
+  if (opt.dt <= 0)
+    throw std::invalid_argument("Engine: dt must be positive");
+  dt2_ = Scalar(opt.dt * opt.dt);
+  use_stencil_ =
+      med.rep == Representation::Uniform && !opt.free_surface && !opt.force_spring_kernel;
+  build_medium(med);
+  build_boundaries();
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::require_site(const std::array<int, 3> &p, const char *who) const {
+  const bool inside =
+      p[0] >= 0 && p[0] < L_.nx && p[1] >= 0 && p[1] < L_.ny && p[2] >= 0 && p[2] < L_.nz;
+  if (!inside || ((p[0] + p[1] + p[2]) & 1) != 0)
+    throw std::invalid_argument(std::string("Engine::") + who + ": (" + std::to_string(p[0]) +
+                                "," + std::to_string(p[1]) + "," + std::to_string(p[2]) +
+                                ") is not a lattice site (needs i + j + k even, inside the grid)");
+}
+
+template <class Scalar, class Space>
+int Engine<Scalar, Space>::add_source(const std::vector<SiteForce> &forces) {
+  SourceDev s;
+  s.site = Kokkos::View<int *, Mem>("src_site", forces.size());
+  s.w = Kokkos::View<Scalar *[3], Mem>("src_w", forces.size());
+  auto hs = Kokkos::create_mirror_view(s.site);
+  auto hw = Kokkos::create_mirror_view(s.w);
+  for (std::size_t e = 0; e < forces.size(); ++e) {
+    const auto &p = forces[e].site;
+    require_site(p, "add_source");
+    const int idx = L_.index(p[0], p[1], FccLayout::m_of(p[2]));
+    hs(e) = idx;
+    // dt^2 / m / (1 + g): the force enters the same update as the springs'.
+    const double g = damping_host_.empty() ? 0.0 : damping_host_[idx];
+    for (int c = 0; c < 3; ++c)
+      hw(e, c) = Scalar(forces[e].f[c] * opt_.dt * opt_.dt / mass_host_(idx) / (1.0 + g));
+  }
+  Kokkos::deep_copy(s.site, hs);
+  Kokkos::deep_copy(s.w, hw);
+  sources_.push_back(s);
+  return int(sources_.size()) - 1;
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::set_receivers(const std::vector<std::vector<SiteWeight>> &weights,
+                                          int samples) {
+  std::vector<int> ptr{0}, site;
+  std::vector<double> w;
+  for (const auto &r : weights) {
+    for (const auto &sw : r) {
+      require_site(sw.site, "set_receivers");
+      site.push_back(L_.index(sw.site[0], sw.site[1], FccLayout::m_of(sw.site[2])));
+      w.push_back(sw.w);
+    }
+    ptr.push_back(int(site.size()));
+  }
+  rec_ptr_ = Kokkos::View<int *, Mem>("rec_ptr", ptr.size());
+  rec_site_ = Kokkos::View<int *, Mem>("rec_site", site.size());
+  rec_w_ = Kokkos::View<Scalar *, Mem>("rec_w", w.size());
+  auto hp = Kokkos::create_mirror_view(rec_ptr_);
+  auto hs = Kokkos::create_mirror_view(rec_site_);
+  auto hw = Kokkos::create_mirror_view(rec_w_);
+  for (std::size_t i = 0; i < ptr.size(); ++i)
+    hp(i) = ptr[i];
+  for (std::size_t i = 0; i < site.size(); ++i) {
+    hs(i) = site[i];
+    hw(i) = Scalar(w[i]);
+  }
+  Kokkos::deep_copy(rec_ptr_, hp);
+  Kokkos::deep_copy(rec_site_, hs);
+  Kokkos::deep_copy(rec_w_, hw);
+  record_ =
+      Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem>("receivers", 3 * weights.size(), samples);
+  nrec_ = int(weights.size());
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::record(int sample) {
+  if (nrec_ == 0 || sample >= int(record_.extent(1)))
+    return;
+  auto ptr = rec_ptr_;
+  auto site = rec_site_;
+  auto w = rec_w_;
+  auto rec = record_;
+  auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+  Kokkos::parallel_for(
+      "dlm::record", Kokkos::RangePolicy<Space>(0, nrec_), KOKKOS_LAMBDA(int r) {
+        Scalar vx = 0, vy = 0, vz = 0;
+        for (int e = ptr(r); e < ptr(r + 1); ++e) {
+          vx += w(e) * ux(site(e));
+          vy += w(e) * uy(site(e));
+          vz += w(e) * uz(site(e));
+        }
+        rec(3 * r, sample) = vx;
+        rec(3 * r + 1, sample) = vy;
+        rec(3 * r + 2, sample) = vz;
+      });
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
+  fill_halos();
+  run_kernel(Pass::Step);
+  for (std::size_t s = 0; s < sources_.size() && s < amplitudes.size(); ++s)
+    inject(sources_[s], Scalar(amplitudes[s]));
+  state_.swap_levels();
+  ++step_;
+}
+
+template <class Scalar, class Space>
+typename Engine<Scalar, Space>::Energy Engine<Scalar, Space>::energy() {
+  ensure_scratch();
+  fill_halos();
+  run_kernel(Pass::Accel);
+  Energy e;
+  const double dt2 = opt_.dt * opt_.dt;
+  if (rep_ == Representation::Uniform) {
+    // One mass: BLAS-1 dots over the padded arrays (halo accelerations are 0).
+    const double m = uniform_mass_;
+    const double pot =
+        -0.5 * m *
+        (double(KokkosBlas::dot(state_.px, ax_)) + double(KokkosBlas::dot(state_.py, ay_)) +
+         double(KokkosBlas::dot(state_.pz, az_)));
+    e.potential = pot;
+    e.kinetic = 0.5 * m / dt2 * kinetic_sum(false);
+  } else {
+    e.kinetic = 0.5 / dt2 * kinetic_sum(true);
+    e.potential = potential_sum();
+  }
+  return e;
+}
+
+template <class Scalar, class Space>
+typename Engine<Scalar, Space>::Extreme Engine<Scalar, Space>::max_displacement() const {
+  auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+  using Red = Kokkos::MaxLoc<double, int, Space>;
+  typename Red::value_type v;
+  const FccLayout L = L_;
+  Kokkos::parallel_reduce(
+      "dlm::max_u", Kokkos::RangePolicy<Space>(0, int(L.padded_size())),
+      KOKKOS_LAMBDA(int s, typename Red::value_type &acc) {
+        const double a = double(ux(s)) * ux(s) + double(uy(s)) * uy(s) + double(uz(s)) * uz(s);
+        const double val = (a == a && a <= 1e300) ? a : 1e308; // NaN/Inf -> huge
+        if (val > acc.val) {
+          acc.val = val;
+          acc.loc = s;
+        }
+      },
+      Red(v));
+  Extreme ex;
+  ex.finite = v.val < 1e308;
+  ex.value = ex.finite ? std::sqrt(v.val) : INFINITY;
+  const int s = v.loc;
+  const int m = s % L.nzh, j = (s / L.nzh) % L.nyp - 2, i = s / (L.nzh * L.nyp) - 2;
+  ex.site = {i, j, FccLayout::k_of(i, j, m)};
+  return ex;
+}
+
+template <class Scalar, class Space> double Engine<Scalar, Space>::spring_energy() {
+  fill_halos();
+  SpringStep<Scalar, Space> k = springs_;
+  k.ux = state_.ux;
+  k.uy = state_.uy;
+  k.uz = state_.uz;
+  double e = 0;
+  with_coef([&](const auto &coef) {
+    using Coef = std::decay_t<decltype(coef)>;
+    e = SpringLaunch<Scalar, Space, Coef>::energy(k, coef);
+  });
+  return e;
+}
+
+template <class Scalar, class Space>
+std::array<std::vector<double>, 3> Engine<Scalar, Space>::accelerations() {
+  ensure_scratch();
+  fill_halos();
+  run_kernel(Pass::Accel);
+  std::array<std::vector<double>, 3> out;
+  const Field comps[3] = {ax_, ay_, az_};
+  for (int c = 0; c < 3; ++c) {
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), comps[c]);
+    out[c].assign(h.data(), h.data() + h.extent(0));
+  }
+  return out;
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::inject(const SourceDev &s, Scalar amp) {
+  auto site = s.site;
+  auto w = s.w;
+  auto px = state_.px, py = state_.py, pz = state_.pz;
+  Kokkos::parallel_for(
+      "dlm::source", Kokkos::RangePolicy<Space>(0, int(site.extent(0))), KOKKOS_LAMBDA(int e) {
+        px(site(e)) += amp * w(e, 0);
+        py(site(e)) += amp * w(e, 1);
+        pz(site(e)) += amp * w(e, 2);
+      });
+}
+
+// The pass's output: u(t+dt) over u(t-dt), or the acceleration scratch.
+template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass pass) {
+  const bool accel = pass == Pass::Accel;
+  const Field ox = accel ? ax_ : state_.px, oy = accel ? ay_ : state_.py,
+              oz = accel ? az_ : state_.pz;
+  auto bind = [&](auto &k) {
+    k.ux = state_.ux;
+    k.uy = state_.uy;
+    k.uz = state_.uz;
+    k.px = ox;
+    k.py = oy;
+    k.pz = oz;
+  };
+  if (use_stencil_) {
+    StencilKernel<Scalar, Space> k = stencil_;
+    bind(k);
+    StencilLaunch<Scalar, Space>::run(pass, k);
+    return;
+  }
+  SpringStep<Scalar, Space> k = springs_;
+  bind(k);
+  with_coef([&](const auto &coef) {
+    using Coef = std::decay_t<decltype(coef)>;
+    SpringLaunch<Scalar, Space, Coef>::run(pass, k, coef, scaled_blocks_);
+  });
+}
+
+template <class Scalar, class Space>
+template <class F>
+void Engine<Scalar, Space>::with_coef(F &&f) const {
+  switch (rep_) {
+  case Representation::Uniform:
+    return f(uniform_);
+  case Representation::Scaled:
+    return f(scaled_);
+  case Representation::Indexed:
+    return f(indexed_);
+  case Representation::Full:
+    return f(full_);
+  }
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::ensure_scratch() {
+  if (ax_.extent(0) != L_.padded_size()) {
+    ax_ = Field("ax", L_.padded_size());
+    ay_ = Field("ay", L_.padded_size());
+    az_ = Field("az", L_.padded_size());
+  }
+}
+
+template <class Scalar, class Space>
+double Engine<Scalar, Space>::kinetic_sum(bool weighted) const {
+  auto ux = state_.ux, uy = state_.uy, uz = state_.uz;
+  auto px = state_.px, py = state_.py, pz = state_.pz;
+  auto mass = mass_dev_;
+  double sum = 0;
+  const FccLayout L = L_;
+  Kokkos::parallel_reduce(
+      "dlm::kinetic_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+      KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
+        const int s = L.index(i, j, m);
+        const double dx = double(ux(s)) - px(s), dy = double(uy(s)) - py(s),
+                     dz = double(uz(s)) - pz(s);
+        acc += (weighted ? mass(s) : 1.0) * (dx * dx + dy * dy + dz * dz);
+      },
+      sum);
+  return sum;
+}
+
+template <class Scalar, class Space> double Engine<Scalar, Space>::potential_sum() const {
+  auto px = state_.px, py = state_.py, pz = state_.pz;
+  auto ax = ax_, ay = ay_, az = az_;
+  auto mass = mass_dev_;
+  const FccLayout L = L_;
+  double sum = 0;
+  Kokkos::parallel_reduce(
+      "dlm::potential_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+      KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
+        const int s = L.index(i, j, m);
+        acc -= 0.5 * mass(s) *
+               (double(px(s)) * ax(s) + double(py(s)) * ay(s) + double(pz(s)) * az(s));
+      },
+      sum);
+  return sum;
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halos() {
+  fill_halo(state_.ux);
+  fill_halo(state_.uy);
+  fill_halo(state_.uz);
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field f) {
+  const FccLayout L = L_;
+  if (opt_.periodic[2]) {
+    Kokkos::parallel_for(
+        "dlm::halo_z", Kokkos::MDRangePolicy<Space, Kokkos::Rank<2>>({0, 0}, {L.nx, L.ny}),
+        KOKKOS_LAMBDA(int i, int j) {
+          f(L.index(i, j, 0)) = f(L.index(i, j, L.nz / 2));
+          f(L.index(i, j, L.nz / 2 + 1)) = f(L.index(i, j, 1));
+        });
+  }
+  if (opt_.periodic[1]) {
+    Kokkos::parallel_for(
+        "dlm::halo_y", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {L.nx, 2, L.nzh}),
+        KOKKOS_LAMBDA(int i, int h, int m) {
+          f(L.index(i, -2 + h, m)) = f(L.index(i, L.ny - 2 + h, m));
+          f(L.index(i, L.ny + h, m)) = f(L.index(i, h, m));
+        });
+  }
+  if (opt_.periodic[0]) {
+    Kokkos::parallel_for(
+        "dlm::halo_x",
+        Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, L.ny + 4, L.nzh}),
+        KOKKOS_LAMBDA(int h, int jp, int m) {
+          const int j = jp - 2; // MDRange bounds must be non-negative
+          f(L.index(-2 + h, j, m)) = f(L.index(L.nx - 2 + h, j, m));
+          f(L.index(L.nx + h, j, m)) = f(L.index(h, j, m));
+        });
+  }
+}
+
+namespace detail {
+template <class V> V to_device(const std::string &name, const std::vector<double> &h) {
+  V d(name, h.size());
+  auto m = Kokkos::create_mirror_view(d);
+  for (std::size_t i = 0; i < h.size(); ++i)
+    m(i) = typename V::value_type(h[i]);
+  Kokkos::deep_copy(d, m);
+  return d;
+}
+} // namespace detail
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
+  const std::size_t n = L_.padded_size();
+  // Halo slots take the medium of their periodic image or nearest site.
+  SiteMedium med = in;
+  for (int i = -2; i < L_.nx + 2; ++i)
+    for (int j = -2; j < L_.ny + 2; ++j)
+      for (int m = 0; m < L_.nzh; ++m) {
+        const std::size_t dst = L_.index(i, j, m), src = halo_source(L_, opt_.periodic, i, j, m);
+        if (src == dst)
+          continue;
+        if (!med.scale.empty())
+          med.scale[dst] = med.scale[src];
+        if (!med.mass.empty())
+          med.mass[dst] = med.mass[src];
+        if (!med.index.empty())
+          med.index[dst] = med.index[src];
+        if (!med.full.empty())
+          med.full[dst] = med.full[src];
+      }
+  mass_host_ = Kokkos::View<double *, Kokkos::HostSpace>("mass_host", n);
+  std::vector<double> mass(n), inv_mass(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    mass[s] = med.mass_at(s);
+    mass_host_(s) = mass[s];
+    inv_mass[s] = 1.0 / mass[s];
+  }
+  if (med.rep != Representation::Uniform) // uniform energy uses one mass
+    mass_dev_ = detail::to_device<Kokkos::View<double *, Mem>>("mass", mass);
+  const SpringSet set(med.spacing);
+  if (use_stencil_) {
+    const Stencil st = build_stencil(set, med.table[0]);
+    const double m = med.table_mass[0];
+    stencil_.L = L_;
+    stencil_.dt2 = dt2_;
+    const auto offs = stencil_compact_offsets(L_);
+    for (int q = 0; q < kStencilCount; ++q) {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          stencil_.K[q][3 * r + c] = Scalar(st.neighbour[q](r, c) / m);
+      stencil_.off[0][q] = offs.off[0][q];
+      stencil_.off[1][q] = offs.off[1][q];
+    }
+  }
+  uniform_mass_ = med.rep == Representation::Uniform ? med.table_mass[0] : 0.0;
+  const auto entries = build_gather_entries<Scalar>(set, L_);
+  Kokkos::View<GatherEntry<Scalar> *, Mem> dev("gather", entries.size());
+  auto h = Kokkos::create_mirror_view(dev);
+  for (std::size_t e = 0; e < entries.size(); ++e)
+    h(e) = entries[e];
+  Kokkos::deep_copy(dev, h);
+  springs_.L = L_;
+  springs_.entries = dev;
+  springs_.dt2 = dt2_;
+  springs_.a2 = Scalar(med.spacing * med.spacing);
+  switch (med.rep) {
+  case Representation::Uniform:
+    for (int g = 0; g < kCoefficientCount; ++g)
+      uniform_.c[g] = Scalar(med.table[0][g]);
+    uniform_.inv_mass_ = Scalar(1.0 / med.table_mass[0]);
+    break;
+  case Representation::Scaled:
+    for (int g = 0; g < kCoefficientCount; ++g)
+      scaled_.c[g] = Scalar(med.table[0][g]);
+    scaled_.scale = detail::to_device<Field>("scale", med.scale);
+    scaled_.inv_mass_ = detail::to_device<Field>("inv_mass", inv_mass);
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+      // The row kernel's owner blocks, each value over a vector's lanes.
+      const auto b = build_owner_blocks<Scalar>(set, med.table[0]);
+      constexpr int lanes = HostVector<Scalar>::lanes;
+      Kokkos::View<Scalar *, Mem> v("owner_blocks", b.size() * lanes);
+      for (std::size_t q = 0; q < v.extent(0); ++q)
+        v(q) = b[q / lanes];
+      scaled_blocks_ = v;
+    }
+    break;
+  case Representation::Indexed: {
+    Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> table("table", med.table.size(),
+                                                            kCoefficientCount);
+    auto ht = Kokkos::create_mirror_view(table);
+    std::vector<double> tim(med.table.size());
+    for (std::size_t t = 0; t < med.table.size(); ++t) {
+      for (int g = 0; g < kCoefficientCount; ++g)
+        ht(t, g) = Scalar(med.table[t][g]);
+      tim[t] = 1.0 / med.table_mass[t];
+    }
+    Kokkos::deep_copy(table, ht);
+    indexed_.table = table;
+    indexed_.table_inv_mass = detail::to_device<Field>("table_inv_mass", tim);
+    Kokkos::View<std::uint8_t *, Mem> idx("index", n);
+    auto hi = Kokkos::create_mirror_view(idx);
+    for (std::size_t s = 0; s < n; ++s)
+      hi(s) = med.index[s];
+    Kokkos::deep_copy(idx, hi);
+    indexed_.index = idx;
+    break;
+  }
+  case Representation::Full: {
+    Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> c("coefficients", kCoefficientCount, n);
+    auto hc = Kokkos::create_mirror_view(c);
+    for (std::size_t s = 0; s < n; ++s)
+      for (int g = 0; g < kCoefficientCount; ++g)
+        hc(g, s) = Scalar(med.full[s][g]);
+    Kokkos::deep_copy(c, hc);
+    full_.c = c;
+    full_.inv_mass_ = detail::to_device<Field>("inv_mass", inv_mass);
+    break;
+  }
+  }
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::build_boundaries() {
+  const std::size_t n = L_.padded_size();
+  bool any = false;
+  for (int f = 0; f < 6; ++f)
+    any = any || opt_.absorbing[f] > 0;
+  if (any && opt_.absorbing_eta_max > 0) {
+    damping_host_.assign(n, 0.0);
+    const int np[3] = {L_.nx, L_.ny, L_.nz};
+    for (int i = 0; i < L_.nx; ++i)
+      for (int j = 0; j < L_.ny; ++j)
+        for (int m = 1; m <= L_.nz / 2; ++m) {
+          const int k = FccLayout::k_of(i, j, m);
+          const int c[3] = {i, j, k};
+          double eta = 0.0;
+          for (int ax = 0; ax < 3; ++ax) {
+            // quadratic profile, 0 at the inner edge, eta_max at the grid edge
+            const int tlo = opt_.absorbing[2 * ax], thi = opt_.absorbing[2 * ax + 1];
+            if (tlo > 0 && c[ax] < tlo) {
+              const double d = double(tlo - c[ax]) / tlo;
+              eta = std::max(eta, opt_.absorbing_eta_max * d * d);
+            }
+            if (thi > 0 && c[ax] > np[ax] - 1 - thi) {
+              const double d = double(c[ax] - (np[ax] - 1 - thi)) / thi;
+              eta = std::max(eta, opt_.absorbing_eta_max * d * d);
+            }
+          }
+          damping_host_[L_.index(i, j, m)] = 0.5 * eta * opt_.dt;
+        }
+    auto g = detail::to_device<Field>("damping", damping_host_);
+    stencil_.damping.g = g;
+    springs_.damping.g = g;
+  }
+  if (opt_.free_surface) {
+    Kokkos::View<std::uint8_t *, Mem> present("present", n);
+    auto h = Kokkos::create_mirror_view(present);
+    for (std::size_t s = 0; s < n; ++s)
+      h(s) = (s % L_.nzh) == 0 ? 0 : 1; // m = 0 holds k < 0: above the top face
+    Kokkos::deep_copy(present, h);
+    springs_.present = present;
+  }
+}
+
+} // namespace dlm

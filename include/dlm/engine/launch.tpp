@@ -1,0 +1,73 @@
+// Definitions of engine/launch.hpp; included only by the generated
+// instantiation units (CMakeLists.txt, DLM_INSTANTIATIONS).
+#pragma once
+
+#include "dlm/engine/launch.hpp"
+#include "dlm/engine/spring_rows.hpp"
+#include "dlm/engine/stencil_rows.hpp"
+
+#include <type_traits>
+
+namespace dlm {
+
+template <class Space>
+inline constexpr bool kHostSpace =
+    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
+// The interior sites, one thread each (m = 0 and nz/2 + 1 are halo slots).
+template <class Space, class Tag>
+Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag> site_policy(const FccLayout &L) {
+  return Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1});
+}
+
+template <class Scalar, class Space, class Coef>
+void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, Space> &k,
+                                            const Coef &coef, const Blocks &blocks) {
+  const FccLayout &L = k.L;
+  if constexpr (kHostSpace<Space>) {
+    const SpringRowKernel<Scalar, Space, Coef> rows{k, coef, blocks};
+    if (pass == Pass::Step)
+      Kokkos::parallel_for("dlm::spring_rows",
+                           Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
+    else
+      Kokkos::parallel_for("dlm::spring_rows",
+                           Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
+  } else {
+    (void)blocks;
+    const SpringKernel<Scalar, Space, Coef> sites{k, coef};
+    if (pass == Pass::Step)
+      Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, StepTag>(L), sites);
+    else
+      Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, AccelTag>(L), sites);
+  }
+}
+
+template <class Scalar, class Space, class Coef>
+double SpringLaunch<Scalar, Space, Coef>::energy(const SpringStep<Scalar, Space> &k,
+                                                 const Coef &coef) {
+  double e = 0;
+  Kokkos::parallel_reduce("dlm::spring_energy", site_policy<Space, EnergyTag>(k.L),
+                          SpringKernel<Scalar, Space, Coef>{k, coef}, e);
+  return e;
+}
+
+template <class Scalar, class Space>
+void StencilLaunch<Scalar, Space>::run(Pass pass, const StencilKernel<Scalar, Space> &k) {
+  const FccLayout &L = k.L;
+  if constexpr (kHostSpace<Space>) {
+    const StencilRowKernel<Scalar, Space> rows{k};
+    if (pass == Pass::Step)
+      Kokkos::parallel_for("dlm::stencil_rows",
+                           Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
+    else
+      Kokkos::parallel_for("dlm::stencil_rows",
+                           Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
+  } else {
+    if (pass == Pass::Step)
+      Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, StepTag>(L), k);
+    else
+      Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, AccelTag>(L), k);
+  }
+}
+
+} // namespace dlm

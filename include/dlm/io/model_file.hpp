@@ -1,0 +1,26 @@
+// `[model] file`: a model on a regular grid from HDF5, datasets of shape
+// [nx][ny][nz] and attributes origin[3], spacing[3] (m) on each dataset or on
+// the file root.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace dlm {
+
+struct GridModel {
+  std::array<unsigned long long, 3> n{0, 0, 0};
+  std::array<double, 3> origin{0, 0, 0}, spacing{1, 1, 1};
+  std::map<std::string, std::vector<double>> fields;
+
+  // Trilinear interpolation of field f at x (m), clamped to the model's extent.
+  double at(const std::string &f, const std::array<double, 3> &x) const;
+};
+
+// Reads the datasets `names`; InputError names the file, the dataset and the
+// allowed shape or range (finite, > 0) of what is wrong.
+GridModel read_model(const std::string &path, const std::vector<std::string> &names);
+
+} // namespace dlm

@@ -1,0 +1,62 @@
+// HDF5 output of a run (receivers and snapshots) and the XDMF file that lets
+// ParaView open the snapshots. Implemented in src/io/output.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dlm {
+
+// Schema (all lengths in m, times in s, displacement in m, velocity in m/s):
+//   /                       attributes: dlm_version, scene, complete (0 until
+//                           finish(); 1 after), plus those set with attribute()
+//   /receivers/names        [nr] strings
+//   /receivers/positions    [nr][3]
+//   /receivers/time         [nt]
+//   /receivers/displacement [nr][3][nt]
+//   /receivers/velocity     [nr][3][nt] (optional)
+//   /snapshots/<plane>/<field>/<index>  2-D [na][nb] (plane "xy": a=x, b=y ...)
+//                           attributes: time, units, plane, through (m)
+//   /snapshots/<plane>/coord_a, coord_b  1-D coordinates of the plane's axes
+//   /snapshots/volume/<field>/<index>   3-D [nx][ny][nz] on the cubic grid
+//   /snapshots/volume/coord_x, coord_y, coord_z
+// The file is written as PREFIX.h5.partial and renamed to PREFIX.h5 only by
+// finish(), after `complete` is set to 1: a killed run never leaves a file
+// that passes for complete.
+class RunOutput {
+public:
+  // Throws InputError naming the folder if it cannot be created or written.
+  RunOutput(const std::string &folder, const std::string &prefix);
+  ~RunOutput();
+  RunOutput(const RunOutput &) = delete;
+  RunOutput &operator=(const RunOutput &) = delete;
+
+  void attribute(const std::string &name, const std::string &value);
+  void attribute(const std::string &name, double value);
+
+  // values: row-major [coord_a.size()][coord_b.size()]
+  void snapshot_plane(const std::string &plane, double through, const std::string &field,
+                      int index, double time, const std::vector<double> &coord_a,
+                      const std::vector<double> &coord_b, const std::vector<float> &values);
+  // values: row-major [nx][ny][nz]
+  void snapshot_volume(const std::string &field, int index, double time,
+                       const std::vector<double> &x, const std::vector<double> &y,
+                       const std::vector<double> &z, const std::vector<float> &values);
+
+  // displacement/velocity: row-major [names.size()][3][time.size()]; velocity may be empty
+  void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,
+                 const std::vector<double> &time, const std::vector<float> &displacement,
+                 const std::vector<float> &velocity);
+
+  // Marks complete, closes, renames PREFIX.h5.partial -> PREFIX.h5 and writes
+  // PREFIX.xdmf for the snapshots. Returns the final .h5 path.
+  std::string finish();
+
+  const std::string &partial_path() const;
+
+private:
+  struct Impl;
+  Impl *impl_;
+};
+
+} // namespace dlm

@@ -1,0 +1,37 @@
+// A whole run from a scene: media on the sites, certificate, engine, sources,
+// receivers, snapshots, output, progress. `dlm run SCENE` calls run_scene.
+#pragma once
+
+#include "dlm/scene/scene.hpp"
+
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+
+namespace dlm {
+
+struct RunResult {
+  std::string output; // final .h5 path
+  long steps = 0;
+  double wall_s = 0.0;
+};
+// A run stopped by SIGINT or SIGTERM after writing its checkpoint; the
+// output stays .partial. `status` is the exit status: 130 (SIGINT), 143 (SIGTERM).
+class Interrupted : public std::runtime_error {
+public:
+  Interrupted(const std::string &what, int status, long step, std::string checkpoint)
+      : std::runtime_error(what), status(status), step(step), checkpoint(std::move(checkpoint)) {}
+  int status;
+  long step;
+  std::string checkpoint;
+};
+
+// Throws InputError for bad scenes (and for a `restart` checkpoint that is
+// missing or was written for another scene), std::runtime_error on blow-up,
+// Interrupted on SIGINT / SIGTERM. `restart`: a checkpoint to continue from
+// (empty: start at step 0). `stop_after_step` (tests): behave as if SIGTERM
+// arrived once the step counter reaches it (negative: never).
+RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart = "",
+                    long stop_after_step = -1);
+
+} // namespace dlm

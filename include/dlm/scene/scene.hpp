@@ -1,0 +1,121 @@
+// A scene: everything a run needs, parsed and validated from a TOML file.
+//
+// Plain host data in SI units; no Kokkos. Parsing (src/scene/scene.cpp) checks
+// every key and value and throws InputError with one message naming the key,
+// the value and the allowed range. Every key is documented in README.md ("Scene file reference").
+// Coordinates: x, y, z in metres from the grid origin; z is depth (positive
+// down), so the "top" face is z = origin_z.
+#pragma once
+
+#include "dlm/medium/medium.hpp"
+#include "dlm/scene/absorbing.hpp"
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dlm {
+
+struct GridSpec {
+  double spacing = 0.0;              // a, m
+  std::array<int, 3> points{0, 0, 0}; // cubic index points per axis (even)
+  std::array<double, 3> origin{0.0, 0.0, 0.0};
+  std::array<bool, 3> periodic{false, false, false};
+  double extent(int axis) const { return spacing * (points[axis] - 1); }
+};
+
+struct TimeSpec {
+  std::optional<double> dt; // s; default: dt_fraction * certified dt_max
+  double dt_fraction = 0.5; // of the certified dt_max when dt is not given
+  double duration = 0.0;    // s
+};
+
+// One medium applied to a region. Later regions override earlier ones.
+struct RegionSpec {
+  enum class Shape { Everywhere, Box, Layer } shape = Shape::Everywhere;
+  std::array<double, 3> min{0, 0, 0}, max{0, 0, 0}; // Box, metres
+  double z_top = 0.0, z_bottom = 0.0;                // Layer: depth range, metres
+  Medium medium;
+  std::string name;
+};
+
+// Model on a regular grid (HDF5 datasets of shape [nx][ny][nz]).
+struct ModelSpec {
+  std::string path;
+  // "scale": C(x) = vp^2 rho C_base / C33_base (paper eq. 33), needs vp, rho;
+  // "isotropic": needs vp, vs, rho.
+  std::string mode = "scale";
+  Medium base; // for "scale"
+  // Generated instead of read: "thrust_fold" (deterministic overthrust-like)
+  std::string generate;
+  std::array<double, 2> vp_range{2100.0, 6000.0}; // for generate
+};
+
+struct SourceSpec {
+  enum class Kind { PointForce, MomentTensor } kind = Kind::PointForce;
+  std::array<double, 3> position{0, 0, 0}; // m
+  std::array<double, 3> direction{0, 0, 1}; // point force, normalised
+  double amplitude = 1.0;                   // N (force) or N m (moment scale)
+  std::array<double, 6> moment{0, 0, 0, 0, 0, 0}; // Mxx Myy Mzz Myz Mxz Mxy
+  enum class Wavelet { Ricker, File } wavelet = Wavelet::Ricker;
+  double f0 = 20.0;              // Hz
+  std::optional<double> t0;      // s; default 1.2 / f0
+  std::string file;              // two columns: t (s), value
+  std::vector<double> file_t, file_v; // loaded by the parser
+};
+
+struct AbsorbingSpec {
+  // faces in the order x-, x+, y-, y+, z- (top), z+ (bottom)
+  std::array<bool, 6> faces{true, true, true, true, true, true};
+  int thickness = kDefaultAbsorbingThickness; // sites
+  double strength = 0.0;  // 0: default; dimensionless eta_max * L / v_max
+};
+
+struct ReceiverSpec {
+  std::string name;
+  std::array<double, 3> position{0, 0, 0};
+};
+
+struct SnapshotSpec {
+  std::vector<double> times;        // s
+  std::vector<std::string> planes;  // "xy", "xz", "yz" through `through`
+  std::array<double, 3> through{0, 0, 0};
+  bool volume = false;
+  std::vector<std::string> fields{"ux", "uy", "uz"};
+};
+
+struct OutputSpec {
+  std::string folder = "out";
+  std::string prefix = "run";
+  bool velocity = true;    // receiver velocity series too
+  int receiver_every = 1;  // record every N steps
+  int energy_every = 100;  // energy check every N steps
+  int checkpoint_every = 0;        // write a checkpoint every N steps (0: never)
+  double checkpoint_minutes = 0.0; // and every this many minutes of wall time (0: never)
+};
+
+struct Scene {
+  std::string path; // of the TOML file, for messages
+  GridSpec grid;
+  TimeSpec time;
+  std::vector<RegionSpec> regions;
+  std::optional<ModelSpec> model;
+  std::string representation = "auto"; // auto|uniform|scaled|indexed|full
+  std::string precision = "float";      // float|double
+  std::vector<SourceSpec> sources;
+  AbsorbingSpec absorbing;
+  bool free_surface = false; // truncated lattice on the top face (z min)
+  std::vector<ReceiverSpec> receivers;
+  SnapshotSpec snapshots;
+  OutputSpec output;
+};
+
+// Parses a TOML file; `overrides` are "dotted.key=value" strings applied
+// before validation (dlm run --set). Throws InputError.
+Scene load_scene(const std::string &path, const std::vector<std::string> &overrides = {});
+Scene parse_scene(const std::string &toml_text, const std::string &origin,
+                  const std::vector<std::string> &overrides = {});
+
+} // namespace dlm

@@ -1,0 +1,256 @@
+// Checkpoint files (include/dlm/io/checkpoint.hpp), through the HDF5 C API.
+#include "dlm/io/checkpoint.hpp"
+
+#include "dlm/medium/medium.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace dlm {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Throws std::runtime_error on a negative HDF5 return.
+template <class T> T ok(T rc, const char *what, const std::string &file) {
+  if (rc < 0)
+    throw std::runtime_error(std::string("checkpoint: ") + what + " failed for '" + file + "'");
+  return rc;
+}
+
+void attr_string(hid_t obj, const char *name, const std::string &v, const std::string &file) {
+  const hid_t t = ok(H5Tcopy(H5T_C_S1), "H5Tcopy", file);
+  H5Tset_size(t, v.empty() ? 1 : v.size());
+  const hid_t sp = ok(H5Screate(H5S_SCALAR), "H5Screate", file);
+  const hid_t a = ok(H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT), "H5Acreate2", file);
+  const std::string data = v.empty() ? std::string(1, '\0') : v;
+  ok(H5Awrite(a, t, data.data()), "H5Awrite", file);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+}
+
+void attr_num(hid_t obj, const char *name, hid_t type, const void *v, hsize_t n,
+              const std::string &file) {
+  const hid_t sp =
+      ok(n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), "H5Screate", file);
+  const hid_t a = ok(H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT), "H5Acreate2", file);
+  ok(H5Awrite(a, type, v), "H5Awrite", file);
+  H5Aclose(a);
+  H5Sclose(sp);
+}
+
+void dataset(hid_t loc, const char *name, hid_t type, const std::vector<hsize_t> &dims,
+             const void *data, const std::string &file) {
+  const hid_t sp = ok(H5Screate_simple(int(dims.size()), dims.data(), nullptr), "H5Screate", file);
+  const hid_t d = ok(H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                     "H5Dcreate2", file);
+  hsize_t count = 1;
+  for (auto n : dims)
+    count *= n;
+  if (count > 0)
+    ok(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite", file);
+  H5Dclose(d);
+  H5Sclose(sp);
+}
+
+// Reader: any failure is an InputError naming the file.
+struct Reader {
+  std::string path;
+  [[noreturn]] void fail(const std::string &what) const {
+    throw InputError("restart: '" + path + "' " + what + "; allowed: a checkpoint written by " +
+                     "`dlm run` (checkpoint_every, checkpoint_minutes, SIGINT or SIGTERM)");
+  }
+  hid_t attr(hid_t obj, const char *name) const {
+    if (H5Aexists(obj, name) <= 0)
+      fail(std::string("has no attribute '") + name + "'");
+    return H5Aopen(obj, name, H5P_DEFAULT);
+  }
+  std::string str(hid_t obj, const char *name) const {
+    const hid_t a = attr(obj, name);
+    const hid_t t = H5Aget_type(a);
+    const std::size_t n = H5Tget_size(t);
+    std::string v(n, '\0');
+    const hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mt, n);
+    const herr_t rc = H5Aread(a, mt, v.data());
+    H5Tclose(mt);
+    H5Tclose(t);
+    H5Aclose(a);
+    if (rc < 0)
+      fail(std::string("attribute '") + name + "' is not a string");
+    while (!v.empty() && v.back() == '\0')
+      v.pop_back();
+    return v;
+  }
+  template <class T> void num(hid_t obj, const char *name, hid_t type, T *out, hssize_t n) const {
+    const hid_t a = attr(obj, name);
+    const hid_t sp = H5Aget_space(a);
+    const bool good = H5Sget_simple_extent_npoints(sp) == n && H5Aread(a, type, out) >= 0;
+    H5Sclose(sp);
+    H5Aclose(a);
+    if (!good)
+      fail(std::string("attribute '") + name + "' is not " + std::to_string(n) + " number(s)");
+  }
+  // Reads a dataset as `type` into bytes; `count` receives the element count.
+  std::vector<unsigned char> data(hid_t loc, const std::string &name, hid_t type,
+                                  std::vector<hsize_t> *dims = nullptr) const {
+    if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) <= 0)
+      fail("has no dataset '" + name + "'");
+    const hid_t d = H5Dopen2(loc, name.c_str(), H5P_DEFAULT);
+    const hid_t sp = H5Dget_space(d);
+    std::vector<hsize_t> n(std::max(0, H5Sget_simple_extent_ndims(sp)));
+    H5Sget_simple_extent_dims(sp, n.data(), nullptr);
+    const hssize_t count = H5Sget_simple_extent_npoints(sp);
+    std::vector<unsigned char> v(std::size_t(std::max<hssize_t>(count, 0)) * H5Tget_size(type));
+    const herr_t rc = v.empty() ? 0 : H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(sp);
+    H5Dclose(d);
+    if (rc < 0)
+      fail("dataset '" + name + "' cannot be read");
+    if (dims)
+      *dims = n;
+    return v;
+  }
+  template <class T> std::vector<T> values(hid_t loc, const std::string &name, hid_t type) const {
+    const auto b = data(loc, name, type);
+    std::vector<T> v(b.size() / sizeof(T));
+    std::copy(b.begin(), b.end(), reinterpret_cast<unsigned char *>(v.data()));
+    return v;
+  }
+};
+
+} // namespace
+
+void write_checkpoint(const std::string &path, const Checkpoint &c) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string partial = path + ".partial";
+  const hid_t f = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0)
+    throw std::runtime_error("checkpoint: cannot create '" + partial + "'");
+  try {
+    const hid_t scalar = c.scalar_bytes == 4 ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE;
+    const long long step = c.step;
+    attr_num(f, "step", H5T_NATIVE_LLONG, &step, 1, partial);
+    attr_num(f, "scalar_bytes", H5T_NATIVE_INT, &c.scalar_bytes, 1, partial);
+    attr_num(f, "dims", H5T_NATIVE_LLONG, c.dims.data(), 3, partial);
+    attr_num(f, "padded_size", H5T_NATIVE_LLONG, &c.padded_size, 1, partial);
+    attr_num(f, "snap_index", H5T_NATIVE_INT, &c.snap_index, 1, partial);
+    attr_num(f, "blowup_reference", H5T_NATIVE_DOUBLE, &c.blowup_reference, 1, partial);
+    attr_string(f, "scene_key", c.scene_key, partial);
+    attr_string(f, "scene", c.scene, partial);
+    const hid_t gs =
+        ok(H5Gcreate2(f, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2", partial);
+    for (int q = 0; q < 6; ++q) {
+      if (c.state[q].size() != std::size_t(c.padded_size) * c.scalar_bytes)
+        throw std::logic_error("write_checkpoint: state array of the wrong size");
+      dataset(gs, kCheckpointFields[q], scalar, {hsize_t(c.padded_size)}, c.state[q].data(),
+              partial);
+    }
+    H5Gclose(gs);
+    if (c.rec_rows > 0 && c.rec_cols > 0)
+      dataset(f, "receivers", scalar, {hsize_t(c.rec_rows), hsize_t(c.rec_cols)}, c.recorded.data(),
+              partial);
+    const hid_t gn = ok(H5Gcreate2(f, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                        "H5Gcreate2", partial);
+    for (std::size_t q = 0; q < c.snapshots.size(); ++q) {
+      const SnapshotRecord &s = c.snapshots[q];
+      const std::string name = std::to_string(q);
+      const hid_t g = ok(H5Gcreate2(gn, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         "H5Gcreate2", partial);
+      const int vol = s.volume ? 1 : 0;
+      attr_num(g, "volume", H5T_NATIVE_INT, &vol, 1, partial);
+      attr_string(g, "plane", s.plane, partial);
+      attr_num(g, "through", H5T_NATIVE_DOUBLE, &s.through, 1, partial);
+      attr_string(g, "field", s.field, partial);
+      attr_num(g, "index", H5T_NATIVE_INT, &s.index, 1, partial);
+      attr_num(g, "time", H5T_NATIVE_DOUBLE, &s.time, 1, partial);
+      for (auto [cn, cv] :
+           {std::pair{"coord_a", &s.coord_a}, {"coord_b", &s.coord_b}, {"coord_c", &s.coord_c}})
+        dataset(g, cn, H5T_NATIVE_DOUBLE, {hsize_t(cv->size())}, cv->data(), partial);
+      dataset(g, "values", H5T_NATIVE_FLOAT, {hsize_t(s.values.size())}, s.values.data(), partial);
+      H5Gclose(g);
+    }
+    H5Gclose(gn);
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  if (H5Fclose(f) < 0)
+    throw std::runtime_error("checkpoint: cannot close '" + partial + "'");
+  std::error_code ec;
+  fs::rename(partial, path, ec);
+  if (ec)
+    throw std::runtime_error("checkpoint: cannot rename '" + partial + "' to '" + path +
+                             "': " + ec.message());
+}
+
+Checkpoint read_checkpoint(const std::string &path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const Reader r{path};
+  if (!fs::is_regular_file(path))
+    r.fail("does not exist");
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0)
+    r.fail("is not an HDF5 file");
+  Checkpoint c;
+  try {
+    long long step = 0;
+    r.num(f, "step", H5T_NATIVE_LLONG, &step, 1);
+    c.step = long(step);
+    r.num(f, "scalar_bytes", H5T_NATIVE_INT, &c.scalar_bytes, 1);
+    if (c.scalar_bytes != 4 && c.scalar_bytes != 8)
+      r.fail("has scalar_bytes = " + std::to_string(c.scalar_bytes));
+    r.num(f, "dims", H5T_NATIVE_LLONG, c.dims.data(), 3);
+    r.num(f, "padded_size", H5T_NATIVE_LLONG, &c.padded_size, 1);
+    r.num(f, "snap_index", H5T_NATIVE_INT, &c.snap_index, 1);
+    r.num(f, "blowup_reference", H5T_NATIVE_DOUBLE, &c.blowup_reference, 1);
+    c.scene_key = r.str(f, "scene_key");
+    c.scene = r.str(f, "scene");
+    const hid_t scalar = c.scalar_bytes == 4 ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE;
+    for (int q = 0; q < 6; ++q) {
+      c.state[q] = r.data(f, std::string("state/") + kCheckpointFields[q], scalar);
+      if (c.state[q].size() != std::size_t(c.padded_size) * c.scalar_bytes)
+        r.fail(std::string("dataset 'state/") + kCheckpointFields[q] + "' has the wrong size");
+    }
+    if (H5Lexists(f, "receivers", H5P_DEFAULT) > 0) {
+      std::vector<hsize_t> d;
+      c.recorded = r.data(f, "receivers", scalar, &d);
+      if (d.size() != 2)
+        r.fail("dataset 'receivers' is not 2-D");
+      c.rec_rows = (long long)d[0];
+      c.rec_cols = (long long)d[1];
+    }
+    for (int q = 0;; ++q) {
+      const std::string g = "snapshots/" + std::to_string(q);
+      if (H5Lexists(f, "snapshots", H5P_DEFAULT) <= 0 || H5Lexists(f, g.c_str(), H5P_DEFAULT) <= 0)
+        break;
+      const hid_t gid = H5Gopen2(f, g.c_str(), H5P_DEFAULT);
+      SnapshotRecord s;
+      int vol = 0;
+      r.num(gid, "volume", H5T_NATIVE_INT, &vol, 1);
+      s.volume = vol != 0;
+      s.plane = r.str(gid, "plane");
+      r.num(gid, "through", H5T_NATIVE_DOUBLE, &s.through, 1);
+      s.field = r.str(gid, "field");
+      r.num(gid, "index", H5T_NATIVE_INT, &s.index, 1);
+      r.num(gid, "time", H5T_NATIVE_DOUBLE, &s.time, 1);
+      s.coord_a = r.values<double>(gid, "coord_a", H5T_NATIVE_DOUBLE);
+      s.coord_b = r.values<double>(gid, "coord_b", H5T_NATIVE_DOUBLE);
+      s.coord_c = r.values<double>(gid, "coord_c", H5T_NATIVE_DOUBLE);
+      s.values = r.values<float>(gid, "values", H5T_NATIVE_FLOAT);
+      H5Gclose(gid);
+      c.snapshots.push_back(std::move(s));
+    }
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  H5Fclose(f);
+  return c;
+}
+
+} // namespace dlm

@@ -1,0 +1,122 @@
+#include "dlm/io/model_file.hpp"
+
+#include "dlm/medium/medium.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+namespace dlm {
+
+static_assert(std::is_same<hsize_t, unsigned long long>::value,
+              "GridModel::n holds HDF5 dimensions");
+
+double GridModel::at(const std::string &f, const std::array<double, 3> &x) const {
+  const auto &v = fields.at(f);
+  hsize_t i0[3];
+  double w[3];
+  for (int c = 0; c < 3; ++c) {
+    double q = (x[c] - origin[c]) / spacing[c];
+    q = std::min(std::max(q, 0.0), double(n[c] - 1));
+    i0[c] = std::min(hsize_t(q), n[c] > 1 ? n[c] - 2 : 0);
+    w[c] = n[c] > 1 ? q - double(i0[c]) : 0.0;
+  }
+  double sum = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    hsize_t id[3];
+    double wt = 1;
+    for (int c = 0; c < 3; ++c) {
+      const int b = (corner >> c) & 1;
+      if (b && n[c] == 1) {
+        wt = 0;
+        break;
+      }
+      id[c] = i0[c] + b;
+      wt *= b ? w[c] : 1 - w[c];
+    }
+    if (wt != 0)
+      sum += wt * v[(id[0] * n[1] + id[1]) * n[2] + id[2]];
+  }
+  return sum;
+}
+
+GridModel read_model(const std::string &path, const std::vector<std::string> &names) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0)
+    throw InputError("model.file: '" + path + "' is not an HDF5 file; allowed: HDF5 with datasets " +
+                     "vp, rho (and vs) of shape [nx][ny][nz]");
+  GridModel gm;
+  auto close = [&] { H5Fclose(file); };
+  auto read_attr = [&](hid_t obj, const char *name, std::array<double, 3> &out) {
+    if (H5Aexists(obj, name) <= 0)
+      return false;
+    const hid_t at = H5Aopen(obj, name, H5P_DEFAULT);
+    const hid_t sp = H5Aget_space(at);
+    const hssize_t count = H5Sget_simple_extent_npoints(sp);
+    bool ok = count == 3 && H5Aread(at, H5T_NATIVE_DOUBLE, out.data()) >= 0;
+    H5Sclose(sp);
+    H5Aclose(at);
+    if (!ok)
+      throw InputError("model.file: '" + path + "' attribute " + name +
+                       " must hold 3 numbers (x, y, z)");
+    return true;
+  };
+  read_attr(file, "origin", gm.origin);
+  read_attr(file, "spacing", gm.spacing);
+  bool first = true;
+  for (const auto &name : names) {
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
+      close();
+      throw InputError("model.file: '" + path + "' has no dataset '" + name +
+                       "'; required datasets: " + fmt::format("{}", fmt::join(names, ", ")));
+    }
+    const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+    const hid_t sp = H5Dget_space(ds);
+    std::array<hsize_t, 3> dims{0, 0, 0};
+    const int rank = H5Sget_simple_extent_ndims(sp);
+    if (rank == 3)
+      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+    H5Sclose(sp);
+    if (rank != 3 || (!first && dims != gm.n)) {
+      H5Dclose(ds);
+      close();
+      throw InputError(fmt::format("model.file: '{}' dataset '{}' has rank {} shape [{}]; allowed: "
+                                   "rank 3, [nx][ny][nz]{}",
+                                   path, name, rank, fmt::join(dims, ", "),
+                                   first ? "" : fmt::format(" = [{}] like the first dataset",
+                                                            fmt::join(gm.n, ", "))));
+    }
+    gm.n = dims;
+    first = false;
+    read_attr(ds, "origin", gm.origin);
+    read_attr(ds, "spacing", gm.spacing);
+    std::vector<double> v(dims[0] * dims[1] * dims[2]);
+    const herr_t rc = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+    if (rc < 0) {
+      close();
+      throw InputError("model.file: '" + path + "' dataset '" + name + "' is not numeric");
+    }
+    for (std::size_t q = 0; q < v.size(); ++q)
+      if (!std::isfinite(v[q]) || v[q] <= 0) {
+        close();
+        const hsize_t k = q % dims[2], j = (q / dims[2]) % dims[1], i = q / (dims[1] * dims[2]);
+        throw InputError(fmt::format("model.file: '{}' dataset '{}' [{}][{}][{}] = {}; allowed: "
+                                     "finite and > 0",
+                                     path, name, i, j, k, v[q]));
+      }
+    gm.fields[name] = std::move(v);
+  }
+  close();
+  for (int c = 0; c < 3; ++c)
+    if (!(gm.spacing[c] > 0))
+      throw InputError(fmt::format("model.file: '{}' spacing[{}] = {}; allowed: > 0", path, c,
+                                   gm.spacing[c]));
+  return gm;
+}
+
+} // namespace dlm

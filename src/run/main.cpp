@@ -1,0 +1,67 @@
+// dlm command line: `dlm info`, `dlm medium`.
+#include "dlm/run/cli.hpp"
+#include "dlm/run/info.hpp"
+#include "dlm/medium/medium.hpp"
+#include "dlm/run/run.hpp"
+#include "dlm/scene/scene.hpp"
+
+#include <CLI/CLI.hpp>
+#include <Kokkos_Core.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+int main(int argc, char **argv) {
+  // Kokkos warns on every start without it; unbound threads suit a laptop.
+  // Set OMP_PROC_BIND=spread yourself on a many-core node.
+  setenv("OMP_PROC_BIND", "false", /*overwrite=*/0);
+  CLI::App app{"dlm: dynamic lattice method for elastic waves in anisotropic media"};
+  app.require_subcommand(1);
+  auto *info = app.add_subcommand("info", "version, Kokkos backends and concurrency");
+  dlm::MediumOptions medium_opts;
+  auto *medium = app.add_subcommand(
+      "medium", "invert a medium into lattice coefficients and certify its stability");
+  dlm::add_medium_options(*medium, medium_opts);
+
+  std::string scene_path;
+  std::vector<std::string> overrides;
+  auto *run = app.add_subcommand("run", "run a scene (TOML); keys: README.md, Scene file reference");
+  run->add_option("scene", scene_path, "scene file")->required();
+  run->add_option("--set", overrides, "override a scene key: --set time.duration=0.1");
+  std::string restart;
+  run->add_option("--restart", restart,
+                  "continue from a checkpoint (FOLDER/PREFIX.checkpoint.h5) of the same scene");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError &e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*medium)
+      return dlm::run_medium(medium_opts, std::cout);
+    if (*run) {
+      const dlm::Scene scene = dlm::load_scene(scene_path, overrides);
+      Kokkos::ScopeGuard guard(argc, argv);
+      dlm::run_scene(scene, std::cout, restart);
+      return 0;
+    }
+    if (*info) {
+      Kokkos::ScopeGuard guard(argc, argv);
+      std::cout << dlm::format_build_info(dlm::build_info());
+      return 0;
+    }
+  } catch (const dlm::Interrupted &e) {
+    std::cerr << "dlm: " << e.what() << "\n";
+    return e.status;
+  } catch (const dlm::InputError &e) {
+    std::cerr << "dlm: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception &e) {
+    std::cerr << "dlm: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,520 @@
+#include "dlm/run/run.hpp"
+
+#include "dlm/engine/blow_up.hpp"
+#include "dlm/engine/engine.hpp"
+#include "dlm/io/checkpoint.hpp"
+#include "dlm/io/output.hpp"
+#include "dlm/medium/scene_medium.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <ostream>
+
+namespace dlm {
+
+namespace {
+
+// Cubic-grid value at (i, j, k): the site itself, or for a point of odd
+// parity the mean of its (up to 6) face neighbours, which are sites.
+template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
+  if (((i + j + k) & 1) == 0)
+    return float(u(L.index(i, j, FccLayout::m_of(k))));
+  double sum = 0;
+  int n = 0;
+  const int c[3] = {i, j, k}, np[3] = {L.nx, L.ny, L.nz};
+  for (int ax = 0; ax < 3; ++ax)
+    for (int s : {-1, 1}) {
+      int q[3] = {c[0], c[1], c[2]};
+      q[ax] += s;
+      if (q[ax] < 0 || q[ax] >= np[ax])
+        continue;
+      sum += u(L.index(q[0], q[1], FccLayout::m_of(q[2])));
+      ++n;
+    }
+  return float(sum / n);
+}
+
+// SIGINT / SIGTERM during a run: the handler only records the signal; the
+// time loop checks it after each step.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+
+struct SignalGuard {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  SignalGuard() {
+    g_signal = 0;
+    old_int = std::signal(SIGINT, on_stop_signal);
+    old_term = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~SignalGuard() {
+    std::signal(SIGINT, old_int == SIG_ERR ? SIG_DFL : old_int);
+    std::signal(SIGTERM, old_term == SIG_ERR ? SIG_DFL : old_term);
+  }
+  SignalGuard(const SignalGuard &) = delete;
+  SignalGuard &operator=(const SignalGuard &) = delete;
+};
+
+// The numbers of a scene that a checkpoint must match to be continued, as
+// "name=value;" items (output folder, prefix and checkpoint keys may change).
+std::string scene_key(const Scene &scene, const SceneMedium &sm, double dt, long nsteps,
+                      int scalar_bytes) {
+  const GridSpec &g = scene.grid;
+  std::string k =
+      fmt::format("scalar={};representation={};points={};spacing={:.17g};origin={:.17g};"
+                  "periodic={};dt={:.17g};steps={};dt_max={:.17g};vp_max={:.17g};"
+                  "media={};free_surface={};",
+                  scalar_bytes, to_string(sm.sites.rep), fmt::join(g.points, ","), g.spacing,
+                  fmt::join(g.origin, ","), fmt::join(g.periodic, ","), dt, nsteps, sm.dt_max,
+                  sm.vp_max, sm.summary, scene.free_surface);
+  k += fmt::format("absorbing={},{:.17g},{};", scene.absorbing.thickness, scene.absorbing.strength,
+                   fmt::join(scene.absorbing.faces, ","));
+  for (std::size_t q = 0; q < scene.sources.size(); ++q) {
+    const SourceSpec &src = scene.sources[q];
+    k +=
+        fmt::format("source{}={:.17g},{:.17g},{},{:.17g},{:.17g};", q, fmt::join(src.position, ","),
+                    src.amplitude, int(src.wavelet), src.f0, src.t0.value_or(-1.0));
+  }
+  k += fmt::format("receivers={};receiver_every={};energy_every={};", scene.receivers.size(),
+                   scene.output.receiver_every, scene.output.energy_every);
+  for (std::size_t q = 0; q < scene.receivers.size(); ++q)
+    k += fmt::format("receiver{}={:.17g};", q, fmt::join(scene.receivers[q].position, ","));
+  k += fmt::format("snapshots={:.17g}|{}|{}|{:.17g}|{};", fmt::join(scene.snapshots.times, ","),
+                   fmt::join(scene.snapshots.planes, ","), fmt::join(scene.snapshots.fields, ","),
+                   fmt::join(scene.snapshots.through, ","), scene.snapshots.volume);
+  return k;
+}
+
+// The first item of two scene keys that differs, as "checkpoint X, scene Y".
+std::string key_difference(const std::string &a, const std::string &b) {
+  std::size_t p = 0;
+  while (p < a.size() && p < b.size()) {
+    const std::size_t ea = a.find(';', p), eb = b.find(';', p);
+    const std::string ia = a.substr(p, ea - p), ib = b.substr(p, eb - p);
+    if (ia != ib)
+      return "checkpoint " + ia + ", this scene " + ib;
+    if (ea == std::string::npos || eb == std::string::npos)
+      break;
+    p = ea + 1;
+  }
+  return "checkpoint " + a.substr(p) + ", this scene " + b.substr(p);
+}
+
+std::string eta(double s) {
+  if (!std::isfinite(s))
+    return "?";
+  const int t = int(s + 0.5);
+  return t >= 3600 ? fmt::format("{}h{:02d}m", t / 3600, (t / 60) % 60)
+                   : fmt::format("{}m{:02d}s", t / 60, t % 60);
+}
+
+template <class Scalar>
+RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::ostream &log,
+                   const std::string &restart, long stop_after_step) {
+  using Space = Kokkos::DefaultExecutionSpace;
+  const GridSpec &g = scene.grid;
+  const double a = g.spacing;
+  EngineOptions opt;
+  opt.dt = dt;
+  opt.periodic = g.periodic;
+  opt.free_surface = scene.free_surface;
+  for (int f = 0; f < 6; ++f)
+    opt.absorbing[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
+  const double strength =
+      scene.absorbing.strength > 0 ? scene.absorbing.strength : kDefaultAbsorbingStrength;
+  if (scene.absorbing.thickness > 0)
+    opt.absorbing_eta_max = absorbing_eta_max(strength, scene.absorbing.thickness, sm.vp_max, a);
+  Engine<Scalar, Space> eng(sm.sites, opt);
+  const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
+  const FccLayout &L = eng.layout();
+  log << fmt::format("representation: {} ({} kernel), {:.1f} bytes per particle, {} particles, "
+                     "{} steps of {:.4g} s on {} ({})\n",
+                     to_string(sm.sites.rep), eng.uses_stencil() ? "stencil" : "spring-gather",
+                     sm.sites.bytes_per_particle(sizeof(Scalar)), L.sites(), nsteps, dt,
+                     Space::name(), sizeof(Scalar) == 4 ? "float" : "double");
+
+  // Sources.
+  double source_end = 0;
+  for (const auto &src : scene.sources) {
+    std::vector<SiteForce> forces;
+    if (src.kind == SourceSpec::Kind::PointForce) {
+      for (const auto &sw : spread_weights(src.position, a, g.points, g.origin))
+        forces.push_back({sw.site,
+                          {src.amplitude * src.direction[0] * sw.w,
+                           src.amplitude * src.direction[1] * sw.w,
+                           src.amplitude * src.direction[2] * sw.w}});
+    } else {
+      std::array<double, 6> M = src.moment;
+      for (auto &x : M)
+        x *= src.amplitude;
+      forces = moment_forces(src.position, M, a, g.points, g.origin);
+    }
+    eng.add_source(forces);
+    source_end = std::max(source_end, src.wavelet == SourceSpec::Wavelet::Ricker
+                                          ? src.t0.value_or(1.2 / src.f0) + 1.5 / src.f0
+                                          : (src.file_t.empty() ? 0.0 : src.file_t.back()));
+  }
+  auto amplitudes = [&](double t) {
+    std::vector<double> amp;
+    for (const auto &src : scene.sources)
+      amp.push_back(src.wavelet == SourceSpec::Wavelet::Ricker
+                        ? ricker(t, src.f0, src.t0.value_or(1.2 / src.f0))
+                        : sampled(t, src.file_t, src.file_v));
+    return amp;
+  };
+
+  // Receivers.
+  const int every = std::max(1, scene.output.receiver_every);
+  const int samples = int(nsteps / every) + 1;
+  std::vector<std::vector<SiteWeight>> rw;
+  for (const auto &r : scene.receivers)
+    rw.push_back(spread_weights(r.position, a, g.points, g.origin));
+  if (!rw.empty())
+    eng.set_receivers(rw, samples);
+
+  RunOutput out(scene.output.folder, scene.output.prefix);
+  out.attribute("scene", scene.path);
+  out.attribute("representation", to_string(sm.sites.rep));
+  out.attribute("dt_s", dt);
+  out.attribute("dt_max_s", sm.dt_max);
+  out.attribute("spacing_m", a);
+
+  // Snapshots at the nearest step to each requested time.
+  std::map<long, std::vector<int>> snap_at;
+  for (std::size_t q = 0; q < scene.snapshots.times.size(); ++q)
+    snap_at[std::lround(scene.snapshots.times[q] / dt)].push_back(int(q));
+  int snap_index = 0;
+  std::vector<SnapshotRecord> taken; // kept for checkpoints
+  auto emit = [&](SnapshotRecord r) {
+    if (r.volume)
+      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c, r.values);
+    else
+      out.snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
+                         r.values);
+    taken.push_back(std::move(r));
+  };
+  auto take_snapshot = [&](double t) {
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
+    auto hy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
+    auto hz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
+    // Velocity by the backward difference (u(t) - u(t - dt)) / dt.
+    decltype(hx) vx, vy, vz;
+    bool want_v = false;
+    for (const auto &f : scene.snapshots.fields)
+      want_v = want_v || f[0] == 'v';
+    if (want_v) {
+      // Always a copy: on host spaces a mirror view would alias the engine's
+      // previous level, and the differences below would overwrite it.
+      vx = decltype(hx)("vx", hx.extent(0));
+      vy = decltype(hx)("vy", hx.extent(0));
+      vz = decltype(hx)("vz", hx.extent(0));
+      Kokkos::deep_copy(vx, eng.state().px);
+      Kokkos::deep_copy(vy, eng.state().py);
+      Kokkos::deep_copy(vz, eng.state().pz);
+      for (std::size_t q = 0; q < vx.extent(0); ++q) {
+        vx(q) = (hx(q) - vx(q)) / Scalar(dt);
+        vy(q) = (hy(q) - vy(q)) / Scalar(dt);
+        vz(q) = (hz(q) - vz(q)) / Scalar(dt);
+      }
+    }
+    auto field = [&](const std::string &name) -> const decltype(hx) & {
+      if (name[0] == 'v')
+        return name == "vx" ? vx : name == "vy" ? vy : vz;
+      return name == "ux" ? hx : name == "uy" ? hy : hz;
+    };
+    auto coords = [&](int ax) {
+      std::vector<double> c(g.points[ax]);
+      for (int i = 0; i < g.points[ax]; ++i)
+        c[i] = g.origin[ax] + i * a;
+      return c;
+    };
+    for (const auto &plane : scene.snapshots.planes) {
+      const int n0 = plane == "yz" ? 0 : plane == "xz" ? 1 : 2; // normal axis
+      const int ax_a = plane == "yz" ? 1 : 0, ax_b = plane == "xy" ? 1 : 2;
+      const int c0 = std::clamp(int(std::lround((scene.snapshots.through[n0] - g.origin[n0]) / a)),
+                                0, g.points[n0] - 1);
+      for (const auto &f : scene.snapshots.fields) {
+        std::vector<float> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
+        for (int p = 0; p < g.points[ax_a]; ++p)
+          for (int q = 0; q < g.points[ax_b]; ++q) {
+            int c[3];
+            c[n0] = c0;
+            c[ax_a] = p;
+            c[ax_b] = q;
+            v[std::size_t(p) * g.points[ax_b] + q] = cubic_value(L, field(f), c[0], c[1], c[2]);
+          }
+        SnapshotRecord r;
+        r.plane = plane;
+        r.through = g.origin[n0] + c0 * a;
+        r.field = f;
+        r.index = snap_index;
+        r.time = t;
+        r.coord_a = coords(ax_a);
+        r.coord_b = coords(ax_b);
+        r.values = std::move(v);
+        emit(std::move(r));
+      }
+    }
+    if (scene.snapshots.volume)
+      for (const auto &f : scene.snapshots.fields) {
+        std::vector<float> v(std::size_t(L.nx) * L.ny * L.nz);
+        for (int i = 0; i < L.nx; ++i)
+          for (int j = 0; j < L.ny; ++j)
+            for (int k = 0; k < L.nz; ++k)
+              v[(std::size_t(i) * L.ny + j) * L.nz + k] = cubic_value(L, field(f), i, j, k);
+        SnapshotRecord r;
+        r.volume = true;
+        r.field = f;
+        r.index = snap_index;
+        r.time = t;
+        r.coord_a = coords(0);
+        r.coord_b = coords(1);
+        r.coord_c = coords(2);
+        r.values = std::move(v);
+        emit(std::move(r));
+      }
+    ++snap_index;
+  };
+
+  BlowUpCheck check;
+  check.source_end = source_end;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  double last_report = 0;
+  const int energy_every = std::max(1, scene.output.energy_every);
+
+  // Checkpoints: the state arrays as raw bytes of Scalar, in a fixed order.
+  const std::string key = scene_key(scene, sm, dt, nsteps, int(sizeof(Scalar)));
+  const std::string ckpt_path =
+      (std::filesystem::path(scene.output.folder) / (scene.output.prefix + ".checkpoint.h5"))
+          .string();
+  auto fields = [&] {
+    auto &st = eng.state();
+    return std::array<typename Engine<Scalar, Space>::Field *, 6>{&st.ux, &st.uy, &st.uz,
+                                                                  &st.px, &st.py, &st.pz};
+  };
+  auto write_ckpt = [&](long n) {
+    Checkpoint c;
+    c.step = n;
+    c.scalar_bytes = int(sizeof(Scalar));
+    c.dims = {L.nx, L.ny, L.nz};
+    c.padded_size = (long long)L.padded_size();
+    c.snap_index = snap_index;
+    c.blowup_reference = check.reference;
+    c.scene_key = key;
+    c.scene = scene.path;
+    const auto f = fields();
+    for (int q = 0; q < 6; ++q) {
+      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), *f[q]);
+      const auto *b = reinterpret_cast<const unsigned char *>(h.data());
+      c.state[q].assign(b, b + h.extent(0) * sizeof(Scalar));
+    }
+    if (!rw.empty()) {
+      auto rec = eng.recorded();
+      c.rec_rows = (long long)rec.extent(0);
+      c.rec_cols = (long long)rec.extent(1);
+      const auto *b = reinterpret_cast<const unsigned char *>(rec.data());
+      c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
+    }
+    c.snapshots = taken;
+    write_checkpoint(ckpt_path, c);
+  };
+  long n_first = 0;
+  if (!restart.empty()) {
+    Checkpoint c = read_checkpoint(restart);
+    const std::string where = "restart: checkpoint '" + restart + "'";
+    if (c.scalar_bytes != int(sizeof(Scalar)))
+      throw InputError(fmt::format("{} holds {}-byte scalars; allowed: a checkpoint of this scene "
+                                   "at precision = \"{}\" ({}-byte scalars)",
+                                   where, c.scalar_bytes, sizeof(Scalar) == 4 ? "float" : "double",
+                                   sizeof(Scalar)));
+    if (c.dims != std::array<long long, 3>{L.nx, L.ny, L.nz} ||
+        c.padded_size != (long long)L.padded_size())
+      throw InputError(fmt::format("{} has grid points [{}]; allowed: a checkpoint of this scene "
+                                   "(grid points [{}, {}, {}])",
+                                   where, fmt::join(c.dims, ", "), L.nx, L.ny, L.nz));
+    if (c.scene_key != key)
+      throw InputError(where + " was written for a different scene (" + c.scene + ": " +
+                       key_difference(c.scene_key, key) +
+                       "); allowed: a checkpoint of the same scene (only output.folder, "
+                       "output.prefix and the checkpoint keys may change)");
+    if (c.step < 0 || c.step > nsteps)
+      throw InputError(
+          fmt::format("{} is at step {}; allowed: 0 .. {} steps", where, c.step, nsteps));
+    const std::size_t nr3 = 3 * rw.size();
+    if (std::size_t(c.rec_rows) != nr3 || (nr3 > 0 && c.rec_cols != samples))
+      throw InputError(fmt::format("{} holds receiver samples [{}][{}]; allowed: [{}][{}]", where,
+                                   c.rec_rows, c.rec_cols, nr3, samples));
+    const auto f = fields();
+    for (int q = 0; q < 6; ++q) {
+      auto h = Kokkos::create_mirror_view(*f[q]);
+      std::memcpy(h.data(), c.state[q].data(), c.state[q].size());
+      Kokkos::deep_copy(*f[q], h);
+    }
+    if (nr3 > 0) {
+      auto h = eng.recorded();
+      std::memcpy(h.data(), c.recorded.data(), c.recorded.size());
+      eng.set_recorded(h);
+    }
+    eng.set_step(c.step);
+    check.reference = c.blowup_reference;
+    for (auto &r : c.snapshots)
+      emit(std::move(r));
+    snap_index = c.snap_index;
+    n_first = c.step;
+    log << fmt::format("restart: from step {} (t = {:.4f} s) of {}\n", c.step, eng.time(), restart);
+  }
+  const SignalGuard signals;
+  const int ckpt_every = scene.output.checkpoint_every;
+  const double ckpt_s = 60.0 * scene.output.checkpoint_minutes;
+  double last_ckpt = 0;
+  for (long n = n_first; n <= nsteps; ++n) {
+    const double t = n * dt;
+    if (n % every == 0)
+      eng.record(int(n / every));
+    if (snap_at.count(n))
+      take_snapshot(t);
+    if (n == nsteps)
+      break;
+    eng.step(amplitudes(t));
+    if ((n + 1) % energy_every == 0 || n + 1 == nsteps) {
+      const auto e = eng.energy();
+      const std::string stop = check.check(n + 1, eng.time(), e, eng.max_displacement(), a);
+      if (!stop.empty())
+        throw std::runtime_error(stop + " (output left as " + out.partial_path() + ")");
+    }
+    const double el = elapsed();
+    if (el - last_report > 5.0 || n + 1 == nsteps) {
+      last_report = el;
+      const double rate = (n + 1 - n_first) / el;
+      log << fmt::format("  step {}/{}  t = {:.4f} s  elapsed {}  ETA {}  ({:.2f} M particle "
+                         "updates/s)\n",
+                         n + 1, nsteps, eng.time(), eta(el), eta((nsteps - n - 1) / rate),
+                         rate * L.sites() / 1e6);
+      log.flush();
+    }
+    const long done = n + 1;
+    int sig = g_signal;
+    if (sig == 0 && stop_after_step >= 0 && done >= stop_after_step)
+      sig = SIGTERM;
+    if ((ckpt_every > 0 && done % ckpt_every == 0) || (ckpt_s > 0 && el - last_ckpt >= ckpt_s) ||
+        sig != 0) {
+      write_ckpt(done);
+      last_ckpt = el;
+      log << fmt::format("  checkpoint at step {}: {}\n", done, ckpt_path);
+    }
+    if (sig != 0) {
+      const std::string msg =
+          fmt::format("interrupted at step {}: checkpoint written to {}", done, ckpt_path);
+      log << msg << "\n";
+      log.flush();
+      throw Interrupted(msg, sig == SIGINT ? 130 : 143, done, ckpt_path);
+    }
+  }
+  // Receivers: displacement, and velocity by centred differences.
+  if (!rw.empty()) {
+    auto rec = eng.recorded();
+    const int nr = int(rw.size());
+    std::vector<double> time(samples), pos;
+    for (int q = 0; q < samples; ++q)
+      time[q] = q * every * dt;
+    std::vector<float> disp(std::size_t(nr) * 3 * samples), vel;
+    for (int r = 0; r < nr; ++r)
+      for (int c = 0; c < 3; ++c)
+        for (int q = 0; q < samples; ++q)
+          disp[(std::size_t(r) * 3 + c) * samples + q] = float(rec(3 * r + c, q));
+    if (scene.output.velocity && samples > 1) {
+      vel.resize(disp.size());
+      const double h = every * dt;
+      for (std::size_t rc = 0; rc < std::size_t(nr) * 3; ++rc)
+        for (int q = 0; q < samples; ++q) {
+          const int lo = std::max(0, q - 1), hi = std::min(samples - 1, q + 1);
+          vel[rc * samples + q] =
+              float((disp[rc * samples + hi] - disp[rc * samples + lo]) / ((hi - lo) * h));
+        }
+    }
+    std::vector<std::string> names;
+    for (const auto &r : scene.receivers) {
+      names.push_back(r.name);
+      pos.insert(pos.end(), r.position.begin(), r.position.end());
+    }
+    out.receivers(names, pos, time, disp, vel);
+  }
+  RunResult res;
+  res.steps = nsteps;
+  res.wall_s = elapsed();
+  res.output = out.finish();
+  log << fmt::format("done: {} steps in {:.1f} s; output {}\n", nsteps, res.wall_s, res.output);
+  return res;
+}
+
+} // namespace
+
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  while (in >> key >> kb) {
+    if (key == "MemAvailable:")
+      return kb * 1024.0;
+    in.ignore(256, '\n');
+  }
+  return INFINITY; // unknown: do not refuse
+}
+
+// The representation build_scene_medium will choose, at its largest
+// (Indexed for regions: Uniform needs less), for the memory check before it.
+Representation expected_representation(const Scene &scene) {
+  if (scene.model)
+    return scene.model->mode == "scale" ? Representation::Scaled : Representation::Full;
+  return scene.representation == "full" ? Representation::Full : Representation::Indexed;
+}
+
+double estimated_bytes(const Scene &scene) {
+  const FccLayout L(scene.grid.points[0], scene.grid.points[1], scene.grid.points[2]);
+  const Representation rep = expected_representation(scene);
+  const int scalar = scene.precision == "double" ? 8 : 4;
+  return double(L.padded_size()) * (device_bytes_per_slot(rep, scalar) + host_bytes_per_slot(rep));
+}
+
+RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,
+                    long stop_after_step) {
+  {
+    const double need = estimated_bytes(scene), have = available_memory_bytes();
+    if (need > 0.8 * have)
+      throw InputError(fmt::format(
+          "grid.points: [{}, {}, {}] needs about {:.1f} GiB; allowed: at most 80 % of the {:.1f} GiB "
+          "of memory available (use a larger grid.spacing or a smaller extent)",
+          scene.grid.points[0], scene.grid.points[1], scene.grid.points[2], need / 1073741824.0,
+          have / 1073741824.0));
+  }
+  if (scene.model && !scene.regions.empty())
+    log << "note: [model] is given, so the [[medium]] regions are ignored\n";
+  const SceneMedium sm = build_scene_medium(scene);
+  log << "media:\n" << sm.summary;
+  if (!sm.summary.empty() && sm.summary.back() != '\n')
+    log << "\n";
+  double dt = scene.time.dt ? *scene.time.dt : scene.time.dt_fraction * sm.dt_max;
+  if (scene.time.dt && *scene.time.dt > sm.dt_max)
+    throw InputError(fmt::format("time.dt: {:.6g} s is above the certified stability limit; "
+                                 "allowed: 0 < dt <= dt_max = {:.6g} s (fastest qP {:.0f} m/s, a = "
+                                 "{} m)",
+                                 *scene.time.dt, sm.dt_max, sm.vp_max, scene.grid.spacing));
+  log << fmt::format("dt = {:.6g} s ({:.3f} of the certified dt_max = {:.6g} s)\n", dt,
+                     dt / sm.dt_max, sm.dt_max);
+  if (scene.precision == "double")
+    return run_with<double>(scene, sm, dt, log, restart, stop_after_step);
+  return run_with<float>(scene, sm, dt, log, restart, stop_after_step);
+}
+
+} // namespace dlm
