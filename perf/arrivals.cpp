@@ -22,8 +22,8 @@
 // and the lattice trace match their far-field models there (correlation >=
 // 0.98). Cusp directions are also checked on their earliest branch, reported
 // apart. --isotropic runs the same study in an isotropic medium.
-#include "dlm/lattice/certificate.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/verify/group_velocity.hpp"
 #include "dlm/verify/reference.hpp"
 #include "dlm/verify/verify.hpp"

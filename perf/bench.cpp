@@ -7,6 +7,7 @@
 //             [--reps-stream 10] [--media uniform,scaled,indexed,full] [--csv FILE]
 // Run it once per thread count (OMP_NUM_THREADS=1, 2): perf/run_bench.sh does.
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/gather_table.hpp" // generated at build time
 
 #include <Kokkos_Core.hpp>
 

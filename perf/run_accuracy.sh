@@ -3,6 +3,7 @@
 #   perf/run_accuracy.sh [--f0 20 --spacings 10,5,2.5 --igel-spacings 10,5,2.5,1.25]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+perf/build_perf.sh build dlm_accuracy
 args=("$@")
 [[ ${#args[@]} -eq 0 ]] && args=(--f0 20 --spacings 20,10,8.5,5,2.5 --igel-spacings 10,5,2.5,1.25)
 OMP_PROC_BIND=false OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(nproc)} \

@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${BUILD:-build}
+perf/build_perf.sh "$BUILD" dlm_arrivals
 args=("$@")
 [[ ${#args[@]} -eq 0 ]] && args=(--ppw 16 --wavelengths 5 --directions 200 --runs 3 --scalar float)
 start=$(date +%s)

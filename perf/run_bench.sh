@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Regenerates perf/results.csv, perf/mlups.png and the table in perf/RESULTS.md.
 #   perf/run_bench.sh [--sizes 64,128,256] [--steps 5] [--reps 5]
-# Needs build/dlm_bench (scripts/setup.sh builds it).
+# Builds build/dlm_bench first (perf/build_perf.sh; scripts/setup.sh makes build/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+perf/build_perf.sh build dlm_bench
 args=("$@")
 [[ ${#args[@]} -eq 0 ]] && args=(--sizes 64,128,256 --steps 5 --reps 5)
 csv=perf/results.csv

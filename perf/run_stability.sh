@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${DLM_BUILD:-build}
+perf/build_perf.sh "$build" dlm_stability
 threads=${OMP_NUM_THREADS:-$(nproc)}
 args=("$@")
 start=$(date +%s)

@@ -9,8 +9,8 @@
 // kinetic part K grows and its potential part, no longer positive, falls by as
 // much. A blow-up is therefore measured as growth of K / E0 (K = 0 at the
 // start), and E / E0 - 1 is the rounding of the conservation law.
-#include "dlm/lattice/certificate.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/verify/verify.hpp"
 

@@ -1,8 +1,8 @@
 // Group velocity, the ray -> phase-direction inverse problem, the picker, and
 // qP / qS1 arrivals of a point force on the lattice in the Igel (1995)
 // medium, each against an independent reference (issue #5).
-#include "dlm/lattice/certificate.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/verify/group_velocity.hpp"
 #include "dlm/verify/reference.hpp"
 #include "dlm/verify/verify.hpp"

@@ -4,8 +4,8 @@
 #include "execspaces.hpp"
 #include "host_state.hpp"
 
-#include "dlm/lattice/certificate.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/scene/absorbing.hpp"
 
 #include <catch2/catch.hpp>
@@ -23,7 +23,6 @@ using dlm::test::for_sites;
 using dlm::test::HostState;
 
 namespace {
-
 
 struct Reflection {
   double incident = 0;     // peak |ux| of the incident arrival at the receiver

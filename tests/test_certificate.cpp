@@ -65,8 +65,8 @@ TEST_CASE("a strongly anisotropic, positive-definite medium is refused", "[certi
   CHECK(cert.min_eig_ratio < -1e-3);
   CHECK(cert.growth_rate > 0);
   // Its growth rate is that of the negative eigenvalue at the reported k.
-  const Vec3 e = dynamical_eigenvalues(build_stencil(inv.springs(), inv.solve(m)), 5.0,
-                                       cert.k_at_min);
+  const Vec3 e =
+      dynamical_eigenvalues(build_stencil(inv.springs(), inv.solve(m)), 5.0, cert.k_at_min);
   CHECK(cert.growth_rate == Approx(std::sqrt(-e[0] / cert.mass)).epsilon(1e-12));
   REQUIRE_THROWS_AS(require_stable(cert), InputError);
   REQUIRE_THROWS_WITH(require_stable(cert), Catch::Contains("positive definite, but") &&

@@ -1,9 +1,9 @@
 // The continuum references, each against an independent closed form: the
 // forced oscillator, the smoothed Ricker, the split-wavelet Stokes solution,
 // and the periodic-box mode sum against Stokes before any image arrives.
+#include "dlm/scene/source.hpp"
 #include "dlm/verify/continuum.hpp"
 #include "dlm/verify/reference.hpp"
-#include "dlm/scene/source.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -3,10 +3,10 @@
 #include "execspaces.hpp"
 #include "host_state.hpp"
 
-#include "dlm/lattice/certificate.hpp"
-#include "dlm/engine/engine.hpp"
 #include "dlm/engine/blow_up.hpp"
+#include "dlm/engine/engine.hpp"
 #include "dlm/engine/owner_blocks.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/gather_table.hpp" // generated at build time
 
 #include <catch2/catch.hpp>

@@ -82,8 +82,8 @@ TEMPLATE_LIST_TEST_CASE("KokkosBlas::dot matches a host double dot", "[kokkos][b
   REQUIRE(std::abs(double(dotf) - ref_f) <= n * 6e-8 * ref_abs);
 }
 
-TEMPLATE_LIST_TEST_CASE("KokkosSparse::spmv matches a host CRS product",
-                        "[kokkos][sparse]", dlm::test::ExecSpaces) {
+TEMPLATE_LIST_TEST_CASE("KokkosSparse::spmv matches a host CRS product", "[kokkos][sparse]",
+                        dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   using Device = Kokkos::Device<TEST_EXECSPACE, typename TEST_EXECSPACE::memory_space>;
   using Matrix = KokkosSparse::CrsMatrix<double, int, Device, void, int>;

@@ -122,8 +122,7 @@ TEST_CASE("stencil forces are minus the gradient of the spring energy", "[lattic
     sum += st.neighbour[n];
     const int m = stencil_index(-stencil_offsets()[n]);
     REQUIRE(m >= 0);
-    CHECK((st.neighbour[n] - st.neighbour[m].transpose()).norm() <=
-          1e-15 * st.self.norm() * 10);
+    CHECK((st.neighbour[n] - st.neighbour[m].transpose()).norm() <= 1e-15 * st.self.norm() * 10);
   }
   CHECK(sum.norm() < 1e-14 * st.self.norm());
 

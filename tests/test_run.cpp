@@ -20,7 +20,8 @@ fs::path temp_dir(const std::string &name) {
   return d;
 }
 
-std::string base_scene(const fs::path &out, const std::string &media, const std::string &extra = "") {
+std::string base_scene(const fs::path &out, const std::string &media,
+                       const std::string &extra = "") {
   return "[grid]\nspacing = 10.0\npoints = [40, 40, 40]\n"
          "[time]\nduration = 0.08\n" +
          media +
@@ -36,7 +37,8 @@ std::string base_scene(const fs::path &out, const std::string &media, const std:
          out.string() + "\"\nprefix = \"t\"\n" + extra;
 }
 
-const std::string kIso = "[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1700.0\nrho = 2400.0\n";
+const std::string kIso =
+    "[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1700.0\nrho = 2400.0\n";
 
 std::vector<float> read_floats(const std::string &file, const std::string &ds,
                                std::vector<hsize_t> *dims = nullptr) {
@@ -73,8 +75,8 @@ void write_model(const fs::path &file, const std::vector<hsize_t> &dims, double 
     if (with_nan && std::string(name) == "vp")
       v[total / 2] = NAN;
     const hid_t sp = H5Screate_simple(int(dims.size()), dims.data(), nullptr);
-    const hid_t d = H5Dcreate2(f, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT,
-                               H5P_DEFAULT);
+    const hid_t d =
+        H5Dcreate2(f, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
     H5Dclose(d);
     H5Sclose(sp);
@@ -109,8 +111,9 @@ TEST_CASE("a vertical force in an isotropic medium gives symmetric seismograms",
     peak = std::max(peak, std::abs(at(0, 2, t)));
     // Mirror x -> -x and the 90-degree rotation about z are symmetries of the
     // lattice, the medium and the source: uz is even, ux is odd under x -> -x.
-    worst_sym = std::max({worst_sym, std::abs(at(0, 2, t) - at(1, 2, t)),
-                          std::abs(at(0, 2, t) - at(2, 2, t)), std::abs(at(2, 2, t) - at(3, 2, t))});
+    worst_sym =
+        std::max({worst_sym, std::abs(at(0, 2, t) - at(1, 2, t)),
+                  std::abs(at(0, 2, t) - at(2, 2, t)), std::abs(at(2, 2, t) - at(3, 2, t))});
     worst_anti = std::max(worst_anti, std::abs(at(0, 0, t) + at(1, 0, t)));
   }
   REQUIRE(peak > 0);
@@ -126,8 +129,7 @@ TEST_CASE("a time step above the certified limit is refused", "[run]") {
   const fs::path out = temp_dir("dt");
   std::ostringstream log;
   const Scene s = parse_scene(base_scene(out, kIso), "dt", {"time.dt=0.01"});
-  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("time.dt") &&
-                                             Catch::Contains("0.01") &&
+  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("time.dt") && Catch::Contains("0.01") &&
                                              Catch::Contains("dt_max"));
   CHECK_FALSE(fs::exists(out / "t.h5"));
 }
@@ -181,8 +183,7 @@ TEST_CASE("a scene too large for memory is refused before allocating", "[run]") 
   const fs::path out = temp_dir("huge");
   std::ostringstream log;
   const Scene s = parse_scene(base_scene(out, kIso), "huge", {"grid.points=[20000, 20000, 20000]"});
-  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("grid.points") &&
-                                             Catch::Contains("GiB") &&
+  REQUIRE_THROWS_WITH(run_scene(s, log), Catch::Contains("grid.points") && Catch::Contains("GiB") &&
                                              Catch::Contains("available"));
   CHECK_FALSE(fs::exists(out / "t.h5"));
 }

@@ -94,12 +94,11 @@ TEST_CASE("a non-symmetric or non-positive-definite C is refused", "[medium]") {
   Medium asym = m;
   asym.C(0, 4) = 1e9;
   REQUIRE_THROWS_AS(inv.solve(asym), InputError);
-  REQUIRE_THROWS_WITH(inv.solve(asym), Catch::Contains("not symmetric") &&
-                                           Catch::Contains("C15"));
+  REQUIRE_THROWS_WITH(inv.solve(asym), Catch::Contains("not symmetric") && Catch::Contains("C15"));
   Medium npd = m;
   npd.C(3, 3) = -1e9; // negative shear modulus C44
-  REQUIRE_THROWS_WITH(inv.solve(npd), Catch::Contains("not positive definite") &&
-                                          Catch::Contains("-1e+09"));
+  REQUIRE_THROWS_WITH(inv.solve(npd),
+                      Catch::Contains("not positive definite") && Catch::Contains("-1e+09"));
   Medium bad_rho = m;
   bad_rho.rho = 0.0;
   REQUIRE_THROWS_WITH(inv.solve(bad_rho), Catch::Contains("rho"));

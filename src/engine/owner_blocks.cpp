@@ -42,9 +42,8 @@ std::vector<Scalar> build_owner_blocks(const SpringSet &set,
   return out;
 }
 
-
-template std::vector<float> build_owner_blocks<float>(const SpringSet &,
-                                                      const std::array<double, kCoefficientCount> &);
+template std::vector<float>
+build_owner_blocks<float>(const SpringSet &, const std::array<double, kCoefficientCount> &);
 template std::vector<double>
 build_owner_blocks<double>(const SpringSet &, const std::array<double, kCoefficientCount> &);
 

@@ -47,7 +47,8 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0)
-    throw InputError("model.file: '" + path + "' is not an HDF5 file; allowed: HDF5 with datasets " +
+    throw InputError("model.file: '" + path +
+                     "' is not an HDF5 file; allowed: HDF5 with datasets " +
                      "vp, rho (and vs) of shape [nx][ny][nz]");
   GridModel gm;
   auto close = [&] { H5Fclose(file); };
@@ -84,11 +85,11 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
     if (rank != 3 || (!first && dims != gm.n)) {
       H5Dclose(ds);
       close();
-      throw InputError(fmt::format("model.file: '{}' dataset '{}' has rank {} shape [{}]; allowed: "
-                                   "rank 3, [nx][ny][nz]{}",
-                                   path, name, rank, fmt::join(dims, ", "),
-                                   first ? "" : fmt::format(" = [{}] like the first dataset",
-                                                            fmt::join(gm.n, ", "))));
+      throw InputError(fmt::format(
+          "model.file: '{}' dataset '{}' has rank {} shape [{}]; allowed: "
+          "rank 3, [nx][ny][nz]{}",
+          path, name, rank, fmt::join(dims, ", "),
+          first ? "" : fmt::format(" = [{}] like the first dataset", fmt::join(gm.n, ", "))));
     }
     gm.n = dims;
     first = false;
@@ -114,8 +115,8 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
   close();
   for (int c = 0; c < 3; ++c)
     if (!(gm.spacing[c] > 0))
-      throw InputError(fmt::format("model.file: '{}' spacing[{}] = {}; allowed: > 0", path, c,
-                                   gm.spacing[c]));
+      throw InputError(
+          fmt::format("model.file: '{}' spacing[{}] = {}; allowed: > 0", path, c, gm.spacing[c]));
   return gm;
 }
 

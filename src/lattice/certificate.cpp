@@ -12,8 +12,7 @@ Vec3 position(const Offset &d, double a) { return a * Vec3(d[0], d[1], d[2]); }
 std::string fmt_k(const Vec3 &k, double a) {
   std::ostringstream s;
   s.precision(4);
-  s << "k*a/pi = (" << k[0] * a / M_PI << ", " << k[1] * a / M_PI << ", " << k[2] * a / M_PI
-    << ")";
+  s << "k*a/pi = (" << k[0] * a / M_PI << ", " << k[1] * a / M_PI << ", " << k[2] * a / M_PI << ")";
   return s.str();
 }
 
@@ -55,8 +54,7 @@ Certificate certify(const Medium &m, const StiffnessInversion &inv, const Coeffi
       for (int l = 0; l < n; ++l) {
         if (2 * i == n && 2 * j == n && 2 * l == n)
           continue; // Gamma: the three acoustic zeros
-        ks.emplace_back((M_PI / a) * Vec3(2.0 * i / n - 1.0, 2.0 * j / n - 1.0,
-                                          2.0 * l / n - 1.0));
+        ks.emplace_back((M_PI / a) * Vec3(2.0 * i / n - 1.0, 2.0 * j / n - 1.0, 2.0 * l / n - 1.0));
       }
   const double q = M_PI / a; // 2 pi / (2a)
   for (const Vec3 &p : {Vec3(1, 0, 0), Vec3(0.5, 0.5, 0.5), Vec3(1, 0.5, 0), Vec3(0.75, 0.75, 0),
@@ -127,9 +125,8 @@ Certificate certify(const Medium &m, const StiffnessInversion &inv, const Coeffi
   } else {
     cert.growth_rate = std::sqrt(-lmin / cert.mass);
     v << "lattice-unstable: D(k) has eigenvalue " << lmin << " N/m (" << cert.min_eig_ratio
-      << " of the largest) at " << fmt_k(cert.k_at_min, a)
-      << "; that mode grows as exp(" << cert.growth_rate
-      << " t/s) at any time step";
+      << " of the largest) at " << fmt_k(cert.k_at_min, a) << "; that mode grows as exp("
+      << cert.growth_rate << " t/s) at any time step";
   }
   cert.verdict = v.str();
   return cert;
@@ -137,10 +134,10 @@ Certificate certify(const Medium &m, const StiffnessInversion &inv, const Coeffi
 
 void require_stable(const Certificate &cert, const std::string &field) {
   if (!cert.stable)
-    throw InputError(field + ": C is positive definite, but the lattice is unstable for it: " +
-                     cert.verdict +
-                     ". Allowed: media whose dynamical matrix is positive semi-definite "
-                     "(weaker anisotropy)");
+    throw InputError(
+        field + ": C is positive definite, but the lattice is unstable for it: " + cert.verdict +
+        ". Allowed: media whose dynamical matrix is positive semi-definite "
+        "(weaker anisotropy)");
 }
 
 PhaseError phase_error(const Medium &m, const StiffnessInversion &inv, const Coefficients &c,

@@ -4,15 +4,30 @@ namespace dlm {
 
 const std::array<Offset, kNearestCount> &nearest_offsets() {
   static const std::array<Offset, kNearestCount> offsets = {{
-      {1, 1, 0}, {1, -1, 0}, {1, 0, 1}, {1, 0, -1}, {0, 1, 1}, {0, 1, -1},
-      {-1, -1, 0}, {-1, 1, 0}, {-1, 0, -1}, {-1, 0, 1}, {0, -1, -1}, {0, -1, 1},
+      {1, 1, 0},
+      {1, -1, 0},
+      {1, 0, 1},
+      {1, 0, -1},
+      {0, 1, 1},
+      {0, 1, -1},
+      {-1, -1, 0},
+      {-1, 1, 0},
+      {-1, 0, -1},
+      {-1, 0, 1},
+      {0, -1, -1},
+      {0, -1, 1},
   }};
   return offsets;
 }
 
 const std::array<Offset, kSecondCount> &second_offsets() {
   static const std::array<Offset, kSecondCount> offsets = {{
-      {2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {-2, 0, 0}, {0, -2, 0}, {0, 0, -2},
+      {2, 0, 0},
+      {0, 2, 0},
+      {0, 0, 2},
+      {-2, 0, 0},
+      {0, -2, 0},
+      {0, 0, -2},
   }};
   return offsets;
 }
@@ -38,8 +53,7 @@ int stencil_index(const Offset &d) {
 }
 
 std::string to_string(const Offset &d) {
-  return "(" + std::to_string(d[0]) + "," + std::to_string(d[1]) + "," +
-         std::to_string(d[2]) + ")";
+  return "(" + std::to_string(d[0]) + "," + std::to_string(d[1]) + "," + std::to_string(d[2]) + ")";
 }
 
 } // namespace dlm

@@ -40,8 +40,8 @@ struct AnglePair {
 
 // Adjacent nearest-neighbour pairs (angle theta0) in the plane with normal n,
 // grouped by the canonical bisector j + k (antipodal angles share it).
-std::vector<std::pair<Offset, std::vector<AnglePair>>> angle_classes(const Offset &n,
-                                                                     int cos_num, int cos_den) {
+std::vector<std::pair<Offset, std::vector<AnglePair>>> angle_classes(const Offset &n, int cos_num,
+                                                                     int cos_den) {
   // cos(theta0) = cos_num / cos_den; |j|^2 = 2 for nearest neighbours.
   std::vector<Offset> in_plane;
   for (const auto &d : nearest_offsets())
@@ -111,8 +111,8 @@ SpringSet::SpringSet(double spacing) : a_(spacing) {
     springs_.push_back(sp);
   }
 
-  auto add_angles = [&](const Offset &normal, int group0, int cos_num, int cos_den,
-                        SpringKind kind, bool one_group) {
+  auto add_angles = [&](const Offset &normal, int group0, int cos_num, int cos_den, SpringKind kind,
+                        bool one_group) {
     const double cos0 = double(cos_num) / cos_den;
     const auto classes = angle_classes(normal, cos_num, cos_den);
     int g = group0;

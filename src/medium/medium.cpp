@@ -79,8 +79,8 @@ Medium isotropic(double vp, double vs, double rho) {
   return m;
 }
 
-Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double delta,
-                   double gamma, double tilt_deg, double azimuth_deg) {
+Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double delta, double gamma,
+                   double tilt_deg, double azimuth_deg) {
   if (!(vp0 > 0) || !std::isfinite(vp0))
     throw InputError("vp0: " + num(vp0) + " m/s; allowed: finite and > 0");
   if (!(vs0 > 0) || !std::isfinite(vs0) || !(vs0 < vp0))
@@ -94,8 +94,8 @@ Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double de
   const double c11 = c33 * (1.0 + 2.0 * epsilon), c66 = c44 * (1.0 + 2.0 * gamma);
   const double arg = 2.0 * delta * c33 * (c33 - c44) + (c33 - c44) * (c33 - c44);
   if (arg < 0)
-    throw InputError("delta: " + num(delta) + "; allowed: > " +
-                     num(-(c33 - c44) / (2.0 * c33)) + " for these vp0, vs0");
+    throw InputError("delta: " + num(delta) + "; allowed: > " + num(-(c33 - c44) / (2.0 * c33)) +
+                     " for these vp0, vs0");
   const double c13 = std::sqrt(arg) - c44;
   Mat6 c = Mat6::Zero();
   c(0, 0) = c(1, 1) = c11;
@@ -110,20 +110,20 @@ Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double de
   Medium m;
   m.C = rotate(c, R);
   m.rho = rho;
-  m.label = "VTI vp0=" + num(vp0) + " vs0=" + num(vs0) + " rho=" + num(rho) +
-            " eps=" + num(epsilon) + " delta=" + num(delta) + " gamma=" + num(gamma) +
-            (tilt_deg != 0 || azimuth_deg != 0
-                 ? " tilt=" + num(tilt_deg) + " azimuth=" + num(azimuth_deg)
-                 : "");
+  m.label =
+      "VTI vp0=" + num(vp0) + " vs0=" + num(vs0) + " rho=" + num(rho) + " eps=" + num(epsilon) +
+      " delta=" + num(delta) + " gamma=" + num(gamma) +
+      (tilt_deg != 0 || azimuth_deg != 0 ? " tilt=" + num(tilt_deg) + " azimuth=" + num(azimuth_deg)
+                                         : "");
   return m;
 }
 
 const Mat6 &igel1995_base() {
   static const Mat6 c = [] {
     Mat6 m;
-    m << 10.0, 3.5, 2.5, -5.0, 0.1, 0.3, //
-        3.5, 8.0, 1.5, 0.2, -0.1, -0.15, //
-        2.5, 1.5, 6.0, 1.0, 0.4, 0.24,   //
+    m << 10.0, 3.5, 2.5, -5.0, 0.1, 0.3,  //
+        3.5, 8.0, 1.5, 0.2, -0.1, -0.15,  //
+        2.5, 1.5, 6.0, 1.0, 0.4, 0.24,    //
         -5.0, 0.2, 1.0, 5.0, 0.35, 0.525, //
         0.1, -0.1, 0.4, 0.35, 4.0, -1.0,  //
         0.3, -0.15, 0.24, 0.525, -1.0, 3.0;
@@ -146,8 +146,7 @@ Medium igel1995(double vp, double rho, VoigtOrder order) {
   return m;
 }
 
-Medium from_voigt_file(const std::string &path, double rho, VoigtOrder order,
-                       double unit_scale) {
+Medium from_voigt_file(const std::string &path, double rho, VoigtOrder order, double unit_scale) {
   std::ifstream in(path);
   if (!in)
     throw InputError("voigt file: cannot open '" + path + "'");
@@ -168,8 +167,8 @@ Medium from_voigt_file(const std::string &path, double rho, VoigtOrder order,
           throw std::invalid_argument(tok);
         values.push_back(v);
       } catch (const std::exception &) {
-        throw InputError("voigt file '" + path + "' line " + std::to_string(lineno) + ": '" +
-                         tok + "' is not a number");
+        throw InputError("voigt file '" + path + "' line " + std::to_string(lineno) + ": '" + tok +
+                         "' is not a number");
       }
     }
   }
@@ -217,8 +216,8 @@ void validate(const Medium &m, const std::string &field) {
       if (std::abs(m.C(i, j) - m.C(j, i)) > 1e-12 * scale)
         throw InputError(field + ": C is not symmetric: C" + std::to_string(i + 1) +
                          std::to_string(j + 1) + " = " + num(m.C(i, j)) + " but C" +
-                         std::to_string(j + 1) + std::to_string(i + 1) + " = " +
-                         num(m.C(j, i)) + " Pa; allowed: Cij = Cji");
+                         std::to_string(j + 1) + std::to_string(i + 1) + " = " + num(m.C(j, i)) +
+                         " Pa; allowed: Cij = Cji");
   Eigen::SelfAdjointEigenSolver<Mat6> eig(m.C);
   const double lmin = eig.eigenvalues()[0];
   if (!(lmin > 1e-12 * scale)) {

@@ -33,7 +33,6 @@ template <class F> void for_padded(const FccLayout &L, F &&f) {
         f(i, j, FccLayout::k_of(i, j, m), std::size_t(L.index(i, j, m)));
 }
 
-
 } // namespace
 
 SceneMedium build_scene_medium(const Scene &scene) {
@@ -112,8 +111,8 @@ SceneMedium build_scene_medium(const Scene &scene) {
       try {
         m = isotropic(v[0], v[1], v[2]);
       } catch (const InputError &e) {
-        throw InputError(fmt::format("model.file: at x = ({}, {}, {}) m: {}", x[0], x[1], x[2],
-                                     e.what()));
+        throw InputError(
+            fmt::format("model.file: at x = ({}, {}, {}) m: {}", x[0], x[1], x[2], e.what()));
       }
       med.full[s] = inv.solve(m);
       med.mass[s] = v[2] * v_eff;
@@ -158,8 +157,8 @@ SceneMedium build_scene_medium(const Scene &scene) {
     med.table_mass.push_back(m.rho * v_eff);
     out.dt_max = std::min(out.dt_max, cert.dt_max);
     out.vp_max = std::max(out.vp_max, cert.vp_max);
-    summary += fmt::format("  {}: {}\n", scene.regions[q].name.empty() ? field : scene.regions[q].name,
-                           cert.verdict);
+    summary += fmt::format(
+        "  {}: {}\n", scene.regions[q].name.empty() ? field : scene.regions[q].name, cert.verdict);
   }
   if (med.table.size() > 255)
     throw InputError("medium: " + std::to_string(med.table.size()) +

@@ -11,7 +11,8 @@ namespace dlm {
 
 void add_medium_options(CLI::App &app, MediumOptions &opt) {
   auto *g = app.add_option_group("medium", "exactly one medium");
-  g->add_option("--iso", opt.iso, "isotropic VP,VS,RHO (m/s, m/s, kg/m^3)")->delimiter(',')
+  g->add_option("--iso", opt.iso, "isotropic VP,VS,RHO (m/s, m/s, kg/m^3)")
+      ->delimiter(',')
       ->expected(3);
   g->add_option("--vti", opt.vti, "Thomsen VP0,VS0,RHO,EPS,DELTA,GAMMA[,TILT_DEG]")
       ->delimiter(',')
@@ -22,8 +23,9 @@ void add_medium_options(CLI::App &app, MediumOptions &opt) {
   g->require_option(1);
   app.add_option("--vp", opt.vp, "P velocity for --tensor: C33 = rho vp^2 (m/s)");
   app.add_option("--rho", opt.rho, "density for --tensor / --voigt (kg/m^3)");
-  app.add_option("--order", opt.order, "order of a 6x6 input: voigt (xx,yy,zz,yz,xz,xy) or "
-                                       "paper (xx,yy,zz,xy,xz,yz)")
+  app.add_option("--order", opt.order,
+                 "order of a 6x6 input: voigt (xx,yy,zz,yz,xz,xy) or "
+                 "paper (xx,yy,zz,xy,xz,yz)")
       ->check(CLI::IsMember({"voigt", "paper"}))
       ->capture_default_str();
   app.add_option("--spacing", opt.spacing, "lattice spacing a (m)")->capture_default_str();
@@ -54,11 +56,14 @@ Medium medium_from(const MediumOptions &opt) {
     return igel1995(opt.vp, opt.rho, order);
   }
   if (!(opt.rho > 0))
-    throw InputError(fmt::format("--rho: {} kg/m^3; allowed: > 0 (required with --voigt)", opt.rho));
+    throw InputError(
+        fmt::format("--rho: {} kg/m^3; allowed: > 0 (required with --voigt)", opt.rho));
   return from_voigt_file(opt.voigt_file, opt.rho, order);
 }
 
-std::string json_vec(const Vec3 &v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v[0], v[1], v[2]); }
+std::string json_vec(const Vec3 &v) {
+  return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v[0], v[1], v[2]);
+}
 
 } // namespace
 

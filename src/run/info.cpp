@@ -33,8 +33,8 @@ std::string format_build_info(const BuildInfo &info) {
                      "backends: {}\n"
                      "default execution space: {}\n"
                      "concurrency: {}\n",
-                     info.dlm_version, info.kokkos_version, backends,
-                     info.default_execution_space, info.concurrency);
+                     info.dlm_version, info.kokkos_version, backends, info.default_execution_space,
+                     info.concurrency);
 }
 
 } // namespace dlm

@@ -1,7 +1,7 @@
 // dlm command line: `dlm info`, `dlm medium`.
+#include "dlm/medium/medium.hpp"
 #include "dlm/run/cli.hpp"
 #include "dlm/run/info.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/run/run.hpp"
 #include "dlm/scene/scene.hpp"
 
@@ -26,7 +26,8 @@ int main(int argc, char **argv) {
 
   std::string scene_path;
   std::vector<std::string> overrides;
-  auto *run = app.add_subcommand("run", "run a scene (TOML); keys: README.md, Scene file reference");
+  auto *run =
+      app.add_subcommand("run", "run a scene (TOML); keys: README.md, Scene file reference");
   run->add_option("scene", scene_path, "scene file")->required();
   run->add_option("--set", overrides, "override a scene key: --set time.duration=0.1");
   std::string restart;

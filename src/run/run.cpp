@@ -147,10 +147,10 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     std::vector<SiteForce> forces;
     if (src.kind == SourceSpec::Kind::PointForce) {
       for (const auto &sw : spread_weights(src.position, a, g.points, g.origin))
-        forces.push_back({sw.site,
-                          {src.amplitude * src.direction[0] * sw.w,
-                           src.amplitude * src.direction[1] * sw.w,
-                           src.amplitude * src.direction[2] * sw.w}});
+        forces.push_back(
+            {sw.site,
+             {src.amplitude * src.direction[0] * sw.w, src.amplitude * src.direction[1] * sw.w,
+              src.amplitude * src.direction[2] * sw.w}});
     } else {
       std::array<double, 6> M = src.moment;
       for (auto &x : M)
@@ -492,11 +492,12 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
   {
     const double need = estimated_bytes(scene), have = available_memory_bytes();
     if (need > 0.8 * have)
-      throw InputError(fmt::format(
-          "grid.points: [{}, {}, {}] needs about {:.1f} GiB; allowed: at most 80 % of the {:.1f} GiB "
-          "of memory available (use a larger grid.spacing or a smaller extent)",
-          scene.grid.points[0], scene.grid.points[1], scene.grid.points[2], need / 1073741824.0,
-          have / 1073741824.0));
+      throw InputError(
+          fmt::format("grid.points: [{}, {}, {}] needs about {:.1f} GiB; allowed: at most 80 % of "
+                      "the {:.1f} GiB "
+                      "of memory available (use a larger grid.spacing or a smaller extent)",
+                      scene.grid.points[0], scene.grid.points[1], scene.grid.points[2],
+                      need / 1073741824.0, have / 1073741824.0));
   }
   if (scene.model && !scene.regions.empty())
     log << "note: [model] is given, so the [[medium]] regions are ignored\n";

@@ -103,8 +103,7 @@ std::string type_name(const toml::node &n) {
 
 [[noreturn]] void wrong_type(const std::string &key, const toml::node &n,
                              const std::string &allowed) {
-  throw InputError(key + ": " + show(n) + " is " + type_name(n) +
-                   "; allowed: " + allowed);
+  throw InputError(key + ": " + show(n) + " is " + type_name(n) + "; allowed: " + allowed);
 }
 
 size_t edit_distance(const std::string &a, const std::string &b) {
@@ -131,8 +130,7 @@ std::string dotted(const std::string &prefix, const std::string &key) {
 // "grid.spacng: unknown key; did you mean grid.spacing?" -- or the list of
 // allowed keys when nothing is close.
 [[noreturn]] void unknown_key(const std::string &prefix, const std::string &key,
-                              const Strings &allowed,
-                              const std::string &context = "") {
+                              const Strings &allowed, const std::string &context = "") {
   std::string best;
   size_t best_d = std::string::npos;
   for (const auto &k : allowed) {
@@ -180,8 +178,7 @@ public:
     }
   }
 
-  [[noreturn]] void missing(const std::string &k,
-                            const std::string &what) const {
+  [[noreturn]] void missing(const std::string &k, const std::string &what) const {
     throw InputError(key(k) + ": missing; required: " + what);
   }
 
@@ -229,14 +226,12 @@ public:
   }
 
   // A string from a fixed set; the message lists the allowed values.
-  std::string choice(const std::string &k, const Strings &allowed,
-                     const std::string &def) const {
+  std::string choice(const std::string &k, const Strings &allowed, const std::string &def) const {
     const auto s = string(k);
     if (!s)
       return def;
     if (std::find(allowed.begin(), allowed.end(), *s) == allowed.end())
-      throw InputError(key(k) + ": \"" + *s +
-                       "\" is not allowed; allowed: " + quoted(allowed));
+      throw InputError(key(k) + ": \"" + *s + "\" is not allowed; allowed: " + quoted(allowed));
     return *s;
   }
 
@@ -250,16 +245,14 @@ public:
   }
 
   // A fixed-length array of finite numbers (n == 0: any length).
-  std::optional<std::vector<double>> numbers(const std::string &k,
-                                             size_t n) const {
+  std::optional<std::vector<double>> numbers(const std::string &k, size_t n) const {
     const auto *a = array(k);
     if (!a)
       return std::nullopt;
-    const std::string want = n ? "an array of " + std::to_string(n) + " numbers"
-                               : "an array of numbers";
+    const std::string want =
+        n ? "an array of " + std::to_string(n) + " numbers" : "an array of numbers";
     if (n && a->size() != n)
-      throw InputError(key(k) + ": " + show(*a) + " has " +
-                       std::to_string(a->size()) +
+      throw InputError(key(k) + ": " + show(*a) + " has " + std::to_string(a->size()) +
                        " elements; allowed: " + want);
     std::vector<double> out;
     for (const auto &e : *a) {
@@ -268,12 +261,11 @@ public:
       else if (auto f = e.as_floating_point())
         out.push_back(f->get());
       else
-        throw InputError(key(k) + ": " + show(*a) + " contains " + show(e) +
-                         " (" + type_name(e) + "); allowed: " + want);
+        throw InputError(key(k) + ": " + show(*a) + " contains " + show(e) + " (" + type_name(e) +
+                         "); allowed: " + want);
       if (!std::isfinite(out.back()))
         throw InputError(key(k) + ": " + show(*a) +
-                         " contains a non-finite number; allowed: " + want +
-                         ", all finite");
+                         " contains a non-finite number; allowed: " + want + ", all finite");
     }
     return out;
   }
@@ -298,26 +290,22 @@ public:
       if (auto s = e.as_string())
         out.push_back(s->get());
       else
-        throw InputError(key(k) + ": " + show(*a) + " contains " + show(e) +
-                         " (" + type_name(e) +
+        throw InputError(key(k) + ": " + show(*a) + " contains " + show(e) + " (" + type_name(e) +
                          "); allowed: an array of strings");
     }
     return out;
   }
   // A subset of `allowed`, without repeats.
-  std::optional<Strings> subset(const std::string &k,
-                                const Strings &allowed) const {
+  std::optional<Strings> subset(const std::string &k, const Strings &allowed) const {
     auto v = strings(k);
     if (!v)
       return std::nullopt;
     std::set<std::string> seen;
     for (const auto &s : *v) {
       if (std::find(allowed.begin(), allowed.end(), s) == allowed.end())
-        throw InputError(key(k) + ": \"" + s +
-                         "\" is not allowed; allowed: " + quoted(allowed));
+        throw InputError(key(k) + ": \"" + s + "\" is not allowed; allowed: " + quoted(allowed));
       if (!seen.insert(s).second)
-        throw InputError(key(k) + ": \"" + s +
-                         "\" is listed twice; allowed: each once");
+        throw InputError(key(k) + ": \"" + s + "\" is listed twice; allowed: each once");
     }
     return v;
   }
@@ -338,10 +326,8 @@ public:
     if (!n)
       return out;
     if (n->is_table())
-      throw InputError(
-          key(k) +
-          ": is a single table; allowed: an array of tables, written [[" + k +
-          "]]");
+      throw InputError(key(k) + ": is a single table; allowed: an array of tables, written [[" + k +
+                       "]]");
     const auto *a = n->as_array();
     if (!a)
       wrong_type(key(k), *n, "an array of tables, written [[" + k + "]]");
@@ -360,8 +346,7 @@ private:
   std::string path_;
 };
 
-void require_positive(const std::string &key, double v,
-                      const std::string &unit) {
+void require_positive(const std::string &key, double v, const std::string &unit) {
   if (!(v > 0) || !std::isfinite(v))
     throw InputError(key + ": " + num(v) + (unit.empty() ? "" : " " + unit) +
                      "; allowed: finite and > 0");
@@ -370,8 +355,7 @@ void require_positive(const std::string &key, double v,
 // ---------------------------------------------------------------- media
 
 const Strings kIsoKeys{"vp", "vs", "rho"};
-const Strings kVtiKeys{"vp0",   "vs0",   "rho",  "epsilon",
-                       "delta", "gamma", "tilt", "azimuth"};
+const Strings kVtiKeys{"vp0", "vs0", "rho", "epsilon", "delta", "gamma", "tilt", "azimuth"};
 const Strings kIgelKeys{"vp", "rho", "order"};
 const Strings kVoigtKeys{"C", "file", "unit", "order", "rho"};
 const Strings kMediumTypes{"isotropic", "vti", "igel1995", "voigt"};
@@ -399,8 +383,7 @@ fs::path resolve(const fs::path &base_dir, const std::string &file) {
 
 // Builds the medium from a table whose keys were already checked; the
 // constructors' messages are prefixed with the table's path.
-Medium read_medium(const Tab &t, const std::string &type,
-                   const fs::path &base_dir) {
+Medium read_medium(const Tab &t, const std::string &type, const fs::path &base_dir) {
   auto order = [&]() {
     const std::string s = t.choice("order", {"voigt", "paper"}, "voigt");
     return parse_voigt_order(s);
@@ -411,24 +394,21 @@ Medium read_medium(const Tab &t, const std::string &type,
       m = isotropic(t.number("vp", "vp in m/s"), t.number("vs", "vs in m/s"),
                     t.number("rho", "rho in kg/m^3"));
     } else if (type == "vti") {
-      m = vti_thomsen(
-          t.number("vp0", "vp0 in m/s"), t.number("vs0", "vs0 in m/s"),
-          t.number("rho", "rho in kg/m^3"),
-          t.number("epsilon", "Thomsen epsilon (dimensionless)"),
-          t.number("delta", "Thomsen delta (dimensionless)"),
-          t.number("gamma", "Thomsen gamma (dimensionless)"),
-          t.number("tilt").value_or(0.0), t.number("azimuth").value_or(0.0));
+      m = vti_thomsen(t.number("vp0", "vp0 in m/s"), t.number("vs0", "vs0 in m/s"),
+                      t.number("rho", "rho in kg/m^3"),
+                      t.number("epsilon", "Thomsen epsilon (dimensionless)"),
+                      t.number("delta", "Thomsen delta (dimensionless)"),
+                      t.number("gamma", "Thomsen gamma (dimensionless)"),
+                      t.number("tilt").value_or(0.0), t.number("azimuth").value_or(0.0));
     } else if (type == "igel1995") {
-      m = igel1995(t.number("vp", "vp in m/s"),
-                   t.number("rho", "rho in kg/m^3"), order());
+      m = igel1995(t.number("vp", "vp in m/s"), t.number("rho", "rho in kg/m^3"), order());
     } else {
       const std::string unit = t.choice("unit", {"Pa", "GPa"}, "Pa");
       const double scale = unit == "GPa" ? 1e9 : 1.0;
       const double rho = t.number("rho", "rho in kg/m^3");
       if (t.has("C") == t.has("file"))
-        throw InputError(t.key("C") + ": give exactly one of " + t.key("C") +
-                         " (6x6 array) and " + t.key("file") +
-                         " (6x6 text file)");
+        throw InputError(t.key("C") + ": give exactly one of " + t.key("C") + " (6x6 array) and " +
+                         t.key("file") + " (6x6 text file)");
       if (t.has("file")) {
         const fs::path p = resolve(base_dir, *t.string("file"));
         try {
@@ -446,14 +426,13 @@ Medium read_medium(const Tab &t, const std::string &type,
         for (int i = 0; i < 6; ++i) {
           const auto *row = (*rows)[i].as_array();
           if (!row || row->size() != 6)
-            throw InputError(t.key("C") + "[" + std::to_string(i) +
-                             "]: " + show((*rows)[i]) + "; allowed: " + want);
+            throw InputError(t.key("C") + "[" + std::to_string(i) + "]: " + show((*rows)[i]) +
+                             "; allowed: " + want);
           for (int j = 0; j < 6; ++j) {
             const auto v = (*row)[j].value<double>();
             if (!v || !(*row)[j].is_number())
-              throw InputError(t.key("C") + "[" + std::to_string(i) + "][" +
-                               std::to_string(j) + "]: " + show((*row)[j]) +
-                               "; allowed: " + want);
+              throw InputError(t.key("C") + "[" + std::to_string(i) + "][" + std::to_string(j) +
+                               "]: " + show((*row)[j]) + "; allowed: " + want);
             c(i, j) = *v * scale;
           }
         }
@@ -487,19 +466,16 @@ struct Geometry {
   std::string ranges(const Arr3 &lo3, const Arr3 &hi3) const {
     std::string s;
     for (int i = 0; i < 3; ++i)
-      s += (i ? ", " : "") + std::string(1, axis[i]) + " in [" + num(lo3[i]) +
-           ", " + num(hi3[i]) + "]";
+      s += (i ? ", " : "") + std::string(1, axis[i]) + " in [" + num(lo3[i]) + ", " + num(hi3[i]) +
+           "]";
     return s + " m";
   }
-  std::string grid_ranges() const {
-    return ranges({lo(0), lo(1), lo(2)}, {hi(0), hi(1), hi(2)});
-  }
+  std::string grid_ranges() const { return ranges({lo(0), lo(1), lo(2)}, {hi(0), hi(1), hi(2)}); }
 
   void inside(const std::string &key, const Arr3 &p) const {
     for (int i = 0; i < 3; ++i)
       if (p[i] < lo(i) - tol() || p[i] > hi(i) + tol())
-        throw InputError(key + ": " + vec(p) +
-                         " m is outside the grid; allowed: " + grid_ranges());
+        throw InputError(key + ": " + vec(p) + " m is outside the grid; allowed: " + grid_ranges());
   }
 
   // Sources and receivers must not sit in an absorbing layer: the motion there
@@ -522,12 +498,10 @@ struct Geometry {
         continue;
       const bool in = f % 2 == 0 ? p[i] < l[i] - tol() : p[i] > h[i] + tol();
       if (in)
-        throw InputError(
-            key + ": " + vec(p) + " m is inside the absorbing layer on face " +
-            faces[f] + " (" + std::to_string(abs.thickness) + " sites x " +
-            num(grid.spacing) + " m = " + num(layer()) +
-            " m); allowed: " + ranges(l, h) +
-            " (or change boundary.thickness / boundary.absorbing)");
+        throw InputError(key + ": " + vec(p) + " m is inside the absorbing layer on face " +
+                         faces[f] + " (" + std::to_string(abs.thickness) + " sites x " +
+                         num(grid.spacing) + " m = " + num(layer()) + " m); allowed: " +
+                         ranges(l, h) + " (or change boundary.thickness / boundary.absorbing)");
     }
   }
 };
@@ -542,53 +516,46 @@ GridSpec read_grid(const Tab &root) {
   g.spacing = t.number("spacing", "the lattice spacing a in m, finite and > 0");
   require_positive(t.key("spacing"), g.spacing, "m");
   if (t.has("extent") && t.has("points"))
-    throw InputError(
-        "grid.extent: given together with grid.points; allowed: exactly one");
+    throw InputError("grid.extent: given together with grid.points; allowed: exactly one");
   if (t.has("points")) {
     const auto *a = t.array("points");
     if (a->size() != 3)
-      throw InputError("grid.points: " + show(*a) +
-                       "; allowed: an array of 3 integers");
+      throw InputError("grid.points: " + show(*a) + "; allowed: an array of 3 integers");
     for (int i = 0; i < 3; ++i) {
       const auto v = (*a)[i].as_integer();
       if (!v)
-        throw InputError("grid.points: " + show(*a) + " contains " +
-                         show((*a)[i]) + "; allowed: an array of 3 integers");
+        throw InputError("grid.points: " + show(*a) + " contains " + show((*a)[i]) +
+                         "; allowed: an array of 3 integers");
       // The FCC sublattice (i+j+k even) tiles only with even counts.
       if (v->get() < 2 || v->get() % 2 != 0 || v->get() > 1000000)
-        throw InputError("grid.points: " + show(*a) +
-                         "; allowed: even integers in [2, 1000000]");
+        throw InputError("grid.points: " + show(*a) + "; allowed: even integers in [2, 1000000]");
       g.points[i] = static_cast<int>(v->get());
     }
   } else if (t.has("extent")) {
     const Arr3 e = *t.vec3("extent");
     for (int i = 0; i < 3; ++i) {
       if (!(e[i] > 0))
-        throw InputError("grid.extent: " + vec(e) +
-                         " m; allowed: every component > 0");
+        throw InputError("grid.extent: " + vec(e) + " m; allowed: every component > 0");
       // Enough points to cover the extent, rounded up to an even count.
       const double cells = std::ceil(e[i] / g.spacing * (1 - 1e-12));
       if (cells > 1e6)
-        throw InputError("grid.extent: " + vec(e) + " m with grid.spacing = " +
-                         num(g.spacing) + " m needs " + num(cells + 1) +
+        throw InputError("grid.extent: " + vec(e) + " m with grid.spacing = " + num(g.spacing) +
+                         " m needs " + num(cells + 1) +
                          " points on an axis; allowed: at most 1000000");
       int n = static_cast<int>(cells) + 1;
       g.points[i] = n + (n % 2);
     }
   } else {
-    t.missing("extent",
-              "grid.extent = [x, y, z] (m) or grid.points = [nx, ny, nz]");
+    t.missing("extent", "grid.extent = [x, y, z] (m) or grid.points = [nx, ny, nz]");
   }
   g.origin = t.vec3("origin").value_or(g.origin);
   if (const auto *a = t.array("periodic")) {
     if (a->size() != 3)
-      throw InputError("grid.periodic: " + show(*a) +
-                       "; allowed: an array of 3 booleans");
+      throw InputError("grid.periodic: " + show(*a) + "; allowed: an array of 3 booleans");
     for (int i = 0; i < 3; ++i) {
       const auto b = (*a)[i].as_boolean();
       if (!b)
-        throw InputError("grid.periodic: " + show(*a) +
-                         "; allowed: an array of 3 booleans");
+        throw InputError("grid.periodic: " + show(*a) + "; allowed: an array of 3 booleans");
       g.periodic[i] = b->get();
     }
   }
@@ -608,8 +575,7 @@ TimeSpec read_time(const Tab &root) {
     require_positive("time.dt", *dt, "s");
     if (*dt > ts.duration)
       throw InputError("time.dt: " + num(*dt) +
-                       " s; allowed: <= time.duration = " + num(ts.duration) +
-                       " s");
+                       " s; allowed: <= time.duration = " + num(ts.duration) + " s");
     ts.dt = dt;
   }
   if (auto f = t.number("dt_fraction")) {
@@ -631,22 +597,18 @@ void read_boundary(const Tab &root, Scene &s) {
     t.allow({"free_surface", "absorbing", "thickness", "strength"});
     s.free_surface = t.boolean("free_surface").value_or(false);
     if (s.free_surface && s.grid.periodic[2])
-      throw InputError(
-          "boundary.free_surface: true with grid.periodic z = true; allowed: a "
-          "free surface only on a non-periodic z axis");
+      throw InputError("boundary.free_surface: true with grid.periodic z = true; allowed: a "
+                       "free surface only on a non-periodic z axis");
     if (auto list = t.subset("absorbing", faces)) {
       a.faces.fill(false);
       for (const auto &name : *list) {
-        const int f = static_cast<int>(
-            std::find(faces.begin(), faces.end(), name) - faces.begin());
+        const int f = static_cast<int>(std::find(faces.begin(), faces.end(), name) - faces.begin());
         if (s.grid.periodic[f / 2])
-          throw InputError(
-              "boundary.absorbing: \"" + name + "\" is on a periodic axis " +
-              "(grid.periodic); allowed: faces of non-periodic axes");
+          throw InputError("boundary.absorbing: \"" + name + "\" is on a periodic axis " +
+                           "(grid.periodic); allowed: faces of non-periodic axes");
         if (f == 4 && s.free_surface)
-          throw InputError(
-              "boundary.absorbing: \"z-\" with boundary.free_surface = true; "
-              "allowed: the top face is either free or absorbing, not both");
+          throw InputError("boundary.absorbing: \"z-\" with boundary.free_surface = true; "
+                           "allowed: the top face is either free or absorbing, not both");
         a.faces[f] = true;
       }
     } else if (s.free_surface) {
@@ -660,9 +622,8 @@ void read_boundary(const Tab &root, Scene &s) {
     }
     if (auto st = t.number("strength")) {
       if (!(*st >= 0) || !std::isfinite(*st))
-        throw InputError(
-            "boundary.strength: " + num(*st) +
-            "; allowed: finite and >= 0 (0: the engine's default)");
+        throw InputError("boundary.strength: " + num(*st) +
+                         "; allowed: finite and >= 0 (0: the engine's default)");
       a.strength = *st;
     }
   }
@@ -672,12 +633,11 @@ void read_boundary(const Tab &root, Scene &s) {
       continue;
     if (static_cast<long long>(n) * a.thickness >= s.grid.points[i]) {
       const int max = (s.grid.points[i] - 1) / n;
-      throw InputError(
-          "boundary.thickness: " + std::to_string(a.thickness) +
-          " sites; allowed: at most " + std::to_string(max) + " for the " +
-          std::to_string(s.grid.points[i]) + " points along " +
-          std::string(1, "xyz"[i]) + " with " +
-          (n == 2 ? "absorbing layers on both faces" : "an absorbing layer"));
+      throw InputError("boundary.thickness: " + std::to_string(a.thickness) +
+                       " sites; allowed: at most " + std::to_string(max) + " for the " +
+                       std::to_string(s.grid.points[i]) + " points along " +
+                       std::string(1, "xyz"[i]) + " with " +
+                       (n == 2 ? "absorbing layers on both faces" : "an absorbing layer"));
     }
   }
 }
@@ -692,8 +652,7 @@ void check_coverage(const Scene &s, const Geometry &geo) {
     if (r.shape == RegionSpec::Shape::Box)
       boxes.push_back({r.min, r.max});
     else
-      boxes.push_back(
-          {Arr3{-1e300, -1e300, r.z_top}, Arr3{1e300, 1e300, r.z_bottom}});
+      boxes.push_back({Arr3{-1e300, -1e300, r.z_top}, Arr3{1e300, 1e300, r.z_bottom}});
   }
   std::array<std::vector<double>, 3> cuts;
   for (int i = 0; i < 3; ++i) {
@@ -707,8 +666,7 @@ void check_coverage(const Scene &s, const Geometry &geo) {
   for (size_t a = 0; a + 1 < cuts[0].size(); ++a)
     for (size_t b = 0; b + 1 < cuts[1].size(); ++b)
       for (size_t c = 0; c + 1 < cuts[2].size(); ++c) {
-        const Arr3 p{0.5 * (cuts[0][a] + cuts[0][a + 1]),
-                     0.5 * (cuts[1][b] + cuts[1][b + 1]),
+        const Arr3 p{0.5 * (cuts[0][a] + cuts[0][a + 1]), 0.5 * (cuts[1][b] + cuts[1][b + 1]),
                      0.5 * (cuts[2][c] + cuts[2][c + 1])};
         bool covered = false;
         for (const auto &bx : boxes) {
@@ -721,8 +679,7 @@ void check_coverage(const Scene &s, const Geometry &geo) {
           throw InputError("medium: the regions leave part of the grid without "
                            "a medium, e.g. "
                            "around " +
-                           vec(p) +
-                           " m; allowed: regions that cover the grid (" +
+                           vec(p) + " m; allowed: regions that cover the grid (" +
                            geo.grid_ranges() +
                            "), e.g. a first region = \"everywhere\", or "
                            "a [model]");
@@ -731,8 +688,7 @@ void check_coverage(const Scene &s, const Geometry &geo) {
 
 void read_media(const Tab &root, Scene &s, const fs::path &base_dir) {
   static const Strings shapes{"everywhere", "box", "layer"};
-  Strings every_key{"name", "region", "type",    "min",
-                    "max",  "z_top",  "z_bottom"};
+  Strings every_key{"name", "region", "type", "min", "max", "z_top", "z_bottom"};
   for (const auto &t : root.tables("medium")) {
     RegionSpec r;
     const std::string shape = t.choice("region", shapes, "everywhere");
@@ -745,17 +701,14 @@ void read_media(const Tab &root, Scene &s, const fs::path &base_dir) {
       Strings all = every_key;
       for (const auto &ty : kMediumTypes)
         all.insert(all.end(), type_keys(ty).begin(), type_keys(ty).end());
-      t.allow(
-          all); // so that a misspelt `type` is named as such, not as missing
+      t.allow(all); // so that a misspelt `type` is named as such, not as missing
     }
     const std::string type = medium_type(t);
-    allowed.insert(allowed.end(), type_keys(type).begin(),
-                   type_keys(type).end());
+    allowed.insert(allowed.end(), type_keys(type).begin(), type_keys(type).end());
     Strings other = every_key;
     for (const auto &ty : kMediumTypes)
       other.insert(other.end(), type_keys(ty).begin(), type_keys(ty).end());
-    t.allow(allowed, "type = \"" + type + "\", region = \"" + shape + "\"",
-            other);
+    t.allow(allowed, "type = \"" + type + "\", region = \"" + shape + "\"", other);
     r.name = t.string("name").value_or(t.path());
     if (shape == "box") {
       r.shape = RegionSpec::Shape::Box;
@@ -763,19 +716,16 @@ void read_media(const Tab &root, Scene &s, const fs::path &base_dir) {
       r.max = t.vec3("max", "the box's upper corner [x, y, z] in m");
       for (int i = 0; i < 3; ++i)
         if (!(r.min[i] < r.max[i]))
-          throw InputError(t.key("min") + ": " + vec(r.min) + " with " +
-                           t.key("max") + " = " + vec(r.max) +
-                           "; allowed: min < max on every axis");
+          throw InputError(t.key("min") + ": " + vec(r.min) + " with " + t.key("max") + " = " +
+                           vec(r.max) + "; allowed: min < max on every axis");
     } else if (shape == "layer") {
       r.shape = RegionSpec::Shape::Layer;
       r.z_top = t.number("z_top", "the layer's top depth in m");
       r.z_bottom = t.number("z_bottom", "the layer's bottom depth in m");
-      if (!(r.z_top < r.z_bottom) || !std::isfinite(r.z_top) ||
-          !std::isfinite(r.z_bottom))
-        throw InputError(
-            t.key("z_bottom") + ": " + num(r.z_bottom) + " m with " +
-            t.key("z_top") + " = " + num(r.z_top) +
-            " m; allowed: finite, z_top < z_bottom (z is depth, down)");
+      if (!(r.z_top < r.z_bottom) || !std::isfinite(r.z_top) || !std::isfinite(r.z_bottom))
+        throw InputError(t.key("z_bottom") + ": " + num(r.z_bottom) + " m with " + t.key("z_top") +
+                         " = " + num(r.z_top) +
+                         " m; allowed: finite, z_top < z_bottom (z is depth, down)");
     }
     r.medium = read_medium(t, type, base_dir);
     s.regions.push_back(std::move(r));
@@ -790,16 +740,14 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
   t.allow({"file", "generate", "mode", "base", "vp_range"});
   ModelSpec m;
   if (t.has("file") == t.has("generate"))
-    throw InputError(
-        "model.file: give exactly one of model.file (HDF5) and model.generate");
+    throw InputError("model.file: give exactly one of model.file (HDF5) and model.generate");
   if (auto f = t.string("file")) {
     // The engine reads the HDF5 file; here only that it can be opened.
     const fs::path p = resolve(base_dir, *f);
     std::ifstream in(p, std::ios::binary);
     if (!in || fs::is_directory(p))
-      throw InputError(
-          "model.file: \"" + *f + "\" (" + p.string() +
-          ") does not exist or is not readable; allowed: a readable HDF5 file");
+      throw InputError("model.file: \"" + *f + "\" (" + p.string() +
+                       ") does not exist or is not readable; allowed: a readable HDF5 file");
     m.path = p.string();
     if (t.has("vp_range"))
       throw InputError("model.vp_range: " + show(*t.get("vp_range")) +
@@ -808,8 +756,7 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
     m.generate = t.choice("generate", {"thrust_fold"}, "");
     if (auto r = t.numbers("vp_range", 2)) {
       if (!((*r)[0] > 0 && (*r)[0] < (*r)[1]))
-        throw InputError("model.vp_range: " + vec(r->data(), 2) +
-                         " m/s; allowed: 0 < min < max");
+        throw InputError("model.vp_range: " + vec(r->data(), 2) + " m/s; allowed: 0 < min < max");
       m.vp_range = {(*r)[0], (*r)[1]};
     }
   }
@@ -817,9 +764,8 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
   if (m.mode == "scale") {
     const auto *bt = t.table("base");
     if (!bt)
-      t.missing("base",
-                "a medium table for mode = \"scale\", e.g. base = { type = "
-                "\"igel1995\", vp = 3000.0, rho = 2000.0, order = \"paper\" }");
+      t.missing("base", "a medium table for mode = \"scale\", e.g. base = { type = "
+                        "\"igel1995\", vp = 3000.0, rho = 2000.0, order = \"paper\" }");
     const Tab b(*bt, "model.base");
     Strings allowed{"name", "type"};
     if (!b.has("type")) {
@@ -829,23 +775,20 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
       b.allow(all);
     }
     const std::string type = medium_type(b);
-    allowed.insert(allowed.end(), type_keys(type).begin(),
-                   type_keys(type).end());
+    allowed.insert(allowed.end(), type_keys(type).begin(), type_keys(type).end());
     Strings other;
     for (const auto &ty : kMediumTypes)
       other.insert(other.end(), type_keys(ty).begin(), type_keys(ty).end());
     b.allow(allowed, "type = \"" + type + "\"", other);
     m.base = read_medium(b, type, base_dir);
   } else if (t.has("base")) {
-    throw InputError(
-        "model.base: is only used with model.mode = \"scale\" (mode is \"" +
-        m.mode + "\")");
+    throw InputError("model.base: is only used with model.mode = \"scale\" (mode is \"" + m.mode +
+                     "\")");
   }
   s.model = std::move(m);
 }
 
-void read_wavelet_file(const Tab &t, SourceSpec &src,
-                       const fs::path &base_dir) {
+void read_wavelet_file(const Tab &t, SourceSpec &src, const fs::path &base_dir) {
   const std::string name = *t.string("file");
   const fs::path p = resolve(base_dir, name);
   const std::string key = t.key("file");
@@ -864,8 +807,7 @@ void read_wavelet_file(const Tab &t, SourceSpec &src,
     std::string a, b, extra;
     if (!(ls >> a))
       continue;
-    const std::string where =
-        key + ": \"" + name + "\" line " + std::to_string(lineno) + ": ";
+    const std::string where = key + ": \"" + name + "\" line " + std::to_string(lineno) + ": ";
     double tv = 0, vv = 0;
     try {
       size_t u1 = 0, u2 = 0;
@@ -873,29 +815,24 @@ void read_wavelet_file(const Tab &t, SourceSpec &src,
         throw std::invalid_argument("columns");
       tv = std::stod(a, &u1);
       vv = std::stod(b, &u2);
-      if (u1 != a.size() || u2 != b.size() || !std::isfinite(tv) ||
-          !std::isfinite(vv))
+      if (u1 != a.size() || u2 != b.size() || !std::isfinite(tv) || !std::isfinite(vv))
         throw std::invalid_argument("number");
     } catch (const std::exception &) {
-      throw InputError(where + "'" + line +
-                       "'; allowed: two finite numbers, t (s) and value");
+      throw InputError(where + "'" + line + "'; allowed: two finite numbers, t (s) and value");
     }
     if (!src.file_t.empty() && !(tv > src.file_t.back()))
-      throw InputError(where + "t = " + num(tv) +
-                       " s after t = " + num(src.file_t.back()) +
+      throw InputError(where + "t = " + num(tv) + " s after t = " + num(src.file_t.back()) +
                        " s; allowed: t strictly increasing");
     src.file_t.push_back(tv);
     src.file_v.push_back(vv);
   }
   if (src.file_t.size() < 2)
-    throw InputError(key + ": \"" + name + "\" has " +
-                     std::to_string(src.file_t.size()) +
+    throw InputError(key + ": \"" + name + "\" has " + std::to_string(src.file_t.size()) +
                      " samples; allowed: at least 2 lines of t (s) and value");
   src.file = p.string();
 }
 
-void read_sources(const Tab &root, Scene &s, const Geometry &geo,
-                  const fs::path &base_dir) {
+void read_sources(const Tab &root, Scene &s, const Geometry &geo, const fs::path &base_dir) {
   const auto list = root.tables("source");
   if (list.empty())
     throw InputError("source: missing; required: at least one [[source]] with "
@@ -924,15 +861,13 @@ void read_sources(const Tab &root, Scene &s, const Geometry &geo,
       const Arr3 d = t.vec3("direction").value_or(src.direction);
       const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (!(n > 0))
-        throw InputError(t.key("direction") + ": " + vec(d) +
-                         "; allowed: a non-zero vector");
+        throw InputError(t.key("direction") + ": " + vec(d) + "; allowed: a non-zero vector");
       src.direction = {d[0] / n, d[1] / n, d[2] / n};
     } else {
       src.kind = SourceSpec::Kind::MomentTensor;
       const auto m = t.numbers("moment", 6);
       if (!m)
-        t.missing("moment",
-                  "[Mxx, Myy, Mzz, Myz, Mxz, Mxy] for type = \"moment\"");
+        t.missing("moment", "[Mxx, Myy, Mzz, Myz, Mxz, Mxy] for type = \"moment\"");
       bool any = false;
       for (int i = 0; i < 6; ++i) {
         src.moment[i] = (*m)[i];
@@ -944,33 +879,27 @@ void read_sources(const Tab &root, Scene &s, const Geometry &geo,
     }
     if (wav == "ricker") {
       src.wavelet = SourceSpec::Wavelet::Ricker;
-      src.f0 =
-          t.number("f0", "the Ricker peak frequency in Hz, finite and > 0");
+      src.f0 = t.number("f0", "the Ricker peak frequency in Hz, finite and > 0");
       require_positive(t.key("f0"), src.f0, "Hz");
       if (auto t0 = t.number("t0")) {
         if (!(*t0 >= 0) || !std::isfinite(*t0))
-          throw InputError(t.key("t0") + ": " + num(*t0) +
-                           " s; allowed: finite and >= 0");
+          throw InputError(t.key("t0") + ": " + num(*t0) + " s; allowed: finite and >= 0");
         src.t0 = t0;
       }
     } else {
       src.wavelet = SourceSpec::Wavelet::File;
       if (!t.has("file"))
-        t.missing("file",
-                  "a two-column text file t[s] value for wavelet = \"file\"");
+        t.missing("file", "a two-column text file t[s] value for wavelet = \"file\"");
       read_wavelet_file(t, src, base_dir);
     }
     s.sources.push_back(std::move(src));
   }
 }
 
-std::string index_name(const std::string &prefix, long long i,
-                       long long count) {
-  const int width =
-      std::max<int>(3, static_cast<int>(std::to_string(count - 1).size()));
+std::string index_name(const std::string &prefix, long long i, long long count) {
+  const int width = std::max<int>(3, static_cast<int>(std::to_string(count - 1).size()));
   std::string n = std::to_string(i);
-  return prefix + "_" +
-         std::string(width - std::min<int>(width, n.size()), '0') + n;
+  return prefix + "_" + std::string(width - std::min<int>(width, n.size()), '0') + n;
 }
 
 void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
@@ -985,8 +914,7 @@ void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
     const Tab &t = singles[i];
     t.allow({"name", "position"});
     ReceiverSpec r;
-    r.name =
-        name_of(t, index_name("r", static_cast<long long>(i), singles.size()));
+    r.name = name_of(t, index_name("r", static_cast<long long>(i), singles.size()));
     r.position = t.vec3("position", "[x, y, z] in m");
     geo.outside_layers(t.key("position"), r.position);
     s.receivers.push_back(r);
@@ -1041,8 +969,8 @@ void read_receivers(const Tab &root, Scene &s, const Geometry &geo) {
         for (int k = 0; k < 3; ++k)
           r.position[k] = o[k] + i * sa[k] + j * sb[k];
         geo.outside_layers(t.key("origin") + " + " + std::to_string(i) + "*step_a + " +
-                       std::to_string(j) + "*step_b",
-                   r.position);
+                               std::to_string(j) + "*step_b",
+                           r.position);
         s.receivers.push_back(r);
       }
   }
@@ -1068,9 +996,8 @@ void read_snapshots(const Tab &root, Scene &s, const Geometry &geo) {
     for (size_t i = 0; i < times->size(); ++i) {
       const double v = (*times)[i];
       if (!(v >= 0 && v <= s.time.duration * (1 + 1e-12)))
-        throw InputError("snapshots.times[" + std::to_string(i) +
-                         "]: " + num(v) + " s; allowed: in [0, " +
-                         num(s.time.duration) + "] s (time.duration)");
+        throw InputError("snapshots.times[" + std::to_string(i) + "]: " + num(v) +
+                         " s; allowed: in [0, " + num(s.time.duration) + "] s (time.duration)");
     }
     sn.times = *times;
   }
@@ -1080,8 +1007,7 @@ void read_snapshots(const Tab &root, Scene &s, const Geometry &geo) {
     sn.through = *p;
   }
   sn.volume = t.boolean("volume").value_or(false);
-  sn.fields = t.subset("fields", {"ux", "uy", "uz", "vx", "vy", "vz"})
-                  .value_or(sn.fields);
+  sn.fields = t.subset("fields", {"ux", "uy", "uz", "vx", "vy", "vz"}).value_or(sn.fields);
 }
 
 void read_output(const Tab &root, Scene &s, const std::string &origin) {
@@ -1103,9 +1029,8 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
     throw InputError("output.prefix: \"" + o.prefix +
                      "\"; allowed: a non-empty file name without '/'");
   o.velocity = t.boolean("velocity").value_or(o.velocity);
-  for (auto [key, dst] :
-       {std::pair<const char *, int *>{"receiver_every", &o.receiver_every},
-        {"energy_every", &o.energy_every}}) {
+  for (auto [key, dst] : {std::pair<const char *, int *>{"receiver_every", &o.receiver_every},
+                          {"energy_every", &o.energy_every}}) {
     if (auto v = t.integer(key)) {
       if (*v < 1 || *v > 1000000000)
         throw InputError(t.key(key) + ": " + std::to_string(*v) +
@@ -1129,15 +1054,13 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
 
 // ---------------------------------------------------------------- --set
 
-const Strings kTopKeys{"grid",          "time",      "medium",
-                       "model",         "lattice",   "source",
-                       "boundary",      "receiver",  "receiver_line",
-                       "receiver_grid", "snapshots", "output"};
+const Strings kTopKeys{"grid",          "time",          "medium",    "model",
+                       "lattice",       "source",        "boundary",  "receiver",
+                       "receiver_line", "receiver_grid", "snapshots", "output"};
 
 bool is_index(const std::string &s) {
   return !s.empty() && s.size() < 9 &&
-         std::all_of(s.begin(), s.end(),
-                     [](char c) { return c >= '0' && c <= '9'; });
+         std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 // "source[0].f0" and "source.0.f0" both become {"source", "0", "f0"}.
@@ -1207,16 +1130,13 @@ std::string apply_override(toml::table &root, const std::string &spec) {
                      "': no '='; allowed: dotted.key=value, e.g. "
                      "time.duration=0.1");
   std::string value = spec.substr(eq + 1);
-  while (!value.empty() &&
-         std::isspace(static_cast<unsigned char>(value.front())))
+  while (!value.empty() && std::isspace(static_cast<unsigned char>(value.front())))
     value.erase(0, 1);
-  while (!value.empty() &&
-         std::isspace(static_cast<unsigned char>(value.back())))
+  while (!value.empty() && std::isspace(static_cast<unsigned char>(value.back())))
     value.pop_back();
   const Strings parts = split_key(spec.substr(0, eq), spec);
   if (is_index(parts[0]))
-    throw InputError("--set '" + spec +
-                     "': the key cannot start with an index");
+    throw InputError("--set '" + spec + "': the key cannot start with an index");
   toml::table vt = parse_value(value);
   toml::node &val = *vt.get("k");
 
@@ -1224,22 +1144,18 @@ std::string apply_override(toml::table &root, const std::string &spec) {
   for (size_t i = 0; i < parts.size(); ++i) {
     const std::string &p = parts[i];
     const bool last = i + 1 == parts.size();
-    const std::string here =
-        display_key(Strings(parts.begin(), parts.begin() + i + 1));
+    const std::string here = display_key(Strings(parts.begin(), parts.begin() + i + 1));
     if (auto *t = cur->as_table()) {
       if (is_index(p))
-        throw InputError(
-            here + ": --set '" + spec + "' indexes a table; allowed: " +
-            display_key(Strings(parts.begin(), parts.begin() + i)) +
-            ".KEY=value");
+        throw InputError(here + ": --set '" + spec + "' indexes a table; allowed: " +
+                         display_key(Strings(parts.begin(), parts.begin() + i)) + ".KEY=value");
       if (last) {
         val.visit([&](auto &v) { t->insert_or_assign(p, v); });
         break;
       }
       toml::node *next = t->get(p);
       if (!next) {
-        if (i == 0 &&
-            std::find(kTopKeys.begin(), kTopKeys.end(), p) == kTopKeys.end())
+        if (i == 0 && std::find(kTopKeys.begin(), kTopKeys.end(), p) == kTopKeys.end())
           unknown_key("", p, kTopKeys);
         if (is_index(parts[i + 1]))
           throw InputError(here + ": --set '" + spec +
@@ -1249,8 +1165,7 @@ std::string apply_override(toml::table &root, const std::string &spec) {
         next = t->insert_or_assign(p, toml::table{}).first->second.as_table();
       } else if (next->is_array() && !is_index(parts[i + 1])) {
         throw InputError(here + ": is an array of tables; --set '" + spec +
-                         "' must name an element, e.g. " + here + "[0]." +
-                         parts[i + 1]);
+                         "' must name an element, e.g. " + here + "[0]." + parts[i + 1]);
       }
       cur = next;
     } else if (auto *a = cur->as_array()) {
@@ -1258,11 +1173,10 @@ std::string apply_override(toml::table &root, const std::string &spec) {
       // Only existing elements: appending would let an index typo silently
       // add, e.g., a second source.
       if (idx >= a->size())
-        throw InputError(
-            here + ": --set '" + spec + "': index " + p + " but " +
-            display_key(Strings(parts.begin(), parts.begin() + i)) + " has " +
-            std::to_string(a->size()) + " elements; allowed: 0 to " +
-            std::to_string(static_cast<long long>(a->size()) - 1));
+        throw InputError(here + ": --set '" + spec + "': index " + p + " but " +
+                         display_key(Strings(parts.begin(), parts.begin() + i)) + " has " +
+                         std::to_string(a->size()) + " elements; allowed: 0 to " +
+                         std::to_string(static_cast<long long>(a->size()) - 1));
       if (last) {
         val.visit([&](auto &v) { a->replace(a->cbegin() + idx, v); });
         break;
@@ -1272,16 +1186,14 @@ std::string apply_override(toml::table &root, const std::string &spec) {
         throw InputError(here + ": is " + type_name(*cur) + "; --set '" + spec +
                          "' cannot set a key inside it");
     } else {
-      throw InputError(display_key(Strings(parts.begin(), parts.begin() + i)) +
-                       ": is " + type_name(*cur) + "; --set '" + spec +
-                       "' cannot set a key inside it");
+      throw InputError(display_key(Strings(parts.begin(), parts.begin() + i)) + ": is " +
+                       type_name(*cur) + "; --set '" + spec + "' cannot set a key inside it");
     }
   }
   return display_key(parts);
 }
 
-Scene parse_table(toml::table &doc, const std::string &origin,
-                  const fs::path &base_dir) {
+Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &base_dir) {
   const Tab root(doc, "");
   root.allow(kTopKeys);
   Scene s;
@@ -1294,16 +1206,14 @@ Scene parse_table(toml::table &doc, const std::string &origin,
   read_media(root, s, base_dir);
   read_model(root, s, base_dir);
   if (s.regions.empty() && !s.model)
-    throw InputError(
-        "medium: missing; required: at least one [[medium]] or a [model]");
+    throw InputError("medium: missing; required: at least one [[medium]] or a [model]");
   if (!s.model)
     check_coverage(s, geo);
   if (const auto *lt = root.table("lattice")) {
     const Tab t(*lt, "lattice");
     t.allow({"representation", "precision"});
     s.representation =
-        t.choice("representation",
-                 {"auto", "uniform", "scaled", "indexed", "full"}, "auto");
+        t.choice("representation", {"auto", "uniform", "scaled", "indexed", "full"}, "auto");
     s.precision = t.choice("precision", {"float", "double"}, "float");
   }
   read_sources(root, s, geo, base_dir);
@@ -1314,17 +1224,15 @@ Scene parse_table(toml::table &doc, const std::string &origin,
 }
 
 Scene parse_impl(const std::string &text, const std::string &origin,
-                 const std::vector<std::string> &overrides,
-                 const fs::path &base_dir) {
+                 const std::vector<std::string> &overrides, const fs::path &base_dir) {
   toml::table doc;
   try {
     doc = toml::parse(text, origin);
   } catch (const toml::parse_error &e) {
     const auto &b = e.source().begin;
-    throw InputError(
-        origin + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
-        ": malformed TOML (line " + std::to_string(b.line) + ", column " +
-        std::to_string(b.column) + "): " + std::string(e.description()));
+    throw InputError(origin + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                     ": malformed TOML (line " + std::to_string(b.line) + ", column " +
+                     std::to_string(b.column) + "): " + std::string(e.description()));
   }
   std::vector<std::pair<std::string, std::string>> applied; // key, spec
   for (const auto &o : overrides) {
@@ -1356,8 +1264,7 @@ Scene parse_impl(const std::string &text, const std::string &origin,
 
 } // namespace
 
-Scene load_scene(const std::string &path,
-                 const std::vector<std::string> &overrides) {
+Scene load_scene(const std::string &path, const std::vector<std::string> &overrides) {
   std::ifstream in(path);
   if (!in)
     throw InputError("scene: cannot open \"" + path + "\"");

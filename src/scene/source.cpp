@@ -54,9 +54,8 @@ std::vector<SiteWeight> spread_weights(const std::array<double, 3> &x, double a,
   return out;
 }
 
-std::vector<SiteForce> moment_forces(const std::array<double, 3> &x,
-                                     const std::array<double, 6> &M, double a,
-                                     const std::array<int, 3> &points,
+std::vector<SiteForce> moment_forces(const std::array<double, 3> &x, const std::array<double, 6> &M,
+                                     double a, const std::array<int, 3> &points,
                                      const std::array<double, 3> &origin) {
   // Full symmetric tensor from Voigt-ordered components.
   const double T[3][3] = {{M[0], M[5], M[4]}, {M[5], M[1], M[3]}, {M[4], M[3], M[2]}};

@@ -1,8 +1,8 @@
 #include "dlm/verify/group_velocity.hpp"
 
 #include "dlm/lattice/certificate.hpp"
-#include "dlm/verify/reference.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/verify/reference.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -34,8 +34,8 @@ void Engine<Scalar, Space>::require_site(const std::array<int, 3> &p, const char
   const bool inside =
       p[0] >= 0 && p[0] < L_.nx && p[1] >= 0 && p[1] < L_.ny && p[2] >= 0 && p[2] < L_.nz;
   if (!inside || ((p[0] + p[1] + p[2]) & 1) != 0)
-    throw std::invalid_argument(std::string("Engine::") + who + ": (" + std::to_string(p[0]) +
-                                "," + std::to_string(p[1]) + "," + std::to_string(p[2]) +
+    throw std::invalid_argument(std::string("Engine::") + who + ": (" + std::to_string(p[0]) + "," +
+                                std::to_string(p[1]) + "," + std::to_string(p[2]) +
                                 ") is not a lattice site (needs i + j + k even, inside the grid)");
 }
 
@@ -296,8 +296,8 @@ template <class Scalar, class Space> double Engine<Scalar, Space>::potential_sum
       "dlm::potential_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
       KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
         const int s = L.index(i, j, m);
-        acc -= 0.5 * mass(s) *
-               (double(px(s)) * ax(s) + double(py(s)) * ay(s) + double(pz(s)) * az(s));
+        acc -=
+            0.5 * mass(s) * (double(px(s)) * ax(s) + double(py(s)) * ay(s) + double(pz(s)) * az(s));
       },
       sum);
   return sum;

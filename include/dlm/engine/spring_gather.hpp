@@ -47,9 +47,8 @@ template <class Scalar, class Space> struct SpringStep {
   Scalar a2 = 1; // spacing squared: the host row kernel's table is at spacing 1
 
   KOKKOS_INLINE_FUNCTION bool present_at(const GatherEntry<Scalar> &E, int t, int p) const {
-    return present.extent(0) == 0 ||
-           spring_present(present.data(), E.sites, t + E.off[p][0], t + E.off[p][1],
-                          t + E.off[p][2]) != 0;
+    return present.extent(0) == 0 || spring_present(present.data(), E.sites, t + E.off[p][0],
+                                                    t + E.off[p][1], t + E.off[p][2]) != 0;
   }
 
   template <class Coef>

@@ -19,9 +19,9 @@ template <class Scalar, class Space> struct State {
   Field px, py, pz; // u(t - dt), overwritten in place by u(t + dt)
 
   explicit State(const FccLayout &L)
-      : layout(L), ux("ux", L.padded_size()), uy("uy", L.padded_size()),
-        uz("uz", L.padded_size()), px("ux_prev", L.padded_size()),
-        py("uy_prev", L.padded_size()), pz("uz_prev", L.padded_size()) {}
+      : layout(L), ux("ux", L.padded_size()), uy("uy", L.padded_size()), uz("uz", L.padded_size()),
+        px("ux_prev", L.padded_size()), py("uy_prev", L.padded_size()),
+        pz("uz_prev", L.padded_size()) {}
 
   // After a step the "previous" arrays hold u(t + dt): swap the roles.
   void swap_levels() {

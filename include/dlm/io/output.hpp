@@ -35,8 +35,8 @@ public:
   void attribute(const std::string &name, double value);
 
   // values: row-major [coord_a.size()][coord_b.size()]
-  void snapshot_plane(const std::string &plane, double through, const std::string &field,
-                      int index, double time, const std::vector<double> &coord_a,
+  void snapshot_plane(const std::string &plane, double through, const std::string &field, int index,
+                      double time, const std::vector<double> &coord_a,
                       const std::vector<double> &coord_b, const std::vector<float> &values);
   // values: row-major [nx][ny][nz]
   void snapshot_volume(const std::string &field, int index, double time,

@@ -8,8 +8,8 @@
 // Verlet (central difference) is then stable for dt < 2 sqrt(m / lambda_max).
 #pragma once
 
-#include "dlm/medium/medium.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/medium/medium.hpp"
 
 #include <string>
 #include <vector>
@@ -23,17 +23,17 @@ Vec3 dynamical_eigenvalues(const Stencil &st, double spacing, const Vec3 &k);
 
 struct Certificate {
   bool stable = false;
-  double lambda_max = 0.0;    // largest eigenvalue of D over the zone, N/m
-  double min_eig_ratio = 0.0; // smallest eigenvalue / lambda_max (>= ~0 if stable)
-  Vec3 k_at_min = Vec3::Zero();  // wavevector of the smallest eigenvalue, 1/m
+  double lambda_max = 0.0;      // largest eigenvalue of D over the zone, N/m
+  double min_eig_ratio = 0.0;   // smallest eigenvalue / lambda_max (>= ~0 if stable)
+  Vec3 k_at_min = Vec3::Zero(); // wavevector of the smallest eigenvalue, 1/m
   Vec3 k_at_max = Vec3::Zero();
-  double growth_rate = 0.0;   // 1/s, sqrt(-lambda_min/m) when unstable
-  double mass = 0.0;          // kg, rho * 2 a^3
-  double dt_max = 0.0;        // s, 2 sqrt(m / lambda_max)
-  double vp_max = 0.0;        // fastest qP phase velocity of C, m/s
-  double courant = 0.0;       // vp_max * dt_max / a
+  double growth_rate = 0.0; // 1/s, sqrt(-lambda_min/m) when unstable
+  double mass = 0.0;        // kg, rho * 2 a^3
+  double dt_max = 0.0;      // s, 2 sqrt(m / lambda_max)
+  double vp_max = 0.0;      // fastest qP phase velocity of C, m/s
+  double courant = 0.0;     // vp_max * dt_max / a
   int scan_points = 0;
-  std::string verdict;        // one line for people
+  std::string verdict; // one line for people
 };
 
 struct CertificateOptions {
@@ -50,9 +50,9 @@ Certificate certify(const Medium &m, const StiffnessInversion &inv, const Coeffi
 void require_stable(const Certificate &cert, const std::string &field = "medium");
 
 struct PhaseError {
-  double ppw = 0.0;       // points (spacings a) per wavelength
-  Vec3 max_abs{0, 0, 0};  // signed error of largest magnitude, per wave type
-  Vec3 mean{0, 0, 0};     // mean signed relative error, per wave type
+  double ppw = 0.0;      // points (spacings a) per wavelength
+  Vec3 max_abs{0, 0, 0}; // signed error of largest magnitude, per wave type
+  Vec3 mean{0, 0, 0};    // mean signed relative error, per wave type
   Vec3 min{0, 0, 0};
   Vec3 max{0, 0, 0};
 };

@@ -42,11 +42,11 @@ enum class SpringKind { Linear, HexAngle, PlanarAngle };
 
 struct Spring {
   SpringKind kind = SpringKind::Linear;
-  int group = 0;                   // coefficient index 0..20
-  int sites = 2;                   // 2 for a bond, 3 for an angle
-  std::array<Offset, 3> site{};    // relative to the owner; site[0] is the
-                                   // owner (bond start, or angle pivot)
-  std::array<Vec3, 3> s{};         // d(delta)/d(u(site[l])), for spacing a
+  int group = 0;                // coefficient index 0..20
+  int sites = 2;                // 2 for a bond, 3 for an angle
+  std::array<Offset, 3> site{}; // relative to the owner; site[0] is the
+                                // owner (bond start, or angle pivot)
+  std::array<Vec3, 3> s{};      // d(delta)/d(u(site[l])), for spacing a
 };
 
 // Names of the 21 coefficient groups, e.g. "k[110]", "b_h[111][2-1-1]", "b_xy".
@@ -79,10 +79,9 @@ private:
 // f_0 = -sum_d K_d u_d over d in {0} and the 18 stencil offsets, with
 // coefficients c (in SI units) for every group.
 struct Stencil {
-  Mat3 self = Mat3::Zero();                   // K_0
+  Mat3 self = Mat3::Zero();                    // K_0
   std::array<Mat3, kStencilCount> neighbour{}; // K_d, d = stencil_offsets()
 };
-Stencil build_stencil(const SpringSet &set,
-                      const std::array<double, kCoefficientCount> &c);
+Stencil build_stencil(const SpringSet &set, const std::array<double, kCoefficientCount> &c);
 
 } // namespace dlm

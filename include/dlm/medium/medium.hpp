@@ -35,8 +35,8 @@ Mat6 from_standard_voigt(const Mat6 &c, VoigtOrder to);
 Medium isotropic(double vp, double vs, double rho);
 // Thomsen (1986) VTI with symmetry axis z, then the axis tilted by tilt_deg
 // from z towards x (rotation about y) and azimuth_deg about z.
-Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double delta,
-                   double gamma, double tilt_deg = 0.0, double azimuth_deg = 0.0);
+Medium vti_thomsen(double vp0, double vs0, double rho, double epsilon, double delta, double gamma,
+                   double tilt_deg = 0.0, double azimuth_deg = 0.0);
 // The triclinic tensor of Igel, Mora & Riollet (1995) as printed in the
 // paper's eq. 34, read in `order`, scaled so that C33 = rho vp^2 (eq. 33).
 Medium igel1995(double vp, double rho, VoigtOrder order);

@@ -19,7 +19,7 @@
 namespace dlm {
 
 struct GridSpec {
-  double spacing = 0.0;              // a, m
+  double spacing = 0.0;               // a, m
   std::array<int, 3> points{0, 0, 0}; // cubic index points per axis (even)
   std::array<double, 3> origin{0.0, 0.0, 0.0};
   std::array<bool, 3> periodic{false, false, false};
@@ -36,7 +36,7 @@ struct TimeSpec {
 struct RegionSpec {
   enum class Shape { Everywhere, Box, Layer } shape = Shape::Everywhere;
   std::array<double, 3> min{0, 0, 0}, max{0, 0, 0}; // Box, metres
-  double z_top = 0.0, z_bottom = 0.0;                // Layer: depth range, metres
+  double z_top = 0.0, z_bottom = 0.0;               // Layer: depth range, metres
   Medium medium;
   std::string name;
 };
@@ -55,14 +55,14 @@ struct ModelSpec {
 
 struct SourceSpec {
   enum class Kind { PointForce, MomentTensor } kind = Kind::PointForce;
-  std::array<double, 3> position{0, 0, 0}; // m
-  std::array<double, 3> direction{0, 0, 1}; // point force, normalised
-  double amplitude = 1.0;                   // N (force) or N m (moment scale)
+  std::array<double, 3> position{0, 0, 0};        // m
+  std::array<double, 3> direction{0, 0, 1};       // point force, normalised
+  double amplitude = 1.0;                         // N (force) or N m (moment scale)
   std::array<double, 6> moment{0, 0, 0, 0, 0, 0}; // Mxx Myy Mzz Myz Mxz Mxy
   enum class Wavelet { Ricker, File } wavelet = Wavelet::Ricker;
-  double f0 = 20.0;              // Hz
-  std::optional<double> t0;      // s; default 1.2 / f0
-  std::string file;              // two columns: t (s), value
+  double f0 = 20.0;                   // Hz
+  std::optional<double> t0;           // s; default 1.2 / f0
+  std::string file;                   // two columns: t (s), value
   std::vector<double> file_t, file_v; // loaded by the parser
 };
 
@@ -70,7 +70,7 @@ struct AbsorbingSpec {
   // faces in the order x-, x+, y-, y+, z- (top), z+ (bottom)
   std::array<bool, 6> faces{true, true, true, true, true, true};
   int thickness = kDefaultAbsorbingThickness; // sites
-  double strength = 0.0;  // 0: default; dimensionless eta_max * L / v_max
+  double strength = 0.0;                      // 0: default; dimensionless eta_max * L / v_max
 };
 
 struct ReceiverSpec {
@@ -79,8 +79,8 @@ struct ReceiverSpec {
 };
 
 struct SnapshotSpec {
-  std::vector<double> times;        // s
-  std::vector<std::string> planes;  // "xy", "xz", "yz" through `through`
+  std::vector<double> times;       // s
+  std::vector<std::string> planes; // "xy", "xz", "yz" through `through`
   std::array<double, 3> through{0, 0, 0};
   bool volume = false;
   std::vector<std::string> fields{"ux", "uy", "uz"};
@@ -89,9 +89,9 @@ struct SnapshotSpec {
 struct OutputSpec {
   std::string folder = "out";
   std::string prefix = "run";
-  bool velocity = true;    // receiver velocity series too
-  int receiver_every = 1;  // record every N steps
-  int energy_every = 100;  // energy check every N steps
+  bool velocity = true;            // receiver velocity series too
+  int receiver_every = 1;          // record every N steps
+  int energy_every = 100;          // energy check every N steps
   int checkpoint_every = 0;        // write a checkpoint every N steps (0: never)
   double checkpoint_minutes = 0.0; // and every this many minutes of wall time (0: never)
 };
@@ -103,7 +103,7 @@ struct Scene {
   std::vector<RegionSpec> regions;
   std::optional<ModelSpec> model;
   std::string representation = "auto"; // auto|uniform|scaled|indexed|full
-  std::string precision = "float";      // float|double
+  std::string precision = "float";     // float|double
   std::vector<SourceSpec> sources;
   AbsorbingSpec absorbing;
   bool free_surface = false; // truncated lattice on the top face (z min)

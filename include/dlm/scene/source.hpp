@@ -33,9 +33,8 @@ struct SiteForce {
   std::array<int, 3> site;
   std::array<double, 3> f;
 };
-std::vector<SiteForce> moment_forces(const std::array<double, 3> &x,
-                                     const std::array<double, 6> &M, double a,
-                                     const std::array<int, 3> &points,
+std::vector<SiteForce> moment_forces(const std::array<double, 3> &x, const std::array<double, 6> &M,
+                                     double a, const std::array<int, 3> &points,
                                      const std::array<double, 3> &origin = {0, 0, 0});
 
 // Ricker wavelet (1 - 2 pi^2 f0^2 tau^2) exp(-pi^2 f0^2 tau^2), tau = t - t0.

@@ -4,10 +4,10 @@
 // mode sum.
 #pragma once
 
-#include "dlm/lattice/certificate.hpp"
-#include "dlm/verify/continuum.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/scene/absorbing.hpp"
+#include "dlm/verify/continuum.hpp"
 #include "dlm/verify/reference.hpp"
 
 #include <chrono>
