@@ -13,7 +13,7 @@
 
 namespace dlm {
 
-template <class Scalar, class Space> struct UniformCoef {
+template <class Scalar, class Mem> struct UniformCoef {
   Scalar c[kCoefficientCount];
   Scalar inv_mass_;
   KOKKOS_INLINE_FUNCTION Scalar angle(int g, int) const { return c[g]; }
@@ -22,9 +22,9 @@ template <class Scalar, class Space> struct UniformCoef {
 };
 
 // The paper's C(x) = s(x) C_base: one scalar per particle (and its mass).
-template <class Scalar, class Space> struct ScaledCoef {
+template <class Scalar, class Mem> struct ScaledCoef {
   Scalar c[kCoefficientCount];
-  typename Fields<Scalar, Space>::ConstView scale, inv_mass_;
+  typename Fields<Scalar, Mem>::ConstView scale, inv_mass_;
   KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return c[g] * scale(p); }
   KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
     return c[g] * bond_coefficient<Scalar>(scale(p), scale(q));
@@ -33,10 +33,10 @@ template <class Scalar, class Space> struct ScaledCoef {
 };
 
 // A small integer per particle into a table of coefficient sets.
-template <class Scalar, class Space> struct IndexedCoef {
-  Kokkos::View<const Scalar **, Kokkos::LayoutRight, typename Space::memory_space> table; // [n][21]
-  typename Fields<Scalar, Space>::ConstView table_inv_mass;                               // [n]
-  Kokkos::View<const std::uint8_t *, typename Space::memory_space> index;
+template <class Scalar, class Mem> struct IndexedCoef {
+  Kokkos::View<const Scalar **, Kokkos::LayoutRight, Mem> table; // [n][21]
+  typename Fields<Scalar, Mem>::ConstView table_inv_mass;        // [n]
+  Kokkos::View<const std::uint8_t *, Mem> index;
   KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return table(index(p), g); }
   KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
     return bond_coefficient<Scalar>(table(index(p), g), table(index(q), g));
@@ -45,9 +45,9 @@ template <class Scalar, class Space> struct IndexedCoef {
 };
 
 // 21 coefficients per particle, [21][sites] so that a group is contiguous.
-template <class Scalar, class Space> struct FullCoef {
-  Kokkos::View<const Scalar **, Kokkos::LayoutRight, typename Space::memory_space> c; // [21][n]
-  typename Fields<Scalar, Space>::ConstView inv_mass_;
+template <class Scalar, class Mem> struct FullCoef {
+  Kokkos::View<const Scalar **, Kokkos::LayoutRight, Mem> c; // [21][n]
+  typename Fields<Scalar, Mem>::ConstView inv_mass_;
   KOKKOS_INLINE_FUNCTION Scalar angle(int g, int p) const { return c(g, p); }
   KOKKOS_INLINE_FUNCTION Scalar bond(int g, int p, int q) const {
     return bond_coefficient<Scalar>(c(g, p), c(g, q));

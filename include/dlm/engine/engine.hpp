@@ -134,13 +134,13 @@ private:
   bool use_stencil_ = false;
   long step_ = 0;
   double uniform_mass_ = 0;
-  StencilKernel<Scalar, Space> stencil_{};
-  SpringStep<Scalar, Space> springs_{};
-  UniformCoef<Scalar, Space> uniform_{};
-  ScaledCoef<Scalar, Space> scaled_{};
+  StencilKernel<Scalar, Mem> stencil_{};
+  SpringStep<Scalar, Mem> springs_{};
+  UniformCoef<Scalar, Mem> uniform_{};
+  ScaledCoef<Scalar, Mem> scaled_{};
   Kokkos::View<const Scalar *, Mem> scaled_blocks_; // host row kernel, scaled medium
-  IndexedCoef<Scalar, Space> indexed_{};
-  FullCoef<Scalar, Space> full_{};
+  IndexedCoef<Scalar, Mem> indexed_{};
+  FullCoef<Scalar, Mem> full_{};
   Field ax_, ay_, az_;
   Kokkos::View<double *, Mem> mass_dev_;
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;

@@ -178,7 +178,7 @@ typename Engine<Scalar, Space>::Extreme Engine<Scalar, Space>::max_displacement(
 
 template <class Scalar, class Space> double Engine<Scalar, Space>::spring_energy() {
   fill_halos();
-  SpringStep<Scalar, Space> k = springs_;
+  SpringStep<Scalar, Mem> k = springs_;
   k.ux = state_.ux;
   k.uy = state_.uy;
   k.uz = state_.uz;
@@ -231,12 +231,12 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass
     k.pz = oz;
   };
   if (use_stencil_) {
-    StencilKernel<Scalar, Space> k = stencil_;
+    StencilKernel<Scalar, Mem> k = stencil_;
     bind(k);
     StencilLaunch<Scalar, Space>::run(pass, k);
     return;
   }
-  SpringStep<Scalar, Space> k = springs_;
+  SpringStep<Scalar, Mem> k = springs_;
   bind(k);
   with_coef([&](const auto &coef) {
     using Coef = std::decay_t<decltype(coef)>;

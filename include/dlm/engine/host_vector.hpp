@@ -35,35 +35,35 @@ inline typename HostVector<Scalar>::type bond_lanes(const Coef &coef, int g, int
     v[l] = coef.bond(g, a + l, b + l);
   return v;
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type angle_lanes(const UniformCoef<Scalar, Space> &coef, int g,
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type angle_lanes(const UniformCoef<Scalar, Mem> &coef, int g,
                                                      int) {
   return typename HostVector<Scalar>::type{} + coef.c[g];
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type bond_lanes(const UniformCoef<Scalar, Space> &coef, int g,
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type bond_lanes(const UniformCoef<Scalar, Mem> &coef, int g,
                                                     int, int) {
   return typename HostVector<Scalar>::type{} + coef.c[g];
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type angle_lanes(const ScaledCoef<Scalar, Space> &coef, int g,
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type angle_lanes(const ScaledCoef<Scalar, Mem> &coef, int g,
                                                      int a) {
   return coef.c[g] * vload(coef.scale.data() + a);
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type bond_lanes(const ScaledCoef<Scalar, Space> &coef, int g,
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type bond_lanes(const ScaledCoef<Scalar, Mem> &coef, int g,
                                                     int a, int b) {
   const Scalar *s = coef.scale.data();
   return coef.c[g] * bond_coefficient<Scalar>(vload(s + a), vload(s + b));
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type angle_lanes(const FullCoef<Scalar, Space> &coef, int g,
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type angle_lanes(const FullCoef<Scalar, Mem> &coef, int g,
                                                      int a) {
   return vload(&coef.c(g, a));
 }
-template <class Scalar, class Space>
-inline typename HostVector<Scalar>::type bond_lanes(const FullCoef<Scalar, Space> &coef, int g,
-                                                    int a, int b) {
+template <class Scalar, class Mem>
+inline typename HostVector<Scalar>::type bond_lanes(const FullCoef<Scalar, Mem> &coef, int g, int a,
+                                                    int b) {
   return bond_coefficient<Scalar>(vload(&coef.c(g, a)), vload(&coef.c(g, b)));
 }
 

@@ -1,5 +1,6 @@
 // Definitions of engine/launch.hpp; included only by the generated
-// instantiation units (CMakeLists.txt, DLM_INSTANTIATIONS).
+// instantiation units (CMakeLists.txt, DLM_INSTANTIATIONS). The host row
+// kernels' tiles stay out: engine/spring_rows.hpp declares them extern.
 #pragma once
 
 #include "dlm/engine/launch.hpp"
@@ -21,11 +22,11 @@ Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag> site_policy(const FccLayout &
 }
 
 template <class Scalar, class Space, class Coef>
-void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, Space> &k,
+void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, Mem> &k,
                                             const Coef &coef, const Blocks &blocks) {
   const FccLayout &L = k.L;
   if constexpr (kHostSpace<Space>) {
-    const SpringRowKernel<Scalar, Space, Coef> rows{k, coef, blocks};
+    const SpringRowKernel<Scalar, Mem, Coef> rows{k, coef, blocks};
     if (pass == Pass::Step)
       Kokkos::parallel_for("dlm::spring_rows",
                            Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
@@ -34,7 +35,7 @@ void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, 
                            Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
   } else {
     (void)blocks;
-    const SpringKernel<Scalar, Space, Coef> sites{k, coef};
+    const SpringKernel<Scalar, Mem, Coef> sites{k, coef};
     if (pass == Pass::Step)
       Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, StepTag>(L), sites);
     else
@@ -43,19 +44,20 @@ void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, 
 }
 
 template <class Scalar, class Space, class Coef>
-double SpringLaunch<Scalar, Space, Coef>::energy(const SpringStep<Scalar, Space> &k,
+double SpringLaunch<Scalar, Space, Coef>::energy(const SpringStep<Scalar, Mem> &k,
                                                  const Coef &coef) {
   double e = 0;
   Kokkos::parallel_reduce("dlm::spring_energy", site_policy<Space, EnergyTag>(k.L),
-                          SpringKernel<Scalar, Space, Coef>{k, coef}, e);
+                          SpringKernel<Scalar, Mem, Coef>{k, coef}, e);
   return e;
 }
 
 template <class Scalar, class Space>
-void StencilLaunch<Scalar, Space>::run(Pass pass, const StencilKernel<Scalar, Space> &k) {
+void StencilLaunch<Scalar, Space>::run(
+    Pass pass, const StencilKernel<Scalar, typename Space::memory_space> &k) {
   const FccLayout &L = k.L;
   if constexpr (kHostSpace<Space>) {
-    const StencilRowKernel<Scalar, Space> rows{k};
+    const StencilRowKernel<Scalar, typename Space::memory_space> rows{k};
     if (pass == Pass::Step)
       Kokkos::parallel_for("dlm::stencil_rows",
                            Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);

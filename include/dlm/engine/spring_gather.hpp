@@ -34,15 +34,15 @@ KOKKOS_FORCEINLINE_FUNCTION int spring_present(const std::uint8_t *present, int 
   return present[a] & present[b] & (sites == 3 ? present[c] : 1);
 }
 
-template <class Scalar, class Space> struct SpringStep {
-  using FV = typename Fields<Scalar, Space>::View;
-  using CV = typename Fields<Scalar, Space>::ConstView;
+template <class Scalar, class Mem> struct SpringStep {
+  using FV = typename Fields<Scalar, Mem>::View;
+  using CV = typename Fields<Scalar, Mem>::ConstView;
   FccLayout L;
   CV ux, uy, uz;
   FV px, py, pz; // u(t-dt) in, u(t+dt) out (StepTag); acceleration out (AccelTag)
-  Kokkos::View<const GatherEntry<Scalar> *, typename Space::memory_space> entries;
-  Kokkos::View<const std::uint8_t *, typename Space::memory_space> present; // empty: all
-  Damping<Scalar, Space> damping;
+  Kokkos::View<const GatherEntry<Scalar> *, Mem> entries;
+  Kokkos::View<const std::uint8_t *, Mem> present; // empty: all
+  Damping<Scalar, Mem> damping;
   Scalar dt2;
   Scalar a2 = 1; // spacing squared: the host row kernel's table is at spacing 1
 
@@ -106,8 +106,8 @@ template <class Scalar, class Space> struct SpringStep {
 };
 
 // Binds a coefficient policy to the spring gather: one thread per site.
-template <class Scalar, class Space, class Coef> struct SpringKernel {
-  SpringStep<Scalar, Space> k;
+template <class Scalar, class Mem, class Coef> struct SpringKernel {
+  SpringStep<Scalar, Mem> k;
   Coef coef;
   template <bool Step> KOKKOS_INLINE_FUNCTION void site(int i, int j, int m) const {
     Scalar ax, ay, az;

@@ -17,28 +17,20 @@
 
 namespace dlm {
 
-template <class Scalar, class Space, class Coef> struct SpringRowKernel {
-  SpringStep<Scalar, Space> k;
+template <class Scalar, class Mem, class Coef> struct SpringRowKernel {
+  SpringStep<Scalar, Mem> k;
   Coef coef;
   // ScaledCoef: the owner blocks' packed values (build_owner_blocks), each
   // repeated over a vector's lanes (AVX2 has no multiply-add with a broadcast
   // operand; measured about 8 % faster than broadcasting); empty for the other
   // policies.
-  Kokkos::View<const Scalar *, typename Space::memory_space> blocks;
+  Kokkos::View<const Scalar *, Mem> blocks;
   static constexpr int kBlock = 64;
 
-  // Loop-invariant branches become template arguments so that the inner
-  // loops have no control flow (and vectorise).
-  void operator()(RowStepTag, int r) const {
-    const bool masked = k.present.extent(0) != 0, damped = k.damping.g.extent(0) != 0;
-    if (masked)
-      damped ? row<true, true, true>(r) : row<true, true, false>(r);
-    else
-      damped ? row<true, false, true>(r) : row<true, false, false>(r);
-  }
-  void operator()(RowAccelTag, int r) const {
-    k.present.extent(0) != 0 ? row<false, true, false>(r) : row<false, false, false>(r);
-  }
+  // One row; defined below the class, out of line, so that only the units
+  // that instantiate it (CMakeLists.txt) compile the unrolled tiles.
+  void operator()(RowStepTag, int r) const;
+  void operator()(RowAccelTag, int r) const;
 
   using V = typename HostVector<Scalar>::type;
   static constexpr int kLanes = HostVector<Scalar>::lanes;
@@ -55,7 +47,7 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
       return;
     }
     // The scaled medium on a whole lattice: 3x3 blocks per owner, not springs.
-    if constexpr (!Masked && std::is_same<Coef, ScaledCoef<Scalar, Space>>::value) {
+    if constexpr (!Masked && std::is_same<Coef, ScaledCoef<Scalar, Mem>>::value) {
       if (int(blocks.extent(0)) == gather_table::kBlockNonzeros * kLanes) {
         int off[1 + kStencilCount] = {0};
         for (int q = 0; q < kStencilCount; ++q) {
@@ -259,5 +251,33 @@ template <class Scalar, class Space, class Coef> struct SpringRowKernel {
     }
   }
 };
+
+// Loop-invariant branches become template arguments so that the inner loops
+// have no control flow (and vectorise).
+template <class Scalar, class Mem, class Coef>
+void SpringRowKernel<Scalar, Mem, Coef>::operator()(RowStepTag, int r) const {
+  const bool masked = k.present.extent(0) != 0, damped = k.damping.g.extent(0) != 0;
+  if (masked)
+    damped ? row<true, true, true>(r) : row<true, true, false>(r);
+  else
+    damped ? row<true, false, true>(r) : row<true, false, false>(r);
+}
+template <class Scalar, class Mem, class Coef>
+void SpringRowKernel<Scalar, Mem, Coef>::operator()(RowAccelTag, int r) const {
+  k.present.extent(0) != 0 ? row<false, true, false>(r) : row<false, false, false>(r);
+}
+
+// Serial and OpenMP share the host memory space, hence one instantiation of
+// the row kernels per scalar and medium serves both.
+#if defined(KOKKOS_ENABLE_SERIAL) || defined(KOKKOS_ENABLE_OPENMP)
+#define DLM_EXTERN_ROWS(T)                                                                         \
+  extern template struct SpringRowKernel<T, Kokkos::HostSpace, UniformCoef<T, Kokkos::HostSpace>>; \
+  extern template struct SpringRowKernel<T, Kokkos::HostSpace, ScaledCoef<T, Kokkos::HostSpace>>;  \
+  extern template struct SpringRowKernel<T, Kokkos::HostSpace, IndexedCoef<T, Kokkos::HostSpace>>; \
+  extern template struct SpringRowKernel<T, Kokkos::HostSpace, FullCoef<T, Kokkos::HostSpace>>;
+DLM_EXTERN_ROWS(float)
+DLM_EXTERN_ROWS(double)
+#undef DLM_EXTERN_ROWS
+#endif
 
 } // namespace dlm

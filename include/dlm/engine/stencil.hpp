@@ -10,13 +10,13 @@
 
 namespace dlm {
 
-template <class Scalar, class Space> struct StencilKernel {
-  using FV = typename Fields<Scalar, Space>::View;
-  using CV = typename Fields<Scalar, Space>::ConstView;
+template <class Scalar, class Mem> struct StencilKernel {
+  using FV = typename Fields<Scalar, Mem>::View;
+  using CV = typename Fields<Scalar, Mem>::ConstView;
   FccLayout L;
   CV ux, uy, uz;
   FV px, py, pz;
-  Damping<Scalar, Space> damping;
+  Damping<Scalar, Mem> damping;
   Scalar dt2;
   Scalar K[kStencilCount][9];
   int off[2][kStencilCount];

@@ -8,8 +8,8 @@
 
 namespace dlm {
 
-template <class Scalar, class Space> struct StencilRowKernel {
-  StencilKernel<Scalar, Space> k;
+template <class Scalar, class Mem> struct StencilRowKernel {
+  StencilKernel<Scalar, Mem> k;
 
   void operator()(RowStepTag, int r) const {
     k.damping.g.extent(0) ? row<true, true>(r) : row<true, false>(r);

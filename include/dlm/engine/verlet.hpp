@@ -16,15 +16,15 @@ struct EnergyTag {};
 struct RowStepTag {};
 struct RowAccelTag {};
 
-template <class Scalar, class Space> struct Fields {
-  using View = Kokkos::View<Scalar *, Kokkos::LayoutRight, typename Space::memory_space>;
-  using ConstView = Kokkos::View<const Scalar *, Kokkos::LayoutRight, typename Space::memory_space>;
+template <class Scalar, class Mem> struct Fields {
+  using View = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
+  using ConstView = Kokkos::View<const Scalar *, Kokkos::LayoutRight, Mem>;
 };
 
 // Absorbing layers: m u'' + m eta u' = f, central differences:
 // u+ = (2u - (1 - g) u- + dt^2 f/m) / (1 + g), g = eta dt / 2 >= 0 (stable).
-template <class Scalar, class Space> struct Damping {
-  typename Fields<Scalar, Space>::ConstView g; // empty: no damping anywhere
+template <class Scalar, class Mem> struct Damping {
+  typename Fields<Scalar, Mem>::ConstView g; // empty: no damping anywhere
   KOKKOS_INLINE_FUNCTION Scalar at(int s) const { return g.extent(0) ? g(s) : Scalar(0); }
 };
 
