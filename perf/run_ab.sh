@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Same-pass A/B of two dlm_bench binaries: rounds of A then B (Serial, then the
-# default space, OpenMP, with 2 threads), one CSV row per configuration and run, and a table
+# Same-pass A/B of two dlm_bench binaries: rounds of A and B in ABBA order
+# (Serial, then the default space, OpenMP, with 2 threads), one CSV row per configuration and run, and a table
 # of the median MLUPS of each side and B/A. On a noisy host, only a same-pass
 # comparison means anything (perf/RESULTS.md).
 #   perf/run_ab.sh A/dlm_bench B/dlm_bench [rounds] [dlm_bench options]
@@ -17,7 +17,9 @@ out=${AB_CSV:-build/ab.csv}
 : >"$out.a"
 : >"$out.b"
 for r in $(seq "$rounds"); do
-  for side in a b; do
+  order="a b"
+  [[ $((r % 2)) -eq 0 ]] && order="b a" # ABBA: neither side always runs first
+  for side in $order; do
     bin=$a
     [[ $side == b ]] && bin=$b
     OMP_PROC_BIND=false OMP_NUM_THREADS=1 "$bin" --space serial --csv "$out.$side" "${args[@]}" >/dev/null

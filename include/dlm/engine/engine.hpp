@@ -42,7 +42,6 @@ public:
   State<Scalar, Space> &state() { return state_; }
   const State<Scalar, Space> &state() const { return state_; }
   bool uses_stencil() const { return use_stencil_; }
-  long step_index() const { return step_; }
   // Sets the step counter (restart from a checkpoint: time() = n dt).
   void set_step(long n) { step_ = n; }
   double time() const { return step_ * opt_.dt; }

@@ -44,7 +44,6 @@ struct FccLayout {
   }
   std::size_t padded_size() const { return std::size_t(nx + 4) * nyp * nzh; }
   std::size_t sites() const { return std::size_t(nx) * ny * nz / 2; }
-  int rows_m() const { return nz / 2; } // interior m count
 };
 
 // Compact offsets of the 18 stencil neighbours for each row parity.
