@@ -81,7 +81,7 @@ double host_bytes_per_slot(Representation rep) {
   case Representation::Scaled:
     return 8.0 * 2; // scale, mass
   case Representation::Indexed:
-    return 1.0 + 4.0 * 2; // index, and the region and table of each slot
+    return 1.0 + 4.0; // uint8 index, and the int region of each slot while it is built
   case Representation::Full:
     return 8.0 * (kCoefficientCount + 1); // coefficients, mass
   }
