@@ -34,7 +34,6 @@ template <class Scalar, class Space> class Engine {
 public:
   using Mem = typename Space::memory_space;
   using Field = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
-  using Policy = Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>;
 
   Engine(const SiteMedium &med, const EngineOptions &opt);
 

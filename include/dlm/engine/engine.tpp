@@ -275,7 +275,7 @@ double Engine<Scalar, Space>::kinetic_sum(bool weighted) const {
   double sum = 0;
   const FccLayout L = L_;
   Kokkos::parallel_reduce(
-      "dlm::kinetic_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+      "dlm::kinetic_sum", site_policy<Space>(L),
       KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
         const int s = L.index(i, j, m);
         const double dx = double(ux(s)) - px(s), dy = double(uy(s)) - py(s),
@@ -293,7 +293,7 @@ template <class Scalar, class Space> double Engine<Scalar, Space>::potential_sum
   const FccLayout L = L_;
   double sum = 0;
   Kokkos::parallel_reduce(
-      "dlm::potential_sum", Policy({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1}),
+      "dlm::potential_sum", site_policy<Space>(L),
       KOKKOS_LAMBDA(int i, int j, int m, double &acc) {
         const int s = L.index(i, j, m);
         acc -=

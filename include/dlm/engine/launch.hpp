@@ -17,6 +17,14 @@ namespace dlm {
 
 enum class Pass { Step, Accel };
 
+// The interior sites (i, j, m), one thread each (m = 0 and nz/2 + 1 are halo
+// slots); Tag, if given, picks the functor's pass.
+template <class Space, class... Tag>
+Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...> site_policy(const FccLayout &L) {
+  return Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...>({0, 0, 1},
+                                                               {L.nx, L.ny, L.nz / 2 + 1});
+}
+
 template <class Scalar, class Space, class Coef> struct SpringLaunch {
   using Mem = typename Space::memory_space;
   // ScaledCoef: the host row kernel's owner blocks (engine/owner_blocks.hpp);

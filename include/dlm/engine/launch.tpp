@@ -15,12 +15,6 @@ template <class Space>
 inline constexpr bool kHostSpace =
     Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
 
-// The interior sites, one thread each (m = 0 and nz/2 + 1 are halo slots).
-template <class Space, class Tag>
-Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag> site_policy(const FccLayout &L) {
-  return Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag>({0, 0, 1}, {L.nx, L.ny, L.nz / 2 + 1});
-}
-
 template <class Scalar, class Space, class Coef>
 void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, Mem> &k,
                                             const Coef &coef, const Blocks &blocks) {
