@@ -1,18 +1,28 @@
 #!/usr/bin/env bash
-# Builds Kokkos and Kokkos Kernels 3.4.01 (OpenMP + Serial) from Debian's own
-# trilinos source package and installs them into PREFIX.
+# Builds Kokkos and Kokkos Kernels and installs them into PREFIX.
 #
 #   scripts/bootstrap-kokkos.sh PREFIX
 #
-# Why: Debian's binary libtrilinos-kokkos-dev is Serial-only. The trilinos
-# 13.2.0 source package carries Kokkos 3.4.01 and Kokkos Kernels 3.4.01.
+# Two routes:
+#   default  Kokkos + Kokkos Kernels 3.4.01 (OpenMP + Serial) from Debian's own
+#            trilinos source package. Why: Debian's binary libtrilinos-kokkos-dev
+#            is Serial-only; the trilinos 13.2.0 source package carries 3.4.01.
+#   source   DLM_KOKKOS_SOURCE and DLM_KOKKOS_KERNELS_SOURCE name a Kokkos and a
+#            Kokkos Kernels release (a .tar.gz archive or an extracted folder),
+#            e.g. Kokkos 4.6.01 for CUDA 12/13 and Hopper. An archive is checked
+#            against a SHA256SUMS file next to it when there is one.
 #
 # Environment knobs (all optional):
+#   DLM_KOKKOS_SOURCE=PATH          Kokkos archive or folder (source route)
+#   DLM_KOKKOS_KERNELS_SOURCE=PATH  Kokkos Kernels archive or folder (source route)
 #   DLM_KOKKOS_CUDA=ON        also enable the CUDA backend (needs nvcc)
 #   DLM_KOKKOS_ARCH=AMPERE86  Kokkos_ARCH_* for CUDA (AMPERE86: RTX 3090 class;
-#                             AMPERE80: A100; Kokkos 3.4 knows no Hopper)
-#   DLM_BOOTSTRAP_WORK=DIR    where sources are fetched and built
-#                             (default: PREFIX/../kokkos-work)
+#                             AMPERE80: A100; HOPPER90: H100/H200, Kokkos 4 only)
+#   DLM_KOKKOS_OPENMP=ON      the OpenMP backend (OFF: Serial as the only host
+#                             backend, e.g. for a CUDA build that compiles faster)
+#   DLM_BOOTSTRAP_WORK=DIR    where sources are fetched and built (default:
+#                             PREFIX/../kokkos-work; source route:
+#                             PREFIX/../kokkos-work/$(basename PREFIX))
 #   JOBS=N                    parallel build jobs (default: nproc)
 #
 # Idempotent: a stamp in PREFIX records versions and options; a second run
@@ -30,18 +40,28 @@ WORK=${DLM_BOOTSTRAP_WORK:-$(dirname "$PREFIX")/kokkos-work}
 JOBS=${JOBS:-$(nproc)}
 CUDA=${DLM_KOKKOS_CUDA:-OFF}
 ARCH=${DLM_KOKKOS_ARCH:-AMPERE86}
+OPENMP=${DLM_KOKKOS_OPENMP:-ON}
+STAMP="$PREFIX/.dlm-kokkos-stamp"
+stamp_is() {
+  [[ -f $STAMP && "$(cat "$STAMP")" == "$1" &&
+    -f $PREFIX/lib/cmake/Kokkos/KokkosConfig.cmake &&
+    -f $PREFIX/lib/cmake/KokkosKernels/KokkosKernelsConfig.cmake ]]
+}
+
+if [[ -n ${DLM_KOKKOS_SOURCE:-} || -n ${DLM_KOKKOS_KERNELS_SOURCE:-} ]]; then
+  # shellcheck source=scripts/bootstrap-kokkos-source.sh
+  source "$SCRIPT_DIR/bootstrap-kokkos-source.sh"
+  exit 0
+fi
 TRILINOS_VERSION=13.2.0
 KOKKOS_VERSION=3.4.01
 TOPDIR=Trilinos-trilinos-release-13-2-0
 
-options="kokkos=${KOKKOS_VERSION};kernels=${KOKKOS_VERSION};trilinos=${TRILINOS_VERSION};serial=ON;openmp=ON;cuda=${CUDA}"
+options="kokkos=${KOKKOS_VERSION};kernels=${KOKKOS_VERSION};trilinos=${TRILINOS_VERSION};serial=ON;openmp=${OPENMP};cuda=${CUDA}"
 [[ $CUDA == ON ]] && options+=";arch=${ARCH};cudapatches=1"
 options+=";eti=float,double,int,int;blas=dot,nrm2,axpby,update,scal;sparse=spmv;cxx=$(${CXX:-c++} -dumpfullversion 2>/dev/null || echo unknown)"
-STAMP="$PREFIX/.dlm-kokkos-stamp"
 
-if [[ -f $STAMP && "$(cat "$STAMP")" == "$options" &&
-  -f $PREFIX/lib/cmake/Kokkos/KokkosConfig.cmake &&
-  -f $PREFIX/lib/cmake/KokkosKernels/KokkosKernelsConfig.cmake ]]; then
+if stamp_is "$options"; then
   echo "bootstrap-kokkos: up to date in $PREFIX ($options)"
   exit 0
 fi
@@ -124,7 +144,7 @@ PY
 KOKKOS_ARGS=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX"
   -DCMAKE_CXX_STANDARD=17 -DCMAKE_CXX_EXTENSIONS=OFF -DBUILD_SHARED_LIBS=OFF
   -DCMAKE_POSITION_INDEPENDENT_CODE=ON
-  -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_OPENMP=ON)
+  -DKokkos_ENABLE_SERIAL=ON -DKokkos_ENABLE_OPENMP="$OPENMP")
 if [[ $CUDA == ON ]]; then
   KOKKOS_ARGS+=(-DKokkos_ENABLE_CUDA=ON -DKokkos_ENABLE_CUDA_LAMBDA=ON "-DKokkos_ARCH_${ARCH}=ON"
     -DCMAKE_CXX_COMPILER="$WORK/src/kokkos/bin/nvcc_wrapper")
@@ -144,7 +164,7 @@ KK_ARGS=(-DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$PREFIX"
   -DKokkosKernels_INST_ORDINAL_INT=ON -DKokkosKernels_INST_OFFSET_INT=ON
   -DKokkosKernels_INST_OFFSET_SIZE_T=OFF -DKokkosKernels_INST_LAYOUTLEFT=ON
   -DKokkosKernels_INST_MEMSPACE_HOSTSPACE=ON
-  -DKokkosKernels_INST_EXECSPACE_OPENMP=ON -DKokkosKernels_INST_EXECSPACE_SERIAL=ON
+  -DKokkosKernels_INST_EXECSPACE_OPENMP="$OPENMP" -DKokkosKernels_INST_EXECSPACE_SERIAL=ON
   -DKokkosKernels_ENABLE_TESTS=OFF -DKokkosKernels_ENABLE_EXAMPLES=OFF
   -DKokkosKernels_ENABLE_TPL_BLAS=OFF -DKokkosKernels_ENABLE_TPL_LAPACK=OFF)
 if [[ $CUDA == ON ]]; then
