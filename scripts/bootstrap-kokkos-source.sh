@@ -77,7 +77,7 @@ KK_VERSION=$(top_cmakelists "$KK_SRC" | cmake_version KokkosKernels)
 options="source=kokkos;kokkos=${K_VERSION};kernels=${KK_VERSION};kokkos_src=${K_ID};kernels_src=${KK_ID}"
 options+=";serial=ON;openmp=${OPENMP};cuda=${CUDA}"
 [[ $CUDA == ON ]] && options+=";arch=${ARCH};cudapatches=k4-1"
-options+=";eti=none;components=BLAS,SPARSE;tpls=none;cxx=$(${CXX:-c++} -dumpfullversion 2>/dev/null || echo unknown)"
+options+=";eti=none;components=blas,sparse;tpls=none;cxx=$(${CXX:-c++} -dumpfullversion 2>/dev/null || echo unknown)"
 
 if stamp_is "$options"; then
   echo "bootstrap-kokkos: up to date in $PREFIX ($options)"
@@ -129,7 +129,8 @@ logged "$WORK/kokkos-install.log" cmake --install "$WORK/build-kokkos"
 t1=$SECONDS
 
 KK_ARGS=("${COMMON_ARGS[@]}" -DKokkos_ROOT="$PREFIX" -DCMAKE_PREFIX_PATH="$PREFIX"
-  -DKokkosKernels_ENABLE_ALL_COMPONENTS=OFF -DKokkosKernels_ENABLED_COMPONENTS="BLAS;SPARSE"
+  -DKokkosKernels_ENABLE_ALL_COMPONENTS=OFF -DKokkosKernels_ENABLE_COMPONENT_BLAS=ON
+  -DKokkosKernels_ENABLE_COMPONENT_SPARSE=ON
   -DKokkosKernels_ADD_DEFAULT_ETI=OFF
   -DKokkosKernels_INST_DOUBLE=OFF -DKokkosKernels_INST_FLOAT=OFF
   -DKokkosKernels_INST_ORDINAL_INT=OFF -DKokkosKernels_INST_OFFSET_INT=OFF
