@@ -1,4 +1,7 @@
 cmake_minimum_required(VERSION 3.16)
+# Kokkos prefix, required backends, and for -DKokkos_ENABLE_CUDA=ON the CUDA
+# Kokkos and its nvcc_wrapper: decided before project() picks a compiler.
+include(cmake/DlmKokkosRequest.cmake)
 project(dlm VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -10,10 +13,6 @@ endif()
 
 option(DLM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DLM_NATIVE "Compile dlm's own code for this machine's CPU (-march=native)" ON)
-set(DLM_KOKKOS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/kokkos" CACHE PATH
-    "Prefix made by scripts/bootstrap-kokkos.sh (ignored when Kokkos_ROOT is given)")
-set(DLM_REQUIRE_BACKENDS "OpenMP;Serial" CACHE STRING
-    "Kokkos backends that must be enabled (e.g. Cuda for a GPU build)")
 
 include(cmake/DlmDependencies.cmake)
 

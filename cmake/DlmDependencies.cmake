@@ -27,6 +27,22 @@ if(NOT KokkosKernels_FOUND OR NOT TARGET Kokkos::kokkoskernels)
     "-DKokkosKernels_ROOT=/path/to/kokkos-kernels.")
 endif()
 
+# The backends dlm instantiates follow the Kokkos found, not stale -D values:
+# Kokkos' config sets Kokkos_ENABLE_<device> ON for its devices only.
+foreach(backend SERIAL OPENMP CUDA)
+  if(backend IN_LIST Kokkos_DEVICES)
+    set(Kokkos_ENABLE_${backend} ON)
+  else()
+    set(Kokkos_ENABLE_${backend} OFF)
+  endif()
+endforeach()
+if(DLM_CUDA_REQUESTED AND NOT Kokkos_ENABLE_CUDA)
+  dlm_cuda_kokkos_hint(dlm_hint "${DLM_CUDA_PREFIX_DEFAULT}")
+  message(FATAL_ERROR "dlm: -DKokkos_ENABLE_CUDA=ON, but the Kokkos in ${Kokkos_DIR} has no "
+    "CUDA backend (devices: ${Kokkos_DEVICES}); dlm does not build for the CPU instead.\n"
+    ${dlm_hint})
+endif()
+
 foreach(backend IN LISTS DLM_REQUIRE_BACKENDS)
   string(TOUPPER "${backend}" backend_upper)
   if(NOT Kokkos_ENABLE_${backend_upper})
@@ -37,7 +53,7 @@ foreach(backend IN LISTS DLM_REQUIRE_BACKENDS)
       "or configure dlm with -DDLM_REQUIRE_BACKENDS=\"<backends you have>\".")
   endif()
 endforeach()
-message(STATUS "dlm: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}; devices: ${Kokkos_DEVICES}")
+message(STATUS "dlm: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}; devices: ${Kokkos_DEVICES}; arch: ${Kokkos_ARCH}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
