@@ -5,6 +5,9 @@
 //
 //   dlm_bench [--sizes 64,128,256] [--steps 10] [--reps 5] [--space openmp|serial]
 //             [--reps-stream 10] [--media uniform,scaled,indexed,full] [--csv FILE]
+//             [--kernel auto|portable|host|both]
+// --kernel picks the kernel family (engine/kernel_family.hpp); both runs the
+// host rows and the portable kernels where the space has both.
 // Run it once per thread count (OMP_NUM_THREADS=1, 2): perf/run_bench.sh does.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/gather_table.hpp" // generated at build time
@@ -183,14 +186,17 @@ struct Row {
   long sites;
   double mlups, bytes, flops, bw_gbs, gflops;
   double mlups_min, mlups_max; // slowest and fastest repeat
+  std::string family;          // host or portable (engine/kernel_family.hpp)
 };
 
 template <class Scalar, class Space>
-Row bench_one(Representation rep, int n, int steps, int reps, double bw, double peak) {
+Row bench_one(Representation rep, KernelFamily family, int n, int steps, int reps, double bw,
+              double peak) {
   const SiteMedium med = make_medium(rep, n);
   EngineOptions opt;
   opt.dt = 1e-4;
   opt.absorbing = {0, 0, 0, 0, 0, 0};
+  opt.kernel = family;
   Engine<Scalar, Space> eng(med, opt);
   eng.step(); // warm-up
   eng.step();
@@ -207,8 +213,7 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
   const double mlups = double(sites) * steps / median(t) / 1e6;
   const double slowest = *std::max_element(t.begin(), t.end()),
                fastest = *std::min_element(t.begin(), t.end());
-  constexpr bool host =
-      Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+  const bool host = eng.kernel_family() == KernelFamily::Host;
   const Cost c = cost(rep, eng.uses_stencil(), int(sizeof(Scalar)), host);
   Row row{Space::name(),
           sizeof(Scalar) == 4 ? "float" : "double",
@@ -225,7 +230,8 @@ Row bench_one(Representation rep, int n, int steps, int reps, double bw, double 
           bw,
           peak,
           double(sites) * steps / slowest / 1e6,
-          double(sites) * steps / fastest / 1e6};
+          double(sites) * steps / fastest / 1e6,
+          to_string(eng.kernel_family())};
   return row;
 }
 
@@ -240,7 +246,15 @@ std::vector<int> parse_list(const std::string &s) {
 
 template <class Space>
 void run_space(const std::vector<int> &sizes, int steps, int reps, const std::string &media,
-               std::vector<Row> &rows) {
+               const std::string &kernel, std::vector<Row> &rows) {
+  std::vector<KernelFamily> families;
+  if (kernel == "both") {
+    families.push_back(KernelFamily::Portable);
+    if (kHostSpace<Space>)
+      families.push_back(KernelFamily::Host);
+  } else {
+    families.push_back(parse_kernel_family(kernel, "--kernel"));
+  }
   const double bw = stream_triad<Space>(std::size_t(1) << 25, 10);
   const double pf = peak_gflops<float, Space>(5), pd = peak_gflops<double, Space>(5);
   std::printf("# %s, %d threads: STREAM triad %.2f GB/s, peak %.1f GFLOP/s float, %.1f double\n",
@@ -250,18 +264,20 @@ void run_space(const std::vector<int> &sizes, int steps, int reps, const std::st
                                Representation::Indexed, Representation::Full}) {
       if (media.find(to_string(rep)) == std::string::npos)
         continue;
-      rows.push_back(bench_one<float, Space>(rep, n, steps, reps, bw, pf));
-      rows.push_back(bench_one<double, Space>(rep, n, steps, reps, bw, pd));
-      for (int q = 2; q > 0; --q) {
-        const Row &r = rows[rows.size() - q];
-        const double roof = std::min(r.bw_gbs * 1e3 / r.bytes, r.gflops * 1e3 / r.flops);
-        std::printf("%-7s %2d thr %-6s %-8s %-8s %4d^3 %9ld sites %8.2f MLUPS  roof %8.2f (%s)  "
-                    "%5.1f %%\n",
-                    r.space.c_str(), r.threads, r.scalar.c_str(), r.rep.c_str(), r.kernel.c_str(),
-                    r.n, r.sites, r.mlups, roof,
-                    r.bw_gbs * 1e3 / r.bytes < r.gflops * 1e3 / r.flops ? "memory" : "compute",
-                    100 * r.mlups / roof);
-        std::fflush(stdout);
+      for (KernelFamily family : families) {
+        rows.push_back(bench_one<float, Space>(rep, family, n, steps, reps, bw, pf));
+        rows.push_back(bench_one<double, Space>(rep, family, n, steps, reps, bw, pd));
+        for (int q = 2; q > 0; --q) {
+          const Row &r = rows[rows.size() - q];
+          const double roof = std::min(r.bw_gbs * 1e3 / r.bytes, r.gflops * 1e3 / r.flops);
+          std::printf("%-7s %2d thr %-6s %-8s %-8s %-8s %4d^3 %9ld sites %8.2f MLUPS  roof %8.2f "
+                      "(%s)  %5.1f %%\n",
+                      r.space.c_str(), r.threads, r.scalar.c_str(), r.rep.c_str(), r.family.c_str(),
+                      r.kernel.c_str(), r.n, r.sites, r.mlups, roof,
+                      r.bw_gbs * 1e3 / r.bytes < r.gflops * 1e3 / r.flops ? "memory" : "compute",
+                      100 * r.mlups / roof);
+          std::fflush(stdout);
+        }
       }
     }
 }
@@ -273,7 +289,7 @@ int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
   std::vector<int> sizes{64, 128, 256};
   int steps = 10, reps = 5;
-  std::string space = "default", csv, media = "uniform,scaled,indexed,full";
+  std::string space = "default", csv, media = "uniform,scaled,indexed,full", kernel = "auto";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -289,20 +305,31 @@ int main(int argc, char **argv) {
       csv = next();
     else if (a == "--media")
       media = next();
+    else if (a == "--kernel")
+      kernel = next();
+  }
+  if (kernel != "both") {
+    try {
+      parse_kernel_family(kernel, "--kernel");
+    } catch (const std::exception &e) {
+      std::fprintf(stderr, "dlm_bench: %s (or \"both\")\n", e.what());
+      return 2;
+    }
   }
   std::vector<Row> rows;
 #ifdef KOKKOS_ENABLE_SERIAL
   if (space == "serial")
-    run_space<Kokkos::Serial>(sizes, steps, reps, media, rows);
+    run_space<Kokkos::Serial>(sizes, steps, reps, media, kernel, rows);
 #endif
   if (space == "default")
-    run_space<Kokkos::DefaultExecutionSpace>(sizes, steps, reps, media, rows);
+    run_space<Kokkos::DefaultExecutionSpace>(sizes, steps, reps, media, kernel, rows);
   if (!csv.empty()) {
     std::ofstream f(csv, std::ios::app);
     for (const auto &r : rows)
       f << r.space << "," << r.threads << "," << r.scalar << "," << r.rep << "," << r.kernel << ","
         << r.n << "," << r.sites << "," << r.mlups << "," << r.bytes << "," << r.flops << ","
-        << r.bw_gbs << "," << r.gflops << "," << r.mlups_min << "," << r.mlups_max << "\n";
+        << r.bw_gbs << "," << r.gflops << "," << r.mlups_min << "," << r.mlups_max << ","
+        << r.family << "\n";
   }
   return 0;
 }

@@ -8,7 +8,7 @@ perf/build_perf.sh build dlm_bench
 args=("$@")
 [[ ${#args[@]} -eq 0 ]] && args=(--sizes 64,128,256 --steps 5 --reps 5)
 csv=perf/results.csv
-echo "space,threads,scalar,representation,kernel,n,sites,mlups,bytes_per_update,flops_per_update,stream_gbs,peak_gflops,mlups_min,mlups_max" >"$csv"
+echo "space,threads,scalar,representation,kernel,n,sites,mlups,bytes_per_update,flops_per_update,stream_gbs,peak_gflops,mlups_min,mlups_max,family" >"$csv"
 log=perf/bench.log
 : >"$log"
 OMP_PROC_BIND=false OMP_NUM_THREADS=1 build/dlm_bench --space serial --csv "$csv" "${args[@]}" | tee -a "$log"

@@ -2,6 +2,7 @@
 // heterogeneous invariances, absorbing layers, backends.
 #include "execspaces.hpp"
 #include "host_state.hpp"
+#include "spring_reference.hpp"
 
 #include "dlm/engine/blow_up.hpp"
 #include "dlm/engine/engine.hpp"
@@ -17,32 +18,7 @@
 using namespace dlm;
 using dlm::test::for_sites;
 using dlm::test::HostState;
-
-namespace {
-
-// A Full medium with random (not necessarily physical) coefficients per site.
-SiteMedium random_full_medium(double a, const std::array<int, 3> &n, unsigned seed) {
-  const StiffnessInversion inv(a);
-  const Medium base = igel1995(3000, 2000, VoigtOrder::Standard);
-  const Coefficients c0 = inv.solve(base);
-  SiteMedium med;
-  med.rep = Representation::Full;
-  med.spacing = a;
-  med.layout = FccLayout(n[0], n[1], n[2]);
-  const std::size_t np = med.layout.padded_size();
-  med.full.assign(np, c0);
-  med.mass.assign(np, base.rho * 2 * a * a * a);
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> d(0.5, 1.5);
-  for (std::size_t s = 0; s < np; ++s) {
-    for (auto &x : med.full[s])
-      x *= d(gen);
-    med.mass[s] *= d(gen);
-  }
-  return med;
-}
-
-} // namespace
+using dlm::test::random_full_medium;
 
 TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity", "[engine]",
                         dlm::test::ExecSpaces) {
@@ -259,101 +235,6 @@ TEMPLATE_LIST_TEST_CASE("effective C through the engine's force kernel equals th
       INFO(med.label);
       CHECK((C - med.C).norm() < 1e-10 * med.C.norm());
     }
-  }
-}
-
-// The host row kernel (fixed-geometry tiles over rows of at least one vector,
-// a recomputed partial tile at each row's end) against the gather written
-// out from SpringSet in double: every spring placed so that each of its
-// sites in turn is the receiver, angles with their pivot's coefficient,
-// bonds with the mean of their ends'.
-template <class Scalar, class Space> void check_gather_against_springs(Representation rep) {
-  const double a = 5.0;
-  const int nx = 6, ny = 8, nz = 22; // rows of 11 sites: whole tiles and a partial one
-  SiteMedium med = random_full_medium(a, {nx, ny, nz}, 5);
-  std::mt19937 gen(11);
-  std::uniform_real_distribution<double> d(0.5, 2.0);
-  if (rep == Representation::Scaled) {
-    med.rep = rep;
-    med.table = {med.full[0]};
-    med.scale.resize(med.full.size());
-    for (auto &x : med.scale)
-      x = d(gen);
-  } else if (rep == Representation::Indexed) {
-    med.rep = rep;
-    med.table = {med.full[0], med.full[1]};
-    med.table_mass = {med.mass[0], med.mass[1]};
-    med.index.resize(med.full.size());
-    for (std::size_t s = 0; s < med.index.size(); ++s)
-      med.index[s] = std::uint8_t((s * 7919) % 2);
-  } else if (rep == Representation::Uniform) {
-    med.rep = rep;
-    med.table = {med.full[0]};
-    med.table_mass = {med.mass[0]};
-  }
-  const FccLayout &L = med.layout;
-  auto coef = [&](int s, int g) {
-    switch (rep) {
-    case Representation::Uniform:
-      return med.table[0][g];
-    case Representation::Scaled:
-      return med.table[0][g] * med.scale[s];
-    case Representation::Indexed:
-      return med.table[med.index[s]][g];
-    case Representation::Full:
-      break;
-    }
-    return med.full[s][g];
-  };
-  EngineOptions opt;
-  opt.dt = 1e-4;
-  opt.periodic = {true, true, true};
-  opt.force_spring_kernel = true;
-  Engine<Scalar, Space> eng(med, opt);
-  HostState<Scalar, Space> h(eng.state());
-  h.random_at_rest(L, 17, 1e-3);
-  h.push(eng.state());
-  const auto acc = eng.accelerations();
-  // The site at cubic index (i, j, k), periodic.
-  auto site = [&](int i, int j, int k) {
-    i = (i % nx + nx) % nx;
-    j = (j % ny + ny) % ny;
-    k = (k % nz + nz) % nz;
-    return L.index(i, j, FccLayout::m_of(k));
-  };
-  const SpringSet set(a);
-  double worst = 0, fmax = 0;
-  for_sites(L, [&](int i, int j, int k, int t) {
-    Vec3 f = Vec3::Zero();
-    for (const Spring &sp : set.springs())
-      for (int role = 0; role < sp.sites; ++role) {
-        const Offset o = {i - sp.site[role][0], j - sp.site[role][1], k - sp.site[role][2]};
-        int at[3];
-        double delta = 0;
-        for (int l = 0; l < sp.sites; ++l) {
-          at[l] = site(o[0] + sp.site[l][0], o[1] + sp.site[l][1], o[2] + sp.site[l][2]);
-          delta += sp.s[l].dot(Vec3(double(h.ux(at[l])), double(h.uy(at[l])), double(h.uz(at[l]))));
-        }
-        const double c = sp.sites == 3 ? coef(at[0], sp.group)
-                                       : 0.5 * (coef(at[0], sp.group) + coef(at[1], sp.group));
-        f -= c * delta * sp.s[role];
-      }
-    const Vec3 ref = f / med.mass_at(std::size_t(t));
-    const Vec3 got(acc[0][t], acc[1][t], acc[2][t]);
-    worst = std::max(worst, (got - ref).norm());
-    fmax = std::max(fmax, ref.norm());
-  });
-  INFO(to_string(rep) << (sizeof(Scalar) == 4 ? " float" : " double") << ": max error " << worst
-                      << " of max " << fmax);
-  CHECK(worst < (sizeof(Scalar) == 4 ? 2e-5 : 1e-12) * fmax);
-}
-
-TEMPLATE_LIST_TEST_CASE("the host spring gather equals the springs summed one by one", "[engine]",
-                        dlm::test::ExecSpaces) {
-  for (Representation rep : {Representation::Uniform, Representation::Scaled,
-                             Representation::Indexed, Representation::Full}) {
-    check_gather_against_springs<double, TestType>(rep);
-    check_gather_against_springs<float, TestType>(rep);
   }
 }
 

@@ -187,3 +187,34 @@ TEST_CASE("a scene too large for memory is refused before allocating", "[run]") 
                                              Catch::Contains("available"));
   CHECK_FALSE(fs::exists(out / "t.h5"));
 }
+
+TEST_CASE("lattice.kernel = portable runs the scene as the host kernels do", "[run][portable]") {
+  std::vector<std::vector<float>> u;
+  for (const char *kernel : {"host", "portable"}) {
+    const fs::path out = temp_dir(std::string("kernel_") + kernel);
+    std::ostringstream log;
+    const RunResult r = run_scene(
+        parse_scene(base_scene(out, kIso, "[lattice]\nkernel = \"" + std::string(kernel) + "\"\n"),
+                    kernel),
+        log);
+    INFO(log.str());
+    CHECK(log.str().find(std::string(kernel) + " family") != std::string::npos);
+    u.push_back(read_floats(r.output, "/receivers/displacement"));
+  }
+  REQUIRE(u[0].size() == u[1].size());
+  double peak = 0, worst = 0;
+  for (std::size_t q = 0; q < u[0].size(); ++q) {
+    peak = std::max(peak, double(std::abs(u[0][q])));
+    worst = std::max(worst, double(std::abs(u[0][q] - u[1][q])));
+  }
+  INFO("max difference " << worst << " of peak " << peak);
+  REQUIRE(peak > 0);
+  CHECK(worst < 1e-5 * peak);
+  std::ostringstream log;
+  REQUIRE_THROWS_WITH(run_scene(parse_scene(base_scene(temp_dir("kernel_bad"), kIso,
+                                                       "[lattice]\nkernel = \"gpu\"\n"),
+                                            "bad"),
+                                log),
+                      Catch::Contains("lattice.kernel") && Catch::Contains("\"gpu\"") &&
+                          Catch::Contains("\"portable\""));
+}

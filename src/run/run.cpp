@@ -126,6 +126,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   opt.dt = dt;
   opt.periodic = g.periodic;
   opt.free_surface = scene.free_surface;
+  opt.kernel = parse_kernel_family(scene.kernel, "lattice.kernel");
   for (int f = 0; f < 6; ++f)
     opt.absorbing[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
   const double strength =
@@ -135,11 +136,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   Engine<Scalar, Space> eng(sm.sites, opt);
   const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
   const FccLayout &L = eng.layout();
-  log << fmt::format("representation: {} ({} kernel), {:.1f} bytes per particle, {} particles, "
-                     "{} steps of {:.4g} s on {} ({})\n",
+  log << fmt::format("representation: {} ({} kernel, {} family), {:.1f} bytes per particle, {} "
+                     "particles, {} steps of {:.4g} s on {} ({})\n",
                      to_string(sm.sites.rep), eng.uses_stencil() ? "stencil" : "spring-gather",
-                     sm.sites.bytes_per_particle(sizeof(Scalar)), L.sites(), nsteps, dt,
-                     Space::name(), sizeof(Scalar) == 4 ? "float" : "double");
+                     to_string(eng.kernel_family()), sm.sites.bytes_per_particle(sizeof(Scalar)),
+                     L.sites(), nsteps, dt, Space::name(),
+                     sizeof(Scalar) == 4 ? "float" : "double");
 
   // Sources.
   double source_end = 0;

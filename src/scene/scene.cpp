@@ -1211,10 +1211,11 @@ Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &b
     check_coverage(s, geo);
   if (const auto *lt = root.table("lattice")) {
     const Tab t(*lt, "lattice");
-    t.allow({"representation", "precision"});
+    t.allow({"representation", "precision", "kernel"});
     s.representation =
         t.choice("representation", {"auto", "uniform", "scaled", "indexed", "full"}, "auto");
     s.precision = t.choice("precision", {"float", "double"}, "float");
+    s.kernel = t.choice("kernel", {"auto", "portable", "host"}, "auto");
   }
   read_sources(root, s, geo, base_dir);
   read_receivers(root, s, geo);

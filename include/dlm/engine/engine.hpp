@@ -28,6 +28,7 @@ struct EngineOptions {
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
   double absorbing_eta_max = 0.0;                 // 1/s at the outer edge
   bool force_spring_kernel = false;               // use the spring gather even if uniform
+  KernelFamily kernel = KernelFamily::Auto;       // lattice.kernel (engine/kernel_family.hpp)
 };
 
 template <class Scalar, class Space> class Engine {
@@ -41,6 +42,8 @@ public:
   State<Scalar, Space> &state() { return state_; }
   const State<Scalar, Space> &state() const { return state_; }
   bool uses_stencil() const { return use_stencil_; }
+  // The family the kernels run: host or portable (auto resolved).
+  KernelFamily kernel_family() const { return opt_.kernel; }
   // Sets the step counter (restart from a checkpoint: time() = n dt).
   void set_step(long n) { step_ = n; }
   double time() const { return step_ * opt_.dt; }

@@ -23,6 +23,7 @@ Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
   if (opt.dt <= 0)
     throw std::invalid_argument("Engine: dt must be positive");
   dt2_ = Scalar(opt.dt * opt.dt);
+  opt_.kernel = resolve_kernel_family<Space>(opt.kernel);
   use_stencil_ =
       med.rep == Representation::Uniform && !opt.free_surface && !opt.force_spring_kernel;
   build_medium(med);
@@ -233,14 +234,14 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass
   if (use_stencil_) {
     StencilKernel<Scalar, Mem> k = stencil_;
     bind(k);
-    StencilLaunch<Scalar, Space>::run(pass, k);
+    StencilLaunch<Scalar, Space>::run(pass, opt_.kernel, k);
     return;
   }
   SpringStep<Scalar, Mem> k = springs_;
   bind(k);
   with_coef([&](const auto &coef) {
     using Coef = std::decay_t<decltype(coef)>;
-    SpringLaunch<Scalar, Space, Coef>::run(pass, k, coef, scaled_blocks_);
+    SpringLaunch<Scalar, Space, Coef>::run(pass, opt_.kernel, k, coef, scaled_blocks_);
   });
 }
 
@@ -416,7 +417,7 @@ void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
       scaled_.c[g] = Scalar(med.table[0][g]);
     scaled_.scale = detail::to_device<Field>("scale", med.scale);
     scaled_.inv_mass_ = detail::to_device<Field>("inv_mass", inv_mass);
-    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+    if constexpr (kHostSpace<Space>) {
       // The row kernel's owner blocks, each value over a vector's lanes.
       const auto b = build_owner_blocks<Scalar>(set, med.table[0]);
       constexpr int lanes = HostVector<Scalar>::lanes;

@@ -1,21 +1,42 @@
 // Kernel launches, declared here, defined in engine/launch.tpp and
-// instantiated with the engine of each (Scalar, Space). Host spaces take the
-// row kernels (engine/spring_rows.hpp, whose unrolled tiles have their own
-// units, and engine/stencil_rows.hpp), devices one thread per site
-// (engine/spring_gather.hpp, engine/stencil.hpp). Kernels are templated on
-// the memory space, launches on the execution space.
+// instantiated with the engine of each (Scalar, Space). The one dispatch
+// point between the kernel families (engine/kernel_family.hpp): the host row
+// kernels (engine/spring_rows.hpp, whose unrolled tiles have their own units,
+// and engine/stencil_rows.hpp) and the portable one-thread-per-site kernels
+// (engine/spring_gather.hpp, engine/stencil.hpp), which every space can run.
+// Kernels are templated on the memory space, launches on the execution space.
 #pragma once
 
 #include "dlm/engine/backends.hpp"
 #include "dlm/engine/coefficients.hpp"
+#include "dlm/engine/kernel_family.hpp"
 #include "dlm/engine/spring_gather.hpp"
 #include "dlm/engine/stencil.hpp"
 
 #include <Kokkos_Core.hpp>
 
+#include <stdexcept>
+#include <string>
+
 namespace dlm {
 
 enum class Pass { Step, Accel };
+
+template <class Space>
+inline constexpr bool kHostSpace =
+    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
+
+// The family a request runs on Space: auto is host on host spaces, portable
+// elsewhere. Throws std::invalid_argument for host on a device.
+template <class Space> KernelFamily resolve_kernel_family(KernelFamily f) {
+  if (f == KernelFamily::Auto)
+    return kHostSpace<Space> ? KernelFamily::Host : KernelFamily::Portable;
+  if (f == KernelFamily::Host && !kHostSpace<Space>)
+    throw std::invalid_argument(std::string("lattice.kernel: \"host\" on ") + Space::name() +
+                                "; allowed there: \"auto\" or \"portable\" (the host row "
+                                "kernels run on host execution spaces only: Serial, OpenMP)");
+  return f;
+}
 
 // The interior sites (i, j, m), one thread each (m = 0 and nz/2 + 1 are halo
 // slots); Tag, if given, picks the functor's pass.
@@ -30,14 +51,15 @@ template <class Scalar, class Space, class Coef> struct SpringLaunch {
   // ScaledCoef: the host row kernel's owner blocks (engine/owner_blocks.hpp);
   // empty otherwise.
   using Blocks = Kokkos::View<const Scalar *, Mem>;
-  static void run(Pass pass, const SpringStep<Scalar, Mem> &k, const Coef &coef,
-                  const Blocks &blocks);
+  static void run(Pass pass, KernelFamily family, const SpringStep<Scalar, Mem> &k,
+                  const Coef &coef, const Blocks &blocks);
   // Energy of the springs summed through the gather's own entries.
   static double energy(const SpringStep<Scalar, Mem> &k, const Coef &coef);
 };
 
 template <class Scalar, class Space> struct StencilLaunch {
-  static void run(Pass pass, const StencilKernel<Scalar, typename Space::memory_space> &k);
+  static void run(Pass pass, KernelFamily family,
+                  const StencilKernel<Scalar, typename Space::memory_space> &k);
 };
 
 #define DLM_EXTERN_LAUNCH(T, S)                                                                    \

@@ -11,30 +11,30 @@
 
 namespace dlm {
 
-template <class Space>
-inline constexpr bool kHostSpace =
-    Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Space::memory_space>::accessible;
-
 template <class Scalar, class Space, class Coef>
-void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, const SpringStep<Scalar, Mem> &k,
-                                            const Coef &coef, const Blocks &blocks) {
+void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, KernelFamily family,
+                                            const SpringStep<Scalar, Mem> &k, const Coef &coef,
+                                            const Blocks &blocks) {
   const FccLayout &L = k.L;
   if constexpr (kHostSpace<Space>) {
-    const SpringRowKernel<Scalar, Mem, Coef> rows{k, coef, blocks};
-    if (pass == Pass::Step)
-      Kokkos::parallel_for("dlm::spring_rows",
-                           Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
-    else
-      Kokkos::parallel_for("dlm::spring_rows",
-                           Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
-  } else {
-    (void)blocks;
-    const SpringKernel<Scalar, Mem, Coef> sites{k, coef};
-    if (pass == Pass::Step)
-      Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, StepTag>(L), sites);
-    else
-      Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, AccelTag>(L), sites);
+    if (family == KernelFamily::Host) {
+      const SpringRowKernel<Scalar, Mem, Coef> rows{k, coef, blocks};
+      if (pass == Pass::Step)
+        Kokkos::parallel_for("dlm::spring_rows",
+                             Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
+      else
+        Kokkos::parallel_for("dlm::spring_rows",
+                             Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
+      return;
+    }
   }
+  (void)family;
+  (void)blocks;
+  const SpringKernel<Scalar, Mem, Coef> sites{k, coef};
+  if (pass == Pass::Step)
+    Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, StepTag>(L), sites);
+  else
+    Kokkos::parallel_for("dlm::spring_sites", site_policy<Space, AccelTag>(L), sites);
 }
 
 template <class Scalar, class Space, class Coef>
@@ -48,22 +48,25 @@ double SpringLaunch<Scalar, Space, Coef>::energy(const SpringStep<Scalar, Mem> &
 
 template <class Scalar, class Space>
 void StencilLaunch<Scalar, Space>::run(
-    Pass pass, const StencilKernel<Scalar, typename Space::memory_space> &k) {
+    Pass pass, KernelFamily family, const StencilKernel<Scalar, typename Space::memory_space> &k) {
   const FccLayout &L = k.L;
   if constexpr (kHostSpace<Space>) {
-    const StencilRowKernel<Scalar, typename Space::memory_space> rows{k};
-    if (pass == Pass::Step)
-      Kokkos::parallel_for("dlm::stencil_rows",
-                           Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
-    else
-      Kokkos::parallel_for("dlm::stencil_rows",
-                           Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
-  } else {
-    if (pass == Pass::Step)
-      Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, StepTag>(L), k);
-    else
-      Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, AccelTag>(L), k);
+    if (family == KernelFamily::Host) {
+      const StencilRowKernel<Scalar, typename Space::memory_space> rows{k};
+      if (pass == Pass::Step)
+        Kokkos::parallel_for("dlm::stencil_rows",
+                             Kokkos::RangePolicy<Space, RowStepTag>(0, L.nx * L.ny), rows);
+      else
+        Kokkos::parallel_for("dlm::stencil_rows",
+                             Kokkos::RangePolicy<Space, RowAccelTag>(0, L.nx * L.ny), rows);
+      return;
+    }
   }
+  (void)family;
+  if (pass == Pass::Step)
+    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, StepTag>(L), k);
+  else
+    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, AccelTag>(L), k);
 }
 
 } // namespace dlm

@@ -104,6 +104,7 @@ struct Scene {
   std::optional<ModelSpec> model;
   std::string representation = "auto"; // auto|uniform|scaled|indexed|full
   std::string precision = "float";     // float|double
+  std::string kernel = "auto";         // auto|portable|host (engine/kernel_family.hpp)
   std::vector<SourceSpec> sources;
   AbsorbingSpec absorbing;
   bool free_surface = false; // truncated lattice on the top face (z min)
