@@ -137,10 +137,20 @@ set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
   tests/test_continuum.cpp)
 set(DLM_NVCC_WRAPPER OFF)
+# Without the OpenMP backend (e.g. a CUDA + Serial Kokkos) the host row
+# kernels' `#pragma omp simd` still vectorise: GCC's -fopenmp-simd honours
+# them without the OpenMP runtime (and -Wunknown-pragmas stays quiet).
+if(NOT Kokkos_ENABLE_OPENMP)
+  target_compile_options(dlm_host PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-fopenmp-simd>)
+endif()
 if(Kokkos_ENABLE_CUDA)
   target_compile_definitions(dlm_host PUBLIC EIGEN_NO_CUDA)
   if(CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
     set(DLM_NVCC_WRAPPER ON)
+    # nvcc's front end does not know GCC's `#pragma GCC unroll` in the host row
+    # kernels (warning 1675-D); it is meant for, and passed on to, g++.
+    target_compile_options(dlm_host PUBLIC
+      "$<$<COMPILE_LANGUAGE:CXX>:SHELL:-Xcudafe --diag_suppress=1675>")
     set_source_files_properties(${DLM_HOST_ONLY_SOURCES} PROPERTIES COMPILE_OPTIONS --host-only)
     set(CMAKE_CXX_COMPILER_LAUNCHER ${PROJECT_SOURCE_DIR}/cmake/nvcc-host-only.sh)
     set_target_properties(dlm_host dlm_verify dlm_engine dlm_run PROPERTIES
