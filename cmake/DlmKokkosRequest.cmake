@@ -48,7 +48,7 @@ function(dlm_cuda_kokkos_hint out prefix)
     set(prefix_arg " -DDLM_KOKKOS_PREFIX=${prefix}")
   endif()
   set(${out}
-    "Build a CUDA Kokkos 4.6 for ${arch} (about 10 min on 2 cores), then configure again:\n"
+    "Build a CUDA Kokkos 4.6 for ${arch} (about 8 min on 2 cores), then configure again:\n"
     "  DLM_KOKKOS_CUDA=ON DLM_KOKKOS_ARCH=${arch} DLM_KOKKOS_OPENMP=OFF \\\n"
     "    DLM_KOKKOS_SOURCE=${k} \\\n"
     "    DLM_KOKKOS_KERNELS_SOURCE=${kk} \\\n"
