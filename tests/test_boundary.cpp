@@ -7,6 +7,7 @@
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/scene/absorbing.hpp"
+#include "dlm/verify/group_velocity.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -341,25 +342,121 @@ TEMPLATE_LIST_TEST_CASE("free surface keeps the energy bounded", "[boundary]",
                         dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   const double a = 5.0;
-  for (const Medium &med : {isotropic(3000, 1700, 2400), igel1995(3000, 2000, VoigtOrder::Paper)}) {
-    const StiffnessInversion inv(a);
-    EngineOptions opt;
-    opt.dt = 0.9 * certify(med, inv, inv.solve(med)).dt_max;
-    opt.free_surface = true;
-    Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
-    REQUIRE_FALSE(eng.uses_stencil()); // the truncated lattice needs the spring gather
-    HostState<double, TEST_EXECSPACE> h(eng.state());
-    h.random_at_rest(eng.layout(), 5, 1e-3);
-    h.push(eng.state());
-    const double e0 = eng.energy().total();
-    REQUIRE(e0 > 0);
-    double worst = 0;
-    for (int s = 1; s <= 2000; ++s) {
-      eng.step();
-      if (s % 100 == 0)
-        worst = std::max(worst, std::abs(eng.energy().total() - e0) / e0);
+  for (const Medium &med : {isotropic(3000, 1700, 2400), igel1995(3000, 2000, VoigtOrder::Paper)})
+    for (bool springs : {false, true}) {
+      const StiffnessInversion inv(a);
+      EngineOptions opt;
+      opt.dt = 0.9 * certify(med, inv, inv.solve(med)).dt_max;
+      opt.free_surface = true;
+      opt.force_spring_kernel = springs;
+      Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
+      // The stencil below the surface row (which takes the spring gather), or
+      // the spring gather everywhere.
+      REQUIRE(eng.uses_stencil() == !springs);
+      HostState<double, TEST_EXECSPACE> h(eng.state());
+      h.random_at_rest(eng.layout(), 5, 1e-3);
+      h.push(eng.state());
+      const double e0 = eng.energy().total();
+      REQUIRE(e0 > 0);
+      double worst = 0;
+      for (int s = 1; s <= 2000; ++s) {
+        eng.step();
+        if (s % 100 == 0)
+          worst = std::max(worst, std::abs(eng.energy().total() - e0) / e0);
+      }
+      INFO(med.label << (springs ? " springs" : " stencil") << ": relative energy drift " << worst);
+      CHECK(worst < 1e-9);
     }
-    INFO(med.label << ": relative energy drift " << worst);
-    CHECK(worst < 1e-9);
+}
+
+namespace {
+
+// Rayleigh speed of an isotropic half-space: the root in (0, vs) of
+// (2 - c^2/vs^2)^2 = 4 sqrt(1 - c^2/vp^2) sqrt(1 - c^2/vs^2), by bisection.
+double rayleigh_speed(double vp, double vs) {
+  auto f = [&](double c) {
+    const double s = c * c / (vs * vs), p = c * c / (vp * vp);
+    return (2 - s) * (2 - s) - 4 * std::sqrt(1 - p) * std::sqrt(1 - s);
+  };
+  double lo = 0.5 * vs, hi = 0.999999 * vs; // f(lo) < 0 < f(hi)
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0 ? lo : hi) = mid;
   }
+  return 0.5 * (lo + hi);
+}
+
+} // namespace
+
+// A vertical line force on the free surface (periodic y: a 2-D Lamb problem)
+// sends a Rayleigh pulse along the surface; its speed between two surface
+// receivers 300 m apart, from the peak of their cross-correlation, must be
+// the Rayleigh speed, off by no more than the lattice's own S-wave dispersion
+// at the pulse's wavelength (LatticeDispersion) plus 0.5 %.
+// Hidden ([.]): today it fails, -2.0 % (1560 m/s against 1592 m/s) where
+// 0.6 % is allowed. The truncated lattice keeps the full mass on its top
+// sites: with the k = 0 sites' mass halved the pulse runs +1.4 % fast, so the
+// surface's mass and stiffness do not sit at one depth, a first-order error.
+// Issue 14 (free surface, checked as physics) owns the fix.
+TEST_CASE("the free surface carries Rayleigh waves at the Rayleigh speed",
+          "[.][boundary][surface]") {
+  using Space = Kokkos::DefaultExecutionSpace;
+  const double a = 5.0, vp = 3000, vs = 1732, f0 = 15;
+  const Medium med = isotropic(vp, vs, 2400);
+  const int nx = 200, ny = 4, nz = 60, T = kDefaultAbsorbingThickness / 2;
+  const StiffnessInversion inv(a);
+  EngineOptions opt;
+  opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
+  opt.periodic = {false, true, false};
+  opt.free_surface = true;
+  opt.absorbing = {T, T, 0, 0, 0, T};
+  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, vp, a);
+  Engine<float, Space> eng(uniform_site_medium(med, a, {nx, ny, nz}), opt);
+  const std::array<int, 3> points{nx, ny, nz};
+  std::vector<SiteForce> line;
+  for (int j = 0; j < ny; ++j)
+    for (const auto &w : spread_weights({150.0, j * a, 0.0}, a, points))
+      line.push_back({w.site, {0.0, 0.0, w.w}});
+  eng.add_source(line);
+  const double x1 = 450, x2 = 750, cR = rayleigh_speed(vp, vs), t0 = 1.2 / f0;
+  const int steps = int(std::ceil(((x2 - 150) / cR + t0 + 1.5 / f0) / opt.dt));
+  eng.set_receivers({spread_weights({x1, 0.5 * a, 0.0}, a, points),
+                     spread_weights({x2, 0.5 * a, 0.0}, a, points)},
+                    steps);
+  for (int n = 0; n < steps; ++n) {
+    eng.record(n);
+    eng.step({1e9 * ricker(n * opt.dt, f0, t0)});
+  }
+  const auto u = eng.recorded();
+  // uz inside a window of +-1.5/f0 about each receiver's expected arrival:
+  // the Rayleigh pulse, clear of the P and S arrivals ahead of it.
+  auto window = [&](int r, double x) {
+    std::vector<double> w(steps, 0.0);
+    const double tc = (x - 150) / cR + t0;
+    for (int n = 0; n < steps; ++n)
+      if (std::abs(n * opt.dt - tc) < 1.5 / f0)
+        w[n] = u(3 * r + 2, n);
+    return w;
+  };
+  const auto w1 = window(0, x1), w2 = window(1, x2);
+  auto xcorr = [&](int lag) {
+    double s = 0;
+    for (int n = 0; n + lag < steps; ++n)
+      s += w1[n] * w2[n + lag];
+    return s;
+  };
+  int best = 1;
+  for (int lag = 1; lag < steps - 1; ++lag)
+    if (xcorr(lag) > xcorr(best))
+      best = lag;
+  const double cm = xcorr(best - 1), c0 = xcorr(best), cp = xcorr(best + 1);
+  const double lag = best + 0.5 * (cm - cp) / (cm - 2 * c0 + cp); // parabolic peak
+  const double c = (x2 - x1) / (lag * opt.dt);
+  // The lattice's S waves at the pulse's wavenumber 2 pi f0 / cR: their
+  // phase speed error, which the surface wave inherits to first order.
+  const LatticeDispersion disp(med, a, opt.dt);
+  const double eS = disp.phase_velocity(Vec3(1, 0, 0), 0, 2 * M_PI * f0 * vs / cR) / vs - 1;
+  INFO("Rayleigh speed " << cR << " m/s, measured " << c << " m/s (" << 100 * (c / cR - 1)
+                         << " %), lattice S dispersion " << 100 * eS << " %");
+  CHECK(std::abs(c / cR - 1) < std::abs(eS) + 0.005);
 }

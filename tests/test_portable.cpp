@@ -117,7 +117,7 @@ void check_family(Representation rep, bool springs, const Boundaries &b, KernelF
   opt.absorbing_eta_max = 0.6 / opt.dt; // g up to 0.3 in the layers
   Engine<Scalar, Space> eng(med, opt);
   REQUIRE(eng.kernel_family() == family);
-  REQUIRE(eng.uses_stencil() == (rep == Representation::Uniform && !springs && !b.free_surface));
+  REQUIRE(eng.uses_stencil() == (rep == Representation::Uniform && !springs));
   const std::string what = std::string(to_string(rep)) + (springs ? " (springs)" : "") + ", " +
                            b.name + ", " + to_string(family) + ", " +
                            (sizeof(Scalar) == 4 ? "float" : "double") + " on " + Space::name();

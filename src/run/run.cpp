@@ -138,7 +138,10 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   const FccLayout &L = eng.layout();
   log << fmt::format("representation: {} ({} kernel, {} family), {:.1f} bytes per particle, {} "
                      "particles, {} steps of {:.4g} s on {} ({})\n",
-                     to_string(sm.sites.rep), eng.uses_stencil() ? "stencil" : "spring-gather",
+                     to_string(sm.sites.rep),
+                     !eng.uses_stencil() ? "spring-gather"
+                     : opt.free_surface  ? "stencil, spring-gather on the surface row"
+                                         : "stencil",
                      to_string(eng.kernel_family()), sm.sites.bytes_per_particle(sizeof(Scalar)),
                      L.sites(), nsteps, dt, Space::name(),
                      sizeof(Scalar) == 4 ? "float" : "double");

@@ -41,6 +41,8 @@ public:
   const FccLayout &layout() const { return L_; }
   State<Scalar, Space> &state() { return state_; }
   const State<Scalar, Space> &state() const { return state_; }
+  // A uniform medium runs the stencil; below a free surface only the top row
+  // slots, whose springs the surface cuts, take the spring gather.
   bool uses_stencil() const { return use_stencil_; }
   // The family the kernels run: host or portable (auto resolved).
   KernelFamily kernel_family() const { return opt_.kernel; }

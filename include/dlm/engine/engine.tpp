@@ -24,8 +24,7 @@ Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
     throw std::invalid_argument("Engine: dt must be positive");
   dt2_ = Scalar(opt.dt * opt.dt);
   opt_.kernel = resolve_kernel_family<Space>(opt.kernel);
-  use_stencil_ =
-      med.rep == Representation::Uniform && !opt.free_surface && !opt.force_spring_kernel;
+  use_stencil_ = med.rep == Representation::Uniform && !opt.force_spring_kernel;
   build_medium(med);
   build_boundaries();
 }
@@ -231,14 +230,16 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass
     k.py = oy;
     k.pz = oz;
   };
-  if (use_stencil_) {
-    StencilKernel<Scalar, Mem> k = stencil_;
-    bind(k);
-    StencilLaunch<Scalar, Space>::run(pass, opt_.kernel, k);
-    return;
-  }
   SpringStep<Scalar, Mem> k = springs_;
   bind(k);
+  if (use_stencil_) {
+    StencilKernel<Scalar, Mem> st = stencil_;
+    bind(st);
+    StencilLaunch<Scalar, Space>::run(pass, opt_.kernel, st);
+    if (st.m_first > 1) // the sites a free surface cuts springs of
+      SpringLaunch<Scalar, Space, UniformCoef<Scalar, Mem>>::surface(pass, k, uniform_, st.m_first);
+    return;
+  }
   with_coef([&](const auto &coef) {
     using Coef = std::decay_t<decltype(coef)>;
     SpringLaunch<Scalar, Space, Coef>::run(pass, opt_.kernel, k, coef, scaled_blocks_);
@@ -386,6 +387,17 @@ void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
     const double m = med.table_mass[0];
     stencil_.L = L_;
     stencil_.dt2 = dt2_;
+    if (opt_.free_surface) {
+      // A free surface cuts only the springs of sites within the set's reach
+      // in k of the top (k < reach: row slots m < 1 + ceil(reach / 2)); the
+      // stencil, which holds every spring, is exact below them.
+      int reach = 0;
+      for (const Spring &sp : set.springs())
+        for (int l = 0; l < sp.sites; ++l)
+          for (int r = 0; r < sp.sites; ++r)
+            reach = std::max(reach, std::abs(sp.site[l][2] - sp.site[r][2]));
+      stencil_.m_first = std::min(1 + (reach + 1) / 2, L_.nz / 2 + 1);
+    }
     const auto offs = stencil_compact_offsets(L_);
     for (int q = 0; q < kStencilCount; ++q) {
       for (int r = 0; r < 3; ++r)

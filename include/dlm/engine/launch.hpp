@@ -39,11 +39,13 @@ template <class Space> KernelFamily resolve_kernel_family(KernelFamily f) {
 }
 
 // The interior sites (i, j, m), one thread each (m = 0 and nz/2 + 1 are halo
-// slots); Tag, if given, picks the functor's pass.
+// slots), or those of the row slots [m_begin, m_end); Tag, if given, picks
+// the functor's pass.
 template <class Space, class... Tag>
-Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...> site_policy(const FccLayout &L) {
-  return Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...>({0, 0, 1},
-                                                               {L.nx, L.ny, L.nz / 2 + 1});
+Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...> site_policy(const FccLayout &L,
+                                                                  int m_begin = 1, int m_end = -1) {
+  return Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>, Tag...>(
+      {0, 0, m_begin}, {L.nx, L.ny, m_end < 0 ? L.nz / 2 + 1 : m_end});
 }
 
 template <class Scalar, class Space, class Coef> struct SpringLaunch {
@@ -53,6 +55,9 @@ template <class Scalar, class Space, class Coef> struct SpringLaunch {
   using Blocks = Kokkos::View<const Scalar *, Mem>;
   static void run(Pass pass, KernelFamily family, const SpringStep<Scalar, Mem> &k,
                   const Coef &coef, const Blocks &blocks);
+  // The row slots [1, m_end) alone, portable kernel on every space: the sites
+  // a free surface cuts springs of, when the stencil takes the rest.
+  static void surface(Pass pass, const SpringStep<Scalar, Mem> &k, const Coef &coef, int m_end);
   // Energy of the springs summed through the gather's own entries.
   static double energy(const SpringStep<Scalar, Mem> &k, const Coef &coef);
 };

@@ -38,6 +38,16 @@ void SpringLaunch<Scalar, Space, Coef>::run(Pass pass, KernelFamily family,
 }
 
 template <class Scalar, class Space, class Coef>
+void SpringLaunch<Scalar, Space, Coef>::surface(Pass pass, const SpringStep<Scalar, Mem> &k,
+                                                const Coef &coef, int m_end) {
+  const SpringKernel<Scalar, Mem, Coef> sites{k, coef};
+  if (pass == Pass::Step)
+    Kokkos::parallel_for("dlm::spring_surface", site_policy<Space, StepTag>(k.L, 1, m_end), sites);
+  else
+    Kokkos::parallel_for("dlm::spring_surface", site_policy<Space, AccelTag>(k.L, 1, m_end), sites);
+}
+
+template <class Scalar, class Space, class Coef>
 double SpringLaunch<Scalar, Space, Coef>::energy(const SpringStep<Scalar, Mem> &k,
                                                  const Coef &coef) {
   double e = 0;
@@ -64,9 +74,9 @@ void StencilLaunch<Scalar, Space>::run(
   }
   (void)family;
   if (pass == Pass::Step)
-    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, StepTag>(L), k);
+    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, StepTag>(L, k.m_first), k);
   else
-    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, AccelTag>(L), k);
+    Kokkos::parallel_for("dlm::stencil_sites", site_policy<Space, AccelTag>(L, k.m_first), k);
 }
 
 } // namespace dlm

@@ -20,6 +20,10 @@ template <class Scalar, class Mem> struct StencilKernel {
   Scalar dt2;
   Scalar K[kStencilCount][9];
   int off[2][kStencilCount];
+  // First row slot m the stencil updates: 1, or below a free surface the
+  // first whose springs the surface cuts none of (the slots above take the
+  // spring gather: Engine::run_kernel).
+  int m_first = 1;
 
   KOKKOS_INLINE_FUNCTION void accel(int t, int p, Scalar &ax, Scalar &ay, Scalar &az) const {
     const Scalar x0 = ux(t), y0 = uy(t), z0 = uz(t);

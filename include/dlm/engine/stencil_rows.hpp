@@ -19,7 +19,7 @@ template <class Scalar, class Mem> struct StencilRowKernel {
   template <bool Step, bool Damped> void row(int r) const {
     const FccLayout &L = k.L;
     const int i = r / L.ny, j = r % L.ny, p = FccLayout::parity(i, j);
-    const int M = L.nz / 2, base = L.index(i, j, 1);
+    const int M = L.nz / 2 + 1 - k.m_first, base = L.index(i, j, k.m_first);
     const Scalar *__restrict ux = k.ux.data() + base, *__restrict uy = k.uy.data() + base,
                              *__restrict uz = k.uz.data() + base;
     const Scalar *__restrict damp = Damped ? k.damping.g.data() + base : nullptr;
