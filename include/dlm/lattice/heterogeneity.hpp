@@ -8,6 +8,8 @@
 
 #include "dlm/host_device.hpp"
 
+#include <type_traits>
+
 namespace dlm {
 
 // The part of a bond's coefficient each of its two ends contributes.
@@ -15,8 +17,16 @@ inline constexpr double kBondEndShare = 0.5;
 
 // A bond's coefficient from its ends' coefficients (scalars or host vectors
 // of Scalar lanes). Scaling by 1/2 is exact, so every association of it with
-// a scale factor rounds alike.
-template <class Scalar, class T> DLM_HOST_DEVICE T bond_coefficient(const T &a, const T &b) {
+// a scale factor rounds alike. The host vectors (engine/host_vector.hpp) get
+// a host-only twin of the same expression: nvcc compiles a __host__ __device__
+// template for the device too, and GCC vector types have no device code.
+template <class Scalar, class T>
+DLM_HOST_DEVICE std::enable_if_t<std::is_arithmetic_v<T>, T> bond_coefficient(const T &a,
+                                                                              const T &b) {
+  return Scalar(kBondEndShare) * (a + b);
+}
+template <class Scalar, class T>
+inline std::enable_if_t<!std::is_arithmetic_v<T>, T> bond_coefficient(const T &a, const T &b) {
   return Scalar(kBondEndShare) * (a + b);
 }
 
