@@ -3,7 +3,7 @@
 # Debian libraries but the pack's) in at most ~8 minutes, and writes into $OUT:
 #   device.txt, info.txt     nvidia-smi -L (when there is one), dlm info
 #   copy_bw.txt              the device's copy bandwidth (dlm_copy_bw)
-#   tests.log, tests.xml     dlm_tests (Cuda and Serial backends), JUnit XML
+#   tests.log                dlm_tests (Cuda and Serial backends), with durations
 #   cli.log                  the command-line checks ctest runs (kill -9, signal)
 #   bench_*.log, bench.csv   dlm_bench, uniform and scaled media, 128^3 and 256^3
 #   paper.log, paper/        the paper example at its full size (320^3)
@@ -101,11 +101,7 @@ export OMP_NUM_THREADS=$cores
 
 step info 20 info.txt "$BIN/dlm" info
 step copy_bw 40 copy_bw.txt "$BIN/dlm_copy_bw" 1024 20
-step tests 200 tests.log "$BIN/dlm_tests" --durations yes -r junit -o "$OUT/tests.xml"
-if [[ $DRY_RUN != 1 ]]; then
-  # The JUnit report's summary, readable in the log too.
-  grep -o '<testsuite [^>]*>' "$OUT/tests.xml" >>"$OUT/tests.log" 2>/dev/null
-fi
+step tests 200 tests.log "$BIN/dlm_tests" --durations yes
 step cli_kill9 30 cli.log bash "$PACK/src/tests/kill_run.sh" "$BIN/dlm" "$PACK/src/inputs/homogeneous_iso.toml"
 step cli_signal 30 cli.log bash "$PACK/src/tests/signal_restart.sh" "$BIN/dlm" "$PACK/src/inputs/homogeneous_iso.toml"
 
@@ -177,7 +173,7 @@ copy=${copy:-0}
   echo
   echo "Device: $(grep -m1 '^GPU' "$OUT/device.txt" || echo unknown); pack: $(grep '^git=' "$PACK/MANIFEST")."
   echo "Copy bandwidth (dlm_copy_bw, float, 1 GiB arrays, fastest of 20): ${copy} GB/s."
-  echo "Tests: $(grep -o '<testsuite [^>]*>' "$OUT/tests.xml" 2>/dev/null | grep -o 'tests="[0-9]*" [^>]*failures="[0-9]*"' || echo 'see tests.log')."
+  echo "Tests (dlm_tests, Cuda and Serial): $(grep -E '^(All tests passed|test cases:)' "$OUT/tests.log" | tail -n1 || echo 'see tests.log')."
   echo
   echo "| case | scalar | medium | kernel | n^3 | MLUPS | bytes/update | GB/s | % of copy BW | wall s |"
   echo "|---|---|---|---|---|---|---|---|---|---|"
