@@ -76,7 +76,7 @@ KK_VERSION=$(top_cmakelists "$KK_SRC" | cmake_version KokkosKernels)
 # or cuSPARSE at run time.
 options="source=kokkos;kokkos=${K_VERSION};kernels=${KK_VERSION};kokkos_src=${K_ID};kernels_src=${KK_ID}"
 options+=";serial=ON;openmp=${OPENMP};cuda=${CUDA}"
-[[ $CUDA == ON ]] && options+=";arch=${ARCH};cudapatches=k4-1"
+[[ $CUDA == ON ]] && options+=";arch=${ARCH};cudapatches=k4-2"
 options+=";eti=none;components=blas,sparse;tpls=none;cxx=$(${CXX:-c++} -dumpfullversion 2>/dev/null || echo unknown)"
 
 if stamp_is "$options"; then

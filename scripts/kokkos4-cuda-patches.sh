@@ -36,3 +36,17 @@ if t.count(old_advise) != 1 or t.count(old_prefetch) != 1:
     sys.exit("bootstrap-kokkos: Kokkos_Cuda_Instance.hpp layout changed")
 open(p, "w").write(t.replace(old_advise, new_advise).replace(old_prefetch, new_prefetch))
 PY
+
+# 3. Kokkos_Cuda_Instance.hpp: CUDA 13 gave cudaGraphAddDependencies an edge-data
+#    argument (nullptr: plain dependencies, as before).
+python3 - "$WORK/src/kokkos/core/src/Cuda/Kokkos_Cuda_Instance.hpp" <<'PY'
+import sys
+p = sys.argv[1]; t = open(p).read()
+old = "    return cudaGraphAddDependencies(graph, from, to, numDependencies);\n"
+new = ("#if CUDART_VERSION >= 13000\n"
+       "    return cudaGraphAddDependencies(graph, from, to, nullptr, numDependencies);\n"
+       "#else\n" + old + "#endif\n")
+if t.count(old) != 1:
+    sys.exit("bootstrap-kokkos: Kokkos_Cuda_Instance.hpp layout changed (graph)")
+open(p, "w").write(t.replace(old, new))
+PY
