@@ -103,7 +103,8 @@ if(Kokkos_ENABLE_SERIAL OR Kokkos_ENABLE_OPENMP)
     endforeach()
   endforeach()
 endif()
-add_library(dlm_engine STATIC src/engine/owner_blocks.cpp ${DLM_INSTANTIATIONS})
+add_library(dlm_engine STATIC src/engine/owner_blocks.cpp src/engine/perfectly_matched.cpp
+  ${DLM_INSTANTIATIONS})
 target_include_directories(dlm_engine PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_engine PUBLIC dlm_host Kokkos::kokkos Kokkos::kokkoskernels)
 target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
@@ -132,7 +133,8 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/gather_table_gen.cpp src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/verify/reference.cpp src/verify/continuum.cpp
-  src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp)
+  src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp
+  src/engine/perfectly_matched.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
   tests/test_continuum.cpp)

@@ -17,6 +17,10 @@ add_executable(dlm_tests
   test_checkpoint.cpp
   test_continuum.cpp
   test_arrivals.cpp)
+# The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
+if(NOT Kokkos_ENABLE_CUDA)
+  target_sources(dlm_tests PRIVATE test_pml.cpp)
+endif()
 target_link_libraries(dlm_tests PRIVATE dlm_run dlm_verify Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,6 +9,7 @@
 
 #include "dlm/engine/backends.hpp"
 #include "dlm/engine/launch.hpp"
+#include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/engine/state.hpp"
 #include "dlm/medium/site_medium.hpp"
 #include "dlm/scene/source.hpp"
@@ -16,6 +17,7 @@
 #include <Kokkos_Core.hpp>
 
 #include <array>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -26,9 +28,14 @@ struct EngineOptions {
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false;                      // truncated lattice at the top (k < 0)
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
-  double absorbing_eta_max = 0.0;                 // 1/s at the outer edge
-  bool force_spring_kernel = false;               // use the spring gather even if uniform
-  KernelFamily kernel = KernelFamily::Auto;       // lattice.kernel (engine/kernel_family.hpp)
+  double absorbing_eta_max = 0.0;                 // sponge: 1/s at the outer edge
+  // The layers' kind: the sponge (damping eta) or a C-PML (host spaces only
+  // for now; engine/perfectly_matched.hpp) with damping pml_d0 at the outer
+  // edge and CFS shift pml_alpha at the inner edge.
+  bool pml = false;
+  double pml_d0 = 0.0, pml_alpha = 0.0;
+  bool force_spring_kernel = false;         // use the spring gather even if uniform
+  KernelFamily kernel = KernelFamily::Auto; // lattice.kernel (engine/kernel_family.hpp)
 };
 
 template <class Scalar, class Space> class Engine {
@@ -127,7 +134,7 @@ private:
   template <class F> void with_coef(F &&f) const;
   void ensure_scratch();
   void build_medium(const SiteMedium &in);
-  void build_boundaries();
+  void build_boundaries(const SiteMedium &med);
 
   FccLayout L_;
   State<Scalar, Space> state_;
@@ -148,6 +155,7 @@ private:
   Kokkos::View<double *, Mem> mass_dev_;
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
   std::vector<double> damping_host_;
+  std::shared_ptr<PerfectlyMatchedLayer<Scalar>> pml_;
   std::vector<SourceDev> sources_;
   int nrec_ = 0;
   Kokkos::View<int *, Mem> rec_ptr_, rec_site_;

@@ -26,7 +26,7 @@ Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
   opt_.kernel = resolve_kernel_family<Space>(opt.kernel);
   use_stencil_ = med.rep == Representation::Uniform && !opt.force_spring_kernel;
   build_medium(med);
-  build_boundaries();
+  build_boundaries(med);
 }
 
 template <class Scalar, class Space>
@@ -121,6 +121,11 @@ template <class Scalar, class Space>
 void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
   fill_halos();
   run_kernel(Pass::Step);
+  if (pml_) {
+    Space().fence();
+    pml_->apply(state_.ux.data(), state_.uy.data(), state_.uz.data(), state_.px.data(),
+                state_.py.data(), state_.pz.data());
+  }
   for (std::size_t s = 0; s < sources_.size() && s < amplitudes.size(); ++s)
     inject(sources_[s], Scalar(amplitudes[s]));
   state_.swap_levels();
@@ -474,12 +479,47 @@ void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
   }
 }
 
-template <class Scalar, class Space> void Engine<Scalar, Space>::build_boundaries() {
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   const std::size_t n = L_.padded_size();
   bool any = false;
   for (int f = 0; f < 6; ++f)
     any = any || opt_.absorbing[f] > 0;
-  if (any && opt_.absorbing_eta_max > 0) {
+  if (any && opt_.pml) {
+    if constexpr (!kHostSpace<Space>) {
+      throw std::invalid_argument(std::string("boundary.absorber: \"pml\" on ") + Space::name() +
+                                  "; allowed there: \"sponge\" (the PML runs on host spaces "
+                                  "only in this version)");
+    } else {
+      PmlProfile prof;
+      prof.thickness = opt_.absorbing;
+      prof.d0 = opt_.pml_d0;
+      prof.alpha_max = opt_.pml_alpha;
+      prof.periodic = opt_.periodic;
+      // The stiffness a site's coefficients give (linear in them): once per
+      // distinct set.
+      const StiffnessInversion inv(med.spacing);
+      std::vector<Mat6> table;
+      for (const auto &c : med.table)
+        table.push_back(inv.reconstruct(c));
+      auto stiffness = [&](int s) -> Mat6 {
+        switch (med.rep) {
+        case Representation::Uniform:
+          return table[0];
+        case Representation::Scaled:
+          return med.scale[s] * table[0];
+        case Representation::Indexed:
+          return table[med.index[s]];
+        case Representation::Full:
+          break;
+        }
+        return inv.reconstruct(med.full[s]);
+      };
+      pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(
+          L_, med.spacing, opt_.dt, prof, stiffness,
+          [&](int s) { return med.mass_at(std::size_t(s)); });
+    }
+  } else if (any && opt_.absorbing_eta_max > 0) {
     damping_host_.assign(n, 0.0);
     const int np[3] = {L_.nx, L_.ny, L_.nz};
     for (int i = 0; i < L_.nx; ++i)
