@@ -279,3 +279,27 @@ TEMPLATE_LIST_TEST_CASE("both kernel families record the same seismograms", "[en
             traces<float, TestType>(KernelFamily::Portable, steps), 1e-5, "float");
   }
 }
+
+// A source that names a site many times acts as the sum of its forces: the
+// engine merges them (inject adds in parallel; repeated sites would race).
+TEMPLATE_LIST_TEST_CASE("a source's repeated sites add up", "[engine][portable]",
+                        dlm::test::ExecSpaces) {
+  const double a = 5.0;
+  const Medium med = isotropic(3000, 1700, 2400);
+  EngineOptions opt;
+  opt.dt = 1e-4;
+  opt.periodic = {true, true, true};
+  auto displacement = [&](const std::vector<SiteForce> &forces) {
+    Engine<double, TestType> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
+    eng.add_source(forces);
+    eng.step({1.0});
+    HostState<double, TestType> h(eng.state());
+    h.pull(eng.state());
+    return double(h.uz(eng.layout().index(4, 4, FccLayout::m_of(4))));
+  };
+  const std::vector<SiteForce> once{{{4, 4, 4}, {0.0, 0.0, 1e6}}};
+  const std::vector<SiteForce> many(1000, SiteForce{{4, 4, 4}, {0.0, 0.0, 1e3}});
+  const double u1 = displacement(once), u2 = displacement(many);
+  REQUIRE(u1 != 0);
+  CHECK(std::abs(u2 - u1) < 1e-12 * std::abs(u1));
+}

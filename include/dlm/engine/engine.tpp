@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 namespace dlm {
@@ -41,20 +42,27 @@ void Engine<Scalar, Space>::require_site(const std::array<int, 3> &p, const char
 
 template <class Scalar, class Space>
 int Engine<Scalar, Space>::add_source(const std::vector<SiteForce> &forces) {
+  // One entry per site: inject adds in parallel, so a repeated site would race.
+  std::map<int, std::array<double, 3>> merged;
+  for (const auto &f : forces) {
+    require_site(f.site, "add_source");
+    auto &acc = merged[L_.index(f.site[0], f.site[1], FccLayout::m_of(f.site[2]))];
+    for (int c = 0; c < 3; ++c)
+      acc[c] += f.f[c];
+  }
   SourceDev s;
-  s.site = Kokkos::View<int *, Mem>("src_site", forces.size());
-  s.w = Kokkos::View<Scalar *[3], Mem>("src_w", forces.size());
+  s.site = Kokkos::View<int *, Mem>("src_site", merged.size());
+  s.w = Kokkos::View<Scalar *[3], Mem>("src_w", merged.size());
   auto hs = Kokkos::create_mirror_view(s.site);
   auto hw = Kokkos::create_mirror_view(s.w);
-  for (std::size_t e = 0; e < forces.size(); ++e) {
-    const auto &p = forces[e].site;
-    require_site(p, "add_source");
-    const int idx = L_.index(p[0], p[1], FccLayout::m_of(p[2]));
+  std::size_t e = 0;
+  for (const auto &[idx, f] : merged) {
     hs(e) = idx;
     // dt^2 / m / (1 + g): the force enters the same update as the springs'.
     const double g = damping_host_.empty() ? 0.0 : damping_host_[idx];
     for (int c = 0; c < 3; ++c)
-      hw(e, c) = Scalar(forces[e].f[c] * opt_.dt * opt_.dt / mass_host_(idx) / (1.0 + g));
+      hw(e, c) = Scalar(f[c] * opt_.dt * opt_.dt / mass_host_(idx) / (1.0 + g));
+    ++e;
   }
   Kokkos::deep_copy(s.site, hs);
   Kokkos::deep_copy(s.w, hw);
