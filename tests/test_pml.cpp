@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -88,14 +87,6 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
                                                 : std::array<double, 3>{w.w, 0, 0}});
       }
     }
-    // One force per site: the two lines' spreads share sites.
-    std::map<std::array<int, 3>, std::array<double, 3>> merged;
-    for (const auto &sf : f)
-      for (int k = 0; k < 3; ++k)
-        merged[sf.site][k] += sf.f[k];
-    f.clear();
-    for (const auto &[site, force] : merged)
-      f.push_back({site, force});
     eng.add_source(f);
     std::vector<std::vector<SiteWeight>> w;
     for (const auto &x : rec)
