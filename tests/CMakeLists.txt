@@ -27,9 +27,18 @@ target_link_libraries(dlm_tests PRIVATE dlm_run dlm_verify Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Every test case becomes its own ctest entry; OpenMP runs on the machine's cores.
-catch_discover_tests(dlm_tests
-  PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false;OMP_NUM_THREADS=2")
+# Every test case becomes its own ctest entry; OpenMP runs on the machine's
+# cores. ctest -j2 runs two of them at once on a 2-core runner: with idle
+# OpenMP threads spinning (libgomp's default) the two steal each other's cores,
+# and two Lamb runs side by side took 35 s against 20 s with passive waiting.
+# The long physics convergence cases carry [slow] and the ctest label `slow`:
+# .ci/run's second pass (Kokkos 4) leaves them out, as they check physics, not
+# the backend, and run in the first pass.
+set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
+catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
+# COST: ctest -j starts the long cases first, so they do not run alone at the end.
+catch_discover_tests(dlm_tests TEST_SPEC "[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
+  LABELS slow COST 1000)
 
 # Command-line checks.
 if(Kokkos_ENABLE_OPENMP AND NOT Kokkos_ENABLE_CUDA)
@@ -46,7 +55,7 @@ endif()
 if(DLM_PYTHON)
   add_test(NAME cli_plan COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.py
     $<TARGET_FILE:dlm> ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
-  set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false")
+  set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
 endif()
 add_test(NAME kill9_leaves_no_complete_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>
@@ -54,3 +63,5 @@ add_test(NAME kill9_leaves_no_complete_file
 add_test(NAME signal_writes_checkpoint
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal_restart.sh $<TARGET_FILE:dlm>
     ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
+set_tests_properties(kill9_leaves_no_complete_file signal_writes_checkpoint PROPERTIES
+  ENVIRONMENT "${DLM_TEST_ENV}")

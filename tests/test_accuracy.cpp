@@ -25,7 +25,7 @@ TEST_CASE("the Stokes reference satisfies its own far-field limits", "[accuracy]
   CHECK(u[2] / (F(t - r / vs) / (4 * M_PI * rho * vs * vs * r)) == Approx(1.0).epsilon(5e-4));
 }
 
-TEST_CASE("point-force seismograms converge to Stokes at second order", "[accuracy]") {
+TEST_CASE("point-force seismograms converge to Stokes at second order", "[accuracy][slow]") {
   StokesCase c;
   c.spacing = 10;
   c.ppw = 8;
@@ -41,7 +41,7 @@ TEST_CASE("point-force seismograms converge to Stokes at second order", "[accura
   CHECK(coarse.misfit / fine.misfit < 6.0);
 }
 
-TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution", "[accuracy]") {
+TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution", "[accuracy][slow]") {
   // The triclinic tensor of the paper on a periodic box, against the exact
   // mode sum of the same box (tests/test_continuum.cpp checks that sum
   // against Stokes). Receivers 110 m (1.5 slowest-qS wavelengths at 20 Hz).

@@ -300,7 +300,7 @@ TEST_CASE("far away the exact response is the far-field model: amplitude, KMAH t
 }
 
 TEST_CASE("Igel qP and qS1 arrivals on the lattice: R/|v_g| plus the lattice's own dispersion",
-          "[arrivals][lattice]") {
+          "[arrivals][lattice][slow]") {
   // 8 points per 2000 m/s wavelength (coarse, to stay fast: the lattice's
   // own delay is then 1-3 % for qP, ~5 % for qS1), receivers 5 such
   // wavelengths away on sites, one run with the force along (1, 1, 1): each

@@ -546,7 +546,7 @@ TEST_CASE("Lamb's reference: Boussinesq's static limit, and nothing before the P
 // 0.100 and 0.048 on [100], order 1.1, the Rayleigh pulse's amplitude low at
 // first order (0.91 and 0.95 of the reference's).
 TEST_CASE("a surface seismogram matches Lamb's problem, the misfit falling at second order",
-          "[boundary][surface][lamb]") {
+          "[boundary][surface][lamb][slow]") {
   const LambMisfit coarse = lamb_misfit(10), fine = lamb_misfit(5);
   const double p_axis = std::log2(coarse.axis / fine.axis),
                p_diag = std::log2(coarse.diagonal / fine.diagonal);

@@ -5,7 +5,13 @@
 
 #include <Kokkos_Core.hpp>
 
+#include <cstdlib>
+
 int main(int argc, char *argv[]) {
+  // As dlm itself does (run/main.cpp): without this, Kokkos 3.4 prints its
+  // OMP_PROC_BIND advice when ctest lists the cases, and catch_discover_tests
+  // takes each line of it for a test name.
+  setenv("OMP_PROC_BIND", "false", /*overwrite=*/0);
   Kokkos::ScopeGuard kokkos(argc, argv);
   return Catch::Session().run(argc, argv);
 }
