@@ -30,9 +30,36 @@ enum class Wave { P, SH, PSV };
 struct Layer {
   bool pml = true;
   int thickness = 12;
-  double R = 1e-3;     // PML: theoretical reflection of the profile
-  double strength = 0; // sponge: 0 takes the default
+  double R = 1e-3;        // PML: theoretical reflection of the profile
+  double alpha = 1;       // PML: CFS shift at the inner edge, in units of pi f0
+  double alpha_floor = 0; // PML: the shift at the outer edge, over the inner one
+  int order = 4;          // PML: difference order
+  double strength = 0;    // sponge: 0 takes the default
 };
+
+// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2".
+Layer layer_from_env() {
+  Layer lay;
+  const char *env = std::getenv("DLM_PML_VARIANT");
+  std::string v = env ? env : "";
+  for (std::size_t p = 0; p < v.size();) {
+    const std::size_t q = std::min(v.find(',', p), v.size()), e = v.find('=', p);
+    const std::string key = v.substr(p, e - p);
+    const double x = std::stod(v.substr(e + 1, q - e - 1));
+    if (key == "alpha")
+      lay.alpha = x;
+    else if (key == "floor")
+      lay.alpha_floor = x;
+    else if (key == "order")
+      lay.order = int(x);
+    else if (key == "R")
+      lay.R = x;
+    else if (key == "T")
+      lay.thickness = int(x);
+    p = q + 1;
+  }
+  return lay;
+}
 
 struct Reflection {
   std::vector<double> angle, R;
@@ -66,7 +93,9 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
     if (lay.pml) {
       opt.pml = true;
       opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a);
-      opt.pml_alpha = M_PI * f0;
+      opt.pml_alpha = lay.alpha * M_PI * f0;
+      opt.pml_alpha_floor = lay.alpha_floor;
+      opt.pml_order = lay.order;
     } else {
       const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
       opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);
@@ -121,6 +150,17 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       echo = std::max(echo, std::sqrt(e2));
       inc = std::max(inc, std::sqrt(i2));
     }
+    // DLM_PML_TRACE=r prints receiver r's echo and incident amplitude every
+    // 10 steps: a reflection passes, a growing layer climbs to the end.
+    if (const char *tr = std::getenv("DLM_PML_TRACE"); tr && std::atoi(tr) == r)
+      for (int n = 0; n < steps; n += 10) {
+        double e2 = 0, i2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          e2 += std::pow(u(3 * r + k, n) - ur(3 * r + k, n), 2);
+          i2 += std::pow(ur(3 * (nr + r) + k, n), 2);
+        }
+        std::printf("trace step %5d echo %.4e incident %.4e\n", n, std::sqrt(e2), std::sqrt(i2));
+      }
     out.angle.push_back(angles[r]);
     out.R.push_back(echo / inc);
   }
@@ -142,14 +182,15 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
                                 std::to_string(int(ppw)) + (pml ? "p" : "s");
         if (only && (std::string(",") + only + ",").find("," + tag + ",") == std::string::npos)
           continue;
-        Layer lay;
+        Layer lay = layer_from_env();
         lay.pml = pml;
         const auto r = reflection(iso, w, ppw, lay, angles);
-        std::printf("%-4s ppw %4.0f %-6s T=%d:",
+        std::printf("%-4s ppw %4.0f %-6s T=%d alpha %.2f floor %.2f order %d:",
                     w == Wave::P    ? "P"
                     : w == Wave::SH ? "SH"
                                     : "PSV",
-                    ppw, pml ? "pml" : "sponge", lay.thickness);
+                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.alpha, lay.alpha_floor,
+                    lay.order);
         for (std::size_t k = 0; k < r.R.size(); ++k)
           std::printf("  %2.0f: %.4f", r.angle[k], r.R[k]);
         std::printf("\n");
@@ -175,6 +216,25 @@ TEST_CASE("the C-PML's echo stays under 1 % at 0-45 degrees, 10 points per wavel
            << " at " << angles[k] << " degrees: PML " << rp.R[k] << ", sponge " << rs.R[k]);
       CHECK(rp.R[k] < 0.01);
       CHECK(rp.R[k] < rs.R[k]);
+    }
+  }
+}
+
+// Hidden ([.]): fails today (issue 14). A horizontal force (P-SV) makes the
+// layer grow: echo 16x the incident at 10 ppw, and a climb to the end of the
+// window (DLM_PML_TRACE=0). Why (perf/RESULTS.md, "Absorbing layers"): the
+// layer stretches the differences' operator D C D, not the lattice's own K;
+// fourth-order D is stiffer than K at long waves, so K - D C D is a small
+// negative stiffness that the stretching leaves bare where the CFS shift
+// falls to zero. P (explosion) and SH above do not excite it in their window.
+TEST_CASE("the C-PML absorbs P-SV (a horizontal force) without growing", "[.][pml-psv]") {
+  const std::vector<double> angles{0, 30, 45};
+  const Medium iso = isotropic(3000, 1730, 2000);
+  for (double ppw : {10.0, 20.0}) {
+    const auto r = reflection(iso, Wave::PSV, ppw, Layer{}, angles);
+    for (std::size_t k = 0; k < angles.size(); ++k) {
+      INFO("P-SV at " << ppw << " ppw, " << angles[k] << " degrees: PML " << r.R[k]);
+      CHECK(r.R[k] < 0.01);
     }
   }
 }

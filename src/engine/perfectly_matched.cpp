@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace dlm {
 
@@ -24,6 +25,13 @@ PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const FccLayout &L, double 
   for (int f = 0; f < 6; ++f)
     if (p.thickness[f] > 0 && p.periodic[f / 2])
       throw std::invalid_argument("PML on a periodic axis");
+  if (p.order != 2 && p.order != 4)
+    throw std::invalid_argument("PML difference order " + std::to_string(p.order) +
+                                "; allowed: 2 or 4");
+  if (p.order == 2) {
+    w_near_ = 1;
+    w_far_ = 0;
+  }
   // Depth fraction into each axis's layer (0 outside), and whether the site
   // is within two index points of a layer (the margin the differences reach).
   auto depth = [&](int ax, int c) {
@@ -52,7 +60,7 @@ PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const FccLayout &L, double 
           ring = ring || near(ax, c[ax]);
           if (x > 0) {
             in = true;
-            const double d = p.d0 * x * x, al = p.alpha_max * (1 - x);
+            const double d = p.d0 * x * x, al = p.alpha_max * (1 - x + p.alpha_floor * x);
             const double b = std::exp(-(d + al) * dt);
             s.b[ax] = float(b);
             s.c[ax] = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
@@ -141,7 +149,7 @@ void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, co
                  double(u[j][s.slot + nb_off_[s.parity][b][0][q]]);
         const double far = double(u[j][s.slot + nb2_off_[s.parity][b][1]]) -
                            double(u[j][s.slot + nb2_off_[s.parity][b][0]]);
-        G[b][j] = (4 * sum - 2 * far) / 3 * inv_8a_; // 4/3 sum/(8a) - 1/3 far/(4a)
+        G[b][j] = (w_near_ * sum + w_far_ * far) * inv_8a_; // 4th: 4/3 sum/(8a) - 1/3 far/(4a)
       }
     if (r < nlay)
       for (int b = 0; b < 3; ++b)
@@ -174,12 +182,11 @@ void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, co
       double Ds[3] = {0, 0, 0}, Dd[3] = {0, 0, 0};
       for (int side = 0; side < 2; ++side)
         for (int q = 0; q < 5; ++q) {
-          // Weights in units of 1/(8a): 4/3 per nearest neighbour, -2/3 for the second.
           const int off = q < 4 ? nb_off_[s.parity][a][side][q] : nb2_off_[s.parity][a][side];
           const int rr = region_of_[s.slot + off];
           if (rr < 0)
             continue;
-          const double sg = (side ? 1.0 : -1.0) * (q < 4 ? 4.0 / 3 : -2.0 / 3);
+          const double sg = (side ? 1.0 : -1.0) * (q < 4 ? w_near_ : w_far_);
           for (int i = 0; i < 3; ++i) {
             Ds[i] += sg * sig_[9 * rr + 3 * a + i];
             Dd[i] += sg * dsig_[9 * rr + 3 * a + i];

@@ -31,9 +31,11 @@ struct EngineOptions {
   double absorbing_eta_max = 0.0;                 // sponge: 1/s at the outer edge
   // The layers' kind: the sponge (damping eta) or a C-PML (host spaces only
   // for now; engine/perfectly_matched.hpp) with damping pml_d0 at the outer
-  // edge and CFS shift pml_alpha at the inner edge.
+  // edge, CFS shift pml_alpha at the inner edge falling to pml_alpha_floor x
+  // pml_alpha at the outer one, and differences of pml_order 4 or 2.
   bool pml = false;
-  double pml_d0 = 0.0, pml_alpha = 0.0;
+  double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.0;
+  int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform
   KernelFamily kernel = KernelFamily::Auto; // lattice.kernel (engine/kernel_family.hpp)
 };

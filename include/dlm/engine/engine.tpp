@@ -504,6 +504,8 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.thickness = opt_.absorbing;
       prof.d0 = opt_.pml_d0;
       prof.alpha_max = opt_.pml_alpha;
+      prof.alpha_floor = opt_.pml_alpha_floor;
+      prof.order = opt_.pml_order;
       prof.periodic = opt_.periodic;
       // The stiffness a site's coefficients give (linear in them): once per
       // distinct set.

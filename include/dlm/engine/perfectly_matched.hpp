@@ -31,6 +31,8 @@ struct PmlProfile {
   std::array<int, 6> thickness{0, 0, 0, 0, 0, 0}; // sites: x-, x+, y-, y+, z-, z+
   double d0 = 0;                                  // damping at the outer edge (1/s)
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
+  double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
+  int order = 4;          // of the differences: 4 or 2 (perf/RESULTS.md, "Absorbing layers")
   std::array<bool, 3> periodic{false, false, false};
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^2).
   static double damping_for(double R, double v, int T, double a);
@@ -69,6 +71,9 @@ private:
   // Scratch per region site: sigma~_a (9) and sum_b C_ab phi_b (9).
   std::vector<double> sig_, dsig_;
   double inv_8a_ = 0;
+  // Difference weights in units of 1/(8a): per nearest-neighbour pair, and
+  // for the second-neighbour pair (fourth order: 4/3 and -2/3; second: 1, 0).
+  double w_near_ = 4.0 / 3, w_far_ = -2.0 / 3;
   int nb_off_[2][3][2][4]; // [parity][axis][side][4 neighbours]: offsets
   int nb2_off_[2][3][2];   // [parity][axis][side]: the second neighbour
 };
