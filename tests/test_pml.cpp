@@ -35,9 +35,10 @@ struct Layer {
   double alpha_floor = 0; // PML: the shift at the outer edge, over the inner one
   int order = 4;          // PML: difference order
   double strength = 0;    // sponge: 0 takes the default
+  double pml_sponge = 0;  // PML: strength of a sponge in the same layer (0: none)
 };
 
-// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2".
+// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2".
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -56,6 +57,8 @@ Layer layer_from_env() {
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
+    else if (key == "sponge")
+      lay.pml_sponge = x;
     p = q + 1;
   }
   return lay;
@@ -96,6 +99,8 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_order = lay.order;
+      if (lay.pml_sponge > 0)
+        opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
     } else {
       const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
       opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);

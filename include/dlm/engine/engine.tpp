@@ -530,7 +530,10 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
           L_, med.spacing, opt_.dt, prof, stiffness,
           [&](int s) { return med.mass_at(std::size_t(s)); });
     }
-  } else if (any && opt_.absorbing_eta_max > 0) {
+  }
+  // With a PML as well, the sponge damps what the PML's stretching leaves bare
+  // (perf/RESULTS.md, "Absorbing layers").
+  if (any && opt_.absorbing_eta_max > 0) {
     damping_host_.assign(n, 0.0);
     const int np[3] = {L_.nx, L_.ny, L_.nz};
     for (int i = 0; i < L_.nx; ++i)
