@@ -102,6 +102,32 @@ with tempfile.TemporaryDirectory() as tmp:
           f"run refused: rc={p.returncode} {p.stderr!r}")
     check(not any(n.startswith("r.") for n in os.listdir(tmp)), "refused run wrote output")
 
+# A heterogeneous scene (density contrast 30 below z = 50 m): dlm plan predicts at the
+# dt dlm run takes, the assembled operator's Lanczos limit included, which lies below
+# dt_fraction x the certified dt_max here.
+with tempfile.TemporaryDirectory() as tmp:
+    het = os.path.join(tmp, "het.toml")
+    with open(scene) as f:
+        text = f.read()
+    with open(het, "w") as f:
+        f.write(text + '\n[[medium]]\nname = "heavy"\nregion = "layer"\nz_top = 50.0\n'
+                'z_bottom = 1.0e9\ntype = "isotropic"\nvp = 3000.0\nvs = 1730.0\n'
+                'rho = 72000.0\n')
+    p = subprocess.run([dlm, "plan", het, "--json"], capture_output=True, text=True)
+    d = json.loads(p.stdout) if p.returncode == 0 and p.stdout.strip() else None
+    check(d is not None, f"heterogeneous plan: rc={p.returncode} {p.stderr}")
+    r = subprocess.run([dlm, "run", het, "--set", "time.duration=0.002", "--set",
+                        "snapshots.times=[]", "--set", f"output.folder={tmp}"],
+                       capture_output=True, text=True)
+    line = [l for l in r.stdout.splitlines() if l.startswith("dt = ")]
+    check(r.returncode == 0 and line and "assembled operator" in r.stdout,
+          f"heterogeneous run: rc={r.returncode} {r.stderr}")
+    if d and line:
+        dt_run = float(line[0].split()[2])
+        frac = float(line[0].split("(")[1].split()[0])
+        check(frac < 0.499, f"heterogeneous run: dt is {frac} of dt_max, not below 0.5")
+        check(abs(d["dt_s"] / dt_run - 1) < 1e-5, f"plan dt {d['dt_s']} != run dt {dt_run}")
+
 for f in failures:
     print("FAIL:", f)
 print("cli_plan:", "FAILED" if failures else "all checks passed")

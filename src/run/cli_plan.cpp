@@ -2,6 +2,7 @@
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/run/plan.hpp"
+#include "dlm/run/run.hpp"
 
 #include <fmt/format.h>
 
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <ostream>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -191,7 +193,10 @@ int run_plan(const PlanOptions &opt, std::ostream &out) {
   const Scene scene = load_planned_scene(opt.scene, opt.overrides, &chosen);
   const PlanMedia media(scene);
   const double a = scene.grid.spacing;
-  const double dt = planned_dt(media, a);
+  // The run's own dt (the assembled operator's limit included), not only the
+  // certified one the trade-off rows use.
+  std::ostringstream dt_log;
+  const double dt = scene_time_step(scene, build_scene_medium(scene), dt_log);
   const AccuracyPlan plan = plan_accuracy(media, a, dt);
   const double target = scene.accuracy.target;
   const double rec = recommended_spacing(media, target);
@@ -199,6 +204,11 @@ int run_plan(const PlanOptions &opt, std::ostream &out) {
   std::vector<TradeoffRow> rows;
   for (double f : {0.5, 0.7, 1.0, 1.4, 2.0})
     rows.push_back(tradeoff_row(media, a * f, rate));
+  // The scene's own row: the run's dt.
+  rows[2].dt = dt;
+  rows[2].predicted_misfit = plan.predicted_misfit;
+  rows[2].steps = std::ceil(scene.time.duration / dt - 1e-9);
+  rows[2].wall_s = rate > 0 ? rows[2].particles * rows[2].steps / rate : NAN;
   const TradeoffRow here = rows[2];
   if (opt.json) {
     std::string o = "{\n";

@@ -533,6 +533,17 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
   log << "media:\n" << sm.summary;
   if (!sm.summary.empty() && sm.summary.back() != '\n')
     log << "\n";
+  const double dt = scene_time_step(scene, sm, log);
+  // Before anything is written: the accuracy to expect, and its checks.
+  const PlanMedia media(scene);
+  const AccuracyPlan plan = plan_accuracy(media, scene.grid.spacing, dt);
+  const std::string warning = check_accuracy(scene, plan, media, log);
+  if (scene.precision == "double")
+    return run_with<double>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
+  return run_with<float>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
+}
+
+double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &log) {
   // Heterogeneous media: the assembled operator's limit (it can lie below
   // every medium's own); the default dt is dt_fraction of the smaller.
   double dt_cap = sm.dt_max;
@@ -559,13 +570,7 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
                                  *scene.time.dt, sm.dt_max, sm.vp_max, scene.grid.spacing));
   log << fmt::format("dt = {:.6g} s ({:.3f} of the certified dt_max = {:.6g} s)\n", dt,
                      dt / sm.dt_max, sm.dt_max);
-  // Before anything is written: the accuracy to expect, and its checks.
-  const PlanMedia media(scene);
-  const AccuracyPlan plan = plan_accuracy(media, scene.grid.spacing, dt);
-  const std::string warning = check_accuracy(scene, plan, media, log);
-  if (scene.precision == "double")
-    return run_with<double>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
-  return run_with<float>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
+  return dt;
 }
 
 } // namespace dlm

@@ -34,4 +34,12 @@ public:
 RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart = "",
                     long stop_after_step = -1);
 
+struct SceneMedium;
+
+// The run's dt: time.dt (checked against the limits), or dt_fraction of the
+// smaller of the certified dt_max and, for heterogeneous media, the assembled
+// operator's Lanczos limit. Logs how it was chosen. dlm run and dlm plan both
+// take it, so the plan predicts the run's own dt.
+double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &log);
+
 } // namespace dlm
