@@ -456,6 +456,9 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
   std::vector<Arrival> arrivals;
   std::map<int, DirectionalDispersion> along_d;
   if (isotropic) {
+    // The source's own medium too: the pieces are sampled at their midpoints,
+    // so in a graded model the first piece can lie in another medium.
+    along_d.emplace(m0, DirectionalDispersion(media.media()[m0], d));
     for (const auto &p : pieces)
       if (!along_d.count(p.medium))
         along_d.emplace(p.medium, DirectionalDispersion(media.media()[p.medium], d));
