@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace dlm;
@@ -217,4 +219,108 @@ TEST_CASE("lattice.kernel = portable runs the scene as the host kernels do", "[r
                                 log),
                       Catch::Contains("lattice.kernel") && Catch::Contains("\"gpu\"") &&
                           Catch::Contains("\"portable\""));
+}
+
+namespace {
+
+// The stored size (bytes) of a float dataset, and its values read as double.
+std::vector<double> read_doubles(const std::string &file, const std::string &ds,
+                                 std::size_t *stored_bytes) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t t = H5Dget_type(d);
+  REQUIRE(H5Tget_class(t) == H5T_FLOAT);
+  *stored_bytes = H5Tget_size(t);
+  const hid_t sp = H5Dget_space(d);
+  std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Dclose(d);
+  H5Fclose(f);
+  return v;
+}
+
+std::string read_text(const fs::path &p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+} // namespace
+
+TEST_CASE("a run in double precision stores float64 traces and snapshots", "[run][output]") {
+  // A small box: 10 steps reach the receivers' neighbourhood through the
+  // source's spread, enough for values far from float's grid.
+  const std::string small =
+      "[grid]\nspacing = 10.0\npoints = [16, 16, 16]\n[time]\nduration = 0.01\ndt = 0.0005\n" +
+      kIso +
+      "[[source]]\ntype = \"force\"\nposition = [75.0, 75.0, 75.0]\n"
+      "direction = [0.0, 0.0, 1.0]\namplitude = 1.0e9\nwavelet = \"ricker\"\nf0 = 40.0\n"
+      "t0 = 0.0\n[boundary]\nthickness = 0\n"
+      "[[receiver]]\nname = \"near\"\nposition = [85.0, 75.0, 75.0]\n"
+      "[[receiver]]\nname = \"far\"\nposition = [105.0, 75.0, 75.0]\n"
+      "[snapshots]\ntimes = [0.005]\nplanes = [\"xz\"]\nfields = [\"uz\"]\nvolume = true\n";
+  std::map<std::string, std::map<std::string, std::vector<double>>> v;
+  for (const char *prec : {"float", "double"}) {
+    const fs::path out = temp_dir(std::string("precision_") + prec);
+    std::ostringstream log;
+    const Scene s =
+        parse_scene(small + "[lattice]\nprecision = \"" + prec + "\"\n[output]\nfolder = \"" +
+                        out.string() + "\"\nprefix = \"p\"\n",
+                    prec);
+    const RunResult r = run_scene(s, log);
+    INFO(log.str());
+    const std::size_t want = std::string(prec) == "double" ? 8 : 4;
+    for (const char *ds : {"/receivers/displacement", "/receivers/velocity",
+                           "/snapshots/xz/uz/000000", "/snapshots/volume/uz/000000"}) {
+      INFO(prec << " " << ds);
+      std::size_t bytes = 0;
+      v[prec][ds] = read_doubles(r.output, ds, &bytes);
+      CHECK(bytes == want);
+    }
+    const std::string xdmf = read_text(out / "p.xdmf");
+    const std::string field_item = "NumberType=\"Float\" Precision=\"" + std::to_string(want) +
+                                   "\" Format=\"HDF\">p.h5:/snapshots/xz/uz/000000";
+    CHECK(xdmf.find(field_item) != std::string::npos);
+  }
+  for (const char *ds : {"/receivers/displacement", "/receivers/velocity",
+                         "/snapshots/xz/uz/000000", "/snapshots/volume/uz/000000"}) {
+    INFO(ds);
+    const auto &f = v["float"][ds], &d = v["double"][ds];
+    REQUIRE(f.size() == d.size());
+    double peak = 0, worst = 0;
+    std::size_t off_float_grid = 0;
+    for (std::size_t q = 0; q < d.size(); ++q) {
+      peak = std::max(peak, std::abs(d[q]));
+      worst = std::max(worst, std::abs(d[q] - f[q]));
+      off_float_grid += double(float(d[q])) != d[q];
+    }
+    INFO("peak " << peak << ", max |double - float| " << worst << ", " << off_float_grid << " of "
+                 << d.size() << " double values not representable as float");
+    REQUIRE(peak > 0);
+    // The same run in two precisions: they agree to float round-off, but the
+    // double file holds digits a float cannot.
+    CHECK(worst < 1e-5 * peak);
+    CHECK(worst > 0);
+    CHECK(off_float_grid > d.size() / 4);
+  }
+  // The double run's velocity is the centred difference of its own stored
+  // displacement, in double (recomputed here independently).
+  const auto &u = v["double"]["/receivers/displacement"], &vel = v["double"]["/receivers/velocity"];
+  const std::size_t nt = u.size() / 6;
+  const double h = 0.0005;
+  double peak = 0, worst = 0;
+  for (std::size_t rc = 0; rc < 6; ++rc)
+    for (std::size_t q = 0; q < nt; ++q) {
+      const std::size_t lo = q == 0 ? 0 : q - 1, hi = std::min(nt - 1, q + 1);
+      const double want = (u[rc * nt + hi] - u[rc * nt + lo]) / ((hi - lo) * h);
+      peak = std::max(peak, std::abs(want));
+      worst = std::max(worst, std::abs(vel[rc * nt + q] - want));
+    }
+  REQUIRE(peak > 0);
+  CHECK(worst < 1e-12 * peak);
 }

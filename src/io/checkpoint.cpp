@@ -171,7 +171,7 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
       for (auto [cn, cv] :
            {std::pair{"coord_a", &s.coord_a}, {"coord_b", &s.coord_b}, {"coord_c", &s.coord_c}})
         dataset(g, cn, H5T_NATIVE_DOUBLE, {hsize_t(cv->size())}, cv->data(), partial);
-      dataset(g, "values", H5T_NATIVE_FLOAT, {hsize_t(s.values.size())}, s.values.data(), partial);
+      dataset(g, "values", H5T_NATIVE_DOUBLE, {hsize_t(s.values.size())}, s.values.data(), partial);
       H5Gclose(g);
     }
     H5Gclose(gn);
@@ -241,7 +241,7 @@ Checkpoint read_checkpoint(const std::string &path) {
       s.coord_a = r.values<double>(gid, "coord_a", H5T_NATIVE_DOUBLE);
       s.coord_b = r.values<double>(gid, "coord_b", H5T_NATIVE_DOUBLE);
       s.coord_c = r.values<double>(gid, "coord_c", H5T_NATIVE_DOUBLE);
-      s.values = r.values<float>(gid, "values", H5T_NATIVE_FLOAT);
+      s.values = r.values<double>(gid, "values", H5T_NATIVE_DOUBLE);
       H5Gclose(gid);
       c.snapshots.push_back(std::move(s));
     }

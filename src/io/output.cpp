@@ -188,6 +188,17 @@ std::string fmt_double(double v) {
   }
 }
 
+// The stored type follows the values' type, so a double run keeps its digits.
+template <class T> struct Stored;
+template <> struct Stored<float> {
+  static hid_t file() { return H5T_IEEE_F32LE; }
+  static hid_t mem() { return H5T_NATIVE_FLOAT; }
+};
+template <> struct Stored<double> {
+  static hid_t file() { return H5T_IEEE_F64LE; }
+  static hid_t mem() { return H5T_NATIVE_DOUBLE; }
+};
+
 } // namespace
 
 // One plane (or the volume): its grid and, per snapshot index, the time and
@@ -196,9 +207,13 @@ struct SnapshotGroup {
   bool volume = false;
   double through = 0.0;
   std::vector<std::vector<double>> coords; // plane: a, b; volume: x, y, z
+  struct Field {
+    std::string name;
+    int bytes = 4; // stored precision, for the XDMF
+  };
   struct Step {
     double time = 0.0;
-    std::vector<std::string> fields;
+    std::vector<Field> fields;
   };
   std::map<int, Step> steps;
 };
@@ -244,9 +259,10 @@ struct RunOutput::Impl {
     return sg;
   }
 
+  template <class T>
   void write_snapshot(const std::string &gname, SnapshotGroup &sg, const std::string &field,
                       int index, double time, const std::vector<hsize_t> &dims,
-                      const std::vector<float> &values) {
+                      const std::vector<T> &values) {
     std::string units = field_units(field);
     std::string iname = index_name(index);
     auto st = sg.steps.find(index);
@@ -254,8 +270,8 @@ struct RunOutput::Impl {
       throw std::invalid_argument("RunOutput: snapshot " + std::to_string(index) + " of '" + gname +
                                   "' written with two different times");
     Handle g = ensure_group(file, "/snapshots/" + gname + "/" + field, partial);
-    Handle d = write_dataset(g.get(), iname, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, dims, values.data(),
-                             partial);
+    Handle d = write_dataset(g.get(), iname, Stored<T>::file(), Stored<T>::mem(), dims,
+                             values.data(), partial);
     write_attr(d.get(), "time", time, partial);
     write_attr(d.get(), "units", units, partial);
     write_attr(d.get(), "plane", gname, partial);
@@ -263,8 +279,21 @@ struct RunOutput::Impl {
       write_attr(d.get(), "through", sg.through, partial);
     SnapshotGroup::Step &step = sg.steps[index];
     step.time = time;
-    step.fields.push_back(field);
+    step.fields.push_back({field, int(sizeof(T))});
   }
+
+  template <class T>
+  void snapshot_plane(const std::string &plane, double through, const std::string &field, int index,
+                      double time, const std::vector<double> &coord_a,
+                      const std::vector<double> &coord_b, const std::vector<T> &values);
+  template <class T>
+  void snapshot_volume(const std::string &field, int index, double time,
+                       const std::vector<double> &x, const std::vector<double> &y,
+                       const std::vector<double> &z, const std::vector<T> &values);
+  template <class T>
+  void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,
+                 const std::vector<double> &time, const std::vector<T> &displacement,
+                 const std::vector<T> &velocity);
 
   void write_xdmf() const;
 };
@@ -349,34 +378,78 @@ void RunOutput::snapshot_plane(const std::string &plane, double through, const s
                                int index, double time, const std::vector<double> &coord_a,
                                const std::vector<double> &coord_b,
                                const std::vector<float> &values) {
-  if (impl_->file < 0)
+  impl_->snapshot_plane(plane, through, field, index, time, coord_a, coord_b, values);
+}
+
+void RunOutput::snapshot_plane(const std::string &plane, double through, const std::string &field,
+                               int index, double time, const std::vector<double> &coord_a,
+                               const std::vector<double> &coord_b,
+                               const std::vector<double> &values) {
+  impl_->snapshot_plane(plane, through, field, index, time, coord_a, coord_b, values);
+}
+
+template <class T>
+void RunOutput::Impl::snapshot_plane(const std::string &plane, double through,
+                                     const std::string &field, int index, double time,
+                                     const std::vector<double> &coord_a,
+                                     const std::vector<double> &coord_b,
+                                     const std::vector<T> &values) {
+  if (file < 0)
     throw std::logic_error("RunOutput::snapshot_plane after finish()");
   if (plane != "xy" && plane != "xz" && plane != "yz")
     throw std::invalid_argument("RunOutput: plane '" + plane + "' unknown; allowed: xy, xz, yz");
   require_size(values.size(), coord_a.size() * coord_b.size(), "snapshot " + plane);
   field_units(field); // validate before anything is written
   index_name(index);
-  SnapshotGroup &sg = impl_->group_for(plane, false, through, {coord_a, coord_b});
-  impl_->write_snapshot(plane, sg, field, index, time, {coord_a.size(), coord_b.size()}, values);
+  SnapshotGroup &sg = group_for(plane, false, through, {coord_a, coord_b});
+  write_snapshot(plane, sg, field, index, time, {coord_a.size(), coord_b.size()}, values);
 }
 
 void RunOutput::snapshot_volume(const std::string &field, int index, double time,
                                 const std::vector<double> &x, const std::vector<double> &y,
                                 const std::vector<double> &z, const std::vector<float> &values) {
-  if (impl_->file < 0)
+  impl_->snapshot_volume(field, index, time, x, y, z, values);
+}
+
+void RunOutput::snapshot_volume(const std::string &field, int index, double time,
+                                const std::vector<double> &x, const std::vector<double> &y,
+                                const std::vector<double> &z, const std::vector<double> &values) {
+  impl_->snapshot_volume(field, index, time, x, y, z, values);
+}
+
+template <class T>
+void RunOutput::Impl::snapshot_volume(const std::string &field, int index, double time,
+                                      const std::vector<double> &x, const std::vector<double> &y,
+                                      const std::vector<double> &z, const std::vector<T> &values) {
+  if (file < 0)
     throw std::logic_error("RunOutput::snapshot_volume after finish()");
   require_size(values.size(), x.size() * y.size() * z.size(), "volume snapshot");
   field_units(field);
   index_name(index);
-  SnapshotGroup &sg = impl_->group_for("volume", true, 0.0, {x, y, z});
-  impl_->write_snapshot("volume", sg, field, index, time, {x.size(), y.size(), z.size()}, values);
+  SnapshotGroup &sg = group_for("volume", true, 0.0, {x, y, z});
+  write_snapshot("volume", sg, field, index, time, {x.size(), y.size(), z.size()}, values);
 }
 
 void RunOutput::receivers(const std::vector<std::string> &names,
                           const std::vector<double> &positions, const std::vector<double> &time,
                           const std::vector<float> &displacement,
                           const std::vector<float> &velocity) {
-  Impl &m = *impl_;
+  impl_->receivers(names, positions, time, displacement, velocity);
+}
+
+void RunOutput::receivers(const std::vector<std::string> &names,
+                          const std::vector<double> &positions, const std::vector<double> &time,
+                          const std::vector<double> &displacement,
+                          const std::vector<double> &velocity) {
+  impl_->receivers(names, positions, time, displacement, velocity);
+}
+
+template <class T>
+void RunOutput::Impl::receivers(const std::vector<std::string> &names,
+                                const std::vector<double> &positions,
+                                const std::vector<double> &time, const std::vector<T> &displacement,
+                                const std::vector<T> &velocity) {
+  Impl &m = *this;
   if (m.file < 0)
     throw std::logic_error("RunOutput::receivers after finish()");
   if (m.have_receivers)
@@ -402,11 +475,11 @@ void RunOutput::receivers(const std::vector<std::string> &names,
   Handle t = write_dataset(g.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {nt}, time.data(),
                            m.partial);
   write_attr(t.get(), "units", std::string("s"), m.partial);
-  Handle u = write_dataset(g.get(), "displacement", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {nr, 3, nt},
-                           displacement.data(), m.partial);
+  Handle u = write_dataset(g.get(), "displacement", Stored<T>::file(), Stored<T>::mem(),
+                           {nr, 3, nt}, displacement.data(), m.partial);
   write_attr(u.get(), "units", std::string("m"), m.partial);
   if (!velocity.empty()) {
-    Handle v = write_dataset(g.get(), "velocity", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {nr, 3, nt},
+    Handle v = write_dataset(g.get(), "velocity", Stored<T>::file(), Stored<T>::mem(), {nr, 3, nt},
                              velocity.data(), m.partial);
     write_attr(v.get(), "units", std::string("m/s"), m.partial);
   }
@@ -494,11 +567,11 @@ void RunOutput::Impl::write_xdmf() const {
         << "          " << vz << "\n"
         << "        </Geometry>\n";
       for (const auto &field : step.fields)
-        x << "        <Attribute Name=\"" << field
+        x << "        <Attribute Name=\"" << field.name
           << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-          << "          <DataItem Dimensions=\"" << dims
-          << "\" NumberType=\"Float\" Precision=\"4\" Format=\"HDF\">" << h5name << ":/snapshots/"
-          << gname << "/" << field << "/" << iname << "</DataItem>\n"
+          << "          <DataItem Dimensions=\"" << dims << "\" NumberType=\"Float\" Precision=\""
+          << field.bytes << "\" Format=\"HDF\">" << h5name << ":/snapshots/" << gname << "/"
+          << field.name << "/" << iname << "</DataItem>\n"
           << "        </Attribute>\n";
       x << "      </Grid>\n";
     }

@@ -26,10 +26,11 @@ namespace dlm {
 namespace {
 
 // Cubic-grid value at (i, j, k): the site itself, or for a point of odd
-// parity the mean of its (up to 6) face neighbours, which are sites.
-template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
+// parity the mean of its (up to 6) face neighbours, which are sites. In
+// double: the output stores it in the run's own precision.
+template <class H> double cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
   if (((i + j + k) & 1) == 0)
-    return float(u(L.index(i, j, FccLayout::m_of(k))));
+    return double(u(L.index(i, j, FccLayout::m_of(k))));
   double sum = 0;
   int n = 0;
   const int c[3] = {i, j, k}, np[3] = {L.nx, L.ny, L.nz};
@@ -42,7 +43,16 @@ template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int 
       sum += u(L.index(q[0], q[1], FccLayout::m_of(q[2])));
       ++n;
     }
-  return float(sum / n);
+  return sum / n;
+}
+
+// Values in the run's precision: a float run stores float32 (rounded once,
+// here), a double run float64.
+template <class Scalar> auto in_precision(const std::vector<double> &v) {
+  if constexpr (sizeof(Scalar) == 8)
+    return v;
+  else
+    return std::vector<float>(v.begin(), v.end());
 }
 
 // SIGINT / SIGTERM during a run: the handler only records the signal; the
@@ -200,10 +210,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   std::vector<SnapshotRecord> taken; // kept for checkpoints
   auto emit = [&](SnapshotRecord r) {
     if (r.volume)
-      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c, r.values);
+      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
+                          in_precision<Scalar>(r.values));
     else
       out.snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
-                         r.values);
+                         in_precision<Scalar>(r.values));
     taken.push_back(std::move(r));
   };
   auto take_snapshot = [&](double t) {
@@ -247,7 +258,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const int c0 = std::clamp(int(std::lround((scene.snapshots.through[n0] - g.origin[n0]) / a)),
                                 0, g.points[n0] - 1);
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<float> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
+        std::vector<double> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
         for (int p = 0; p < g.points[ax_a]; ++p)
           for (int q = 0; q < g.points[ax_b]; ++q) {
             int c[3];
@@ -270,7 +281,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     if (scene.snapshots.volume)
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<float> v(std::size_t(L.nx) * L.ny * L.nz);
+        std::vector<double> v(std::size_t(L.nx) * L.ny * L.nz);
         for (int i = 0; i < L.nx; ++i)
           for (int j = 0; j < L.ny; ++j)
             for (int k = 0; k < L.nz; ++k)
@@ -433,19 +444,20 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     std::vector<double> time(samples), pos;
     for (int q = 0; q < samples; ++q)
       time[q] = q * every * dt;
-    std::vector<float> disp(std::size_t(nr) * 3 * samples), vel;
+    std::vector<double> disp(std::size_t(nr) * 3 * samples), vel;
     for (int r = 0; r < nr; ++r)
       for (int c = 0; c < 3; ++c)
         for (int q = 0; q < samples; ++q)
-          disp[(std::size_t(r) * 3 + c) * samples + q] = float(rec(3 * r + c, q));
+          disp[(std::size_t(r) * 3 + c) * samples + q] = double(rec(3 * r + c, q));
     if (scene.output.velocity && samples > 1) {
       vel.resize(disp.size());
       const double h = every * dt;
       for (std::size_t rc = 0; rc < std::size_t(nr) * 3; ++rc)
         for (int q = 0; q < samples; ++q) {
           const int lo = std::max(0, q - 1), hi = std::min(samples - 1, q + 1);
-          vel[rc * samples + q] =
-              float((disp[rc * samples + hi] - disp[rc * samples + lo]) / ((hi - lo) * h));
+          // The difference in the run's precision, as the samples are.
+          const Scalar du = Scalar(disp[rc * samples + hi]) - Scalar(disp[rc * samples + lo]);
+          vel[rc * samples + q] = double(du) / ((hi - lo) * h);
         }
     }
     std::vector<std::string> names;
@@ -453,7 +465,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       names.push_back(r.name);
       pos.insert(pos.end(), r.position.begin(), r.position.end());
     }
-    out.receivers(names, pos, time, disp, vel);
+    out.receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
   }
   RunResult res;
   res.steps = nsteps;

@@ -21,7 +21,9 @@ struct SnapshotRecord {
   int index = 0;
   double time = 0.0;
   std::vector<double> coord_a, coord_b, coord_c; // coord_c: volumes only
-  std::vector<float> values;
+  // In double whatever the run's precision: a float run's values are floats
+  // held exactly, a double run's keep their digits.
+  std::vector<double> values;
 };
 
 // Schema (root attributes: step, scalar_bytes, dims[3] = nx, ny, nz,

@@ -20,6 +20,10 @@ namespace dlm {
 //   /snapshots/<plane>/coord_a, coord_b  1-D coordinates of the plane's axes
 //   /snapshots/volume/<field>/<index>   3-D [nx][ny][nz] on the cubic grid
 //   /snapshots/volume/coord_x, coord_y, coord_z
+// Receiver traces and snapshots are stored in the precision they are given
+// in: float32 from the std::vector<float> overloads, float64 from the
+// std::vector<double> ones (a run in double precision), and the XDMF names
+// each snapshot's precision (4 or 8 bytes).
 // The file is written as PREFIX.h5.partial and renamed to PREFIX.h5 only by
 // finish(), after `complete` is set to 1: a killed run never leaves a file
 // that passes for complete.
@@ -38,15 +42,24 @@ public:
   void snapshot_plane(const std::string &plane, double through, const std::string &field, int index,
                       double time, const std::vector<double> &coord_a,
                       const std::vector<double> &coord_b, const std::vector<float> &values);
+  void snapshot_plane(const std::string &plane, double through, const std::string &field, int index,
+                      double time, const std::vector<double> &coord_a,
+                      const std::vector<double> &coord_b, const std::vector<double> &values);
   // values: row-major [nx][ny][nz]
   void snapshot_volume(const std::string &field, int index, double time,
                        const std::vector<double> &x, const std::vector<double> &y,
                        const std::vector<double> &z, const std::vector<float> &values);
+  void snapshot_volume(const std::string &field, int index, double time,
+                       const std::vector<double> &x, const std::vector<double> &y,
+                       const std::vector<double> &z, const std::vector<double> &values);
 
   // displacement/velocity: row-major [names.size()][3][time.size()]; velocity may be empty
   void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,
                  const std::vector<double> &time, const std::vector<float> &displacement,
                  const std::vector<float> &velocity);
+  void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,
+                 const std::vector<double> &time, const std::vector<double> &displacement,
+                 const std::vector<double> &velocity);
 
   // Marks complete, closes, renames PREFIX.h5.partial -> PREFIX.h5 and writes
   // PREFIX.xdmf for the snapshots. Returns the final .h5 path.
