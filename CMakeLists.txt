@@ -38,10 +38,14 @@ add_library(dlm_host STATIC
   src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
   src/io/output.cpp
-  src/io/checkpoint.cpp)
+  src/io/checkpoint.cpp
+  src/io/segy_model.cpp
+  src/io/segy_output.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt HDF5::HDF5
   tomlplusplus::tomlplusplus)
+# SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
+target_link_libraries(dlm_host PRIVATE dlm::segyio)
 target_compile_definitions(dlm_host PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 
@@ -138,7 +142,8 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
-  src/io/output.cpp src/io/checkpoint.cpp src/verify/reference.cpp src/verify/continuum.cpp
+  src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
+  src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp
   src/engine/perfectly_matched.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp

@@ -67,3 +67,19 @@ endif()
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+
+# SEG-Y through segyio's C API (Debian: libsegyio-dev). Debian's segyio CMake
+# config declares the target without naming its library file, so the header
+# and library are found directly.
+find_path(DLM_SEGYIO_INCLUDE_DIR segyio/segy.h)
+find_library(DLM_SEGYIO_LIBRARY segyio)
+if(NOT DLM_SEGYIO_INCLUDE_DIR OR NOT DLM_SEGYIO_LIBRARY)
+  message(FATAL_ERROR "dlm: segyio not found (segyio/segy.h and libsegyio). On Debian: "
+    "apt-get install libsegyio-dev (scripts/setup.sh installs it).")
+endif()
+if(NOT TARGET dlm::segyio)
+  add_library(dlm::segyio UNKNOWN IMPORTED)
+  set_target_properties(dlm::segyio PROPERTIES
+    IMPORTED_LOCATION "${DLM_SEGYIO_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${DLM_SEGYIO_INCLUDE_DIR}")
+endif()

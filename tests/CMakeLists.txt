@@ -48,6 +48,16 @@ if(DLM_PYTHON)
     $<TARGET_FILE:dlm> ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
   set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false")
 endif()
+# SEG-Y: files written by dlm read back with segyio, files written by segyio
+# read by dlm (python3-segyio, python3-h5py).
+if(DLM_PYTHON)
+  add_test(NAME segy_output COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/segy_output.py
+    $<TARGET_FILE:dlm>)
+  add_test(NAME segy_model COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/segy_model.py
+    $<TARGET_FILE:dlm>)
+  set_tests_properties(segy_output segy_model PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=2;OMP_PROC_BIND=false")
+endif()
 add_test(NAME kill9_leaves_no_complete_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>
     ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)

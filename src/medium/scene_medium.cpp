@@ -56,8 +56,8 @@ SceneMedium build_scene_medium(const Scene &scene) {
     const std::array<double, 3> ext{g.extent(0), g.extent(1), g.extent(2)};
     GridModel gm;
     if (ms.generate.empty())
-      gm = read_model(ms.path, ms.mode == "scale" ? std::vector<std::string>{"vp", "rho"}
-                                                  : std::vector<std::string>{"vp", "vs", "rho"});
+      gm = read_scene_model(ms, ms.mode == "scale" ? std::vector<std::string>{"vp", "rho"}
+                                                   : std::vector<std::string>{"vp", "vs", "rho"});
     // vp, vs, rho at a site, from the file or the generated model.
     auto sample = [&](int i, int j, int k) {
       const auto x = pos(i, j, k);
@@ -93,7 +93,8 @@ SceneMedium build_scene_medium(const Scene &scene) {
       out.vp_max = cert.vp_max * vmax / vp_base;
       out.distinct = 1;
       out.summary = fmt::format("scaled {} by {}, vp {:.0f}..{:.0f} m/s: {}", ms.base.label,
-                                ms.generate.empty() ? "model " + ms.path : "a thrust-fold model",
+                                ms.generate.empty() ? "model " + model_description(ms)
+                                                    : "a thrust-fold model",
                                 vmin, vmax, cert.verdict);
       return out;
     }
@@ -125,7 +126,7 @@ SceneMedium build_scene_medium(const Scene &scene) {
     out.vp_max = vmax;
     out.distinct = 1;
     out.summary = fmt::format("isotropic model {}, vp {:.0f}..{:.0f} m/s, Courant limit {:.4f}",
-                              ms.path, vmin, vmax, courant);
+                              model_description(ms), vmin, vmax, courant);
     return out;
   }
 

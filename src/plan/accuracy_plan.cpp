@@ -259,8 +259,8 @@ PlanMedia::PlanMedia(const Scene &scene) : scene_(scene) {
   sampler->isotropic = ms.mode != "scale";
   if (!sampler->generated)
     sampler->file =
-        read_model(ms.path, sampler->isotropic ? std::vector<std::string>{"vp", "vs", "rho"}
-                                               : std::vector<std::string>{"vp", "rho"});
+        read_scene_model(ms, sampler->isotropic ? std::vector<std::string>{"vp", "vs", "rho"}
+                                                : std::vector<std::string>{"vp", "rho"});
   model_ = sampler;
   // The slowest and fastest sites, on the grid points at a stride of at most 64 per axis.
   double vp_max = 0, vs_min = INFINITY, ratio_at_min = 1, vp_min = INFINITY;

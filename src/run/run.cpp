@@ -4,6 +4,7 @@
 #include "dlm/engine/engine.hpp"
 #include "dlm/io/checkpoint.hpp"
 #include "dlm/io/output.hpp"
+#include "dlm/io/segy.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/run/operator_limit.hpp"
@@ -188,6 +189,13 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     rw.push_back(spread_weights(r.position, a, g.points, g.origin));
   if (!rw.empty())
     eng.set_receivers(rw, samples);
+  // SEG-Y's 2-byte interval and count fields: refused now, not after the run.
+  if (scene.output.segy) {
+    if (rw.empty())
+      throw InputError("output.segy: true, but the scene has no receivers; allowed: true with at "
+                       "least one [[receiver]] (or receiver line or grid)");
+    segy_interval_us(every * dt, samples, "output.segy");
+  }
 
   RunOutput out(scene.output.folder, scene.output.prefix);
   out.attribute("scene", scene.path);
@@ -466,6 +474,26 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       pos.insert(pos.end(), r.position.begin(), r.position.end());
     }
     out.receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
+    if (scene.output.segy) {
+      // Next to the HDF5 file: PREFIX.sgy (displacement), PREFIX_velocity.sgy.
+      ShotGather sg;
+      sg.names = names;
+      sg.positions = pos;
+      if (!scene.sources.empty())
+        sg.source = scene.sources[0].position;
+      sg.interval_s = every * dt;
+      sg.samples = samples;
+      const std::filesystem::path base =
+          std::filesystem::path(scene.output.folder) / scene.output.prefix;
+      sg.traces = std::move(disp);
+      sg.units = "displacement, m";
+      write_segy_gather(base.string() + ".sgy", sg);
+      if (!vel.empty()) {
+        sg.traces = std::move(vel);
+        sg.units = "velocity, m/s";
+        write_segy_gather(base.string() + "_velocity.sgy", sg);
+      }
+    }
   }
   RunResult res;
   res.steps = nsteps;

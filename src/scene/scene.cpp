@@ -773,27 +773,73 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
   if (!mt)
     return;
   const Tab t(*mt, "model");
-  t.allow({"file", "generate", "mode", "base", "vp_range"});
   ModelSpec m;
-  if (t.has("file") == t.has("generate"))
-    throw InputError("model.file: give exactly one of model.file (HDF5) and model.generate");
-  if (auto f = t.string("file")) {
-    // The engine reads the HDF5 file; here only that it can be opened.
-    const fs::path p = resolve(base_dir, *f);
-    std::ifstream in(p, std::ios::binary);
-    if (!in || fs::is_directory(p))
-      throw InputError("model.file: \"" + *f + "\" (" + p.string() +
-                       ") does not exist or is not readable; allowed: a readable HDF5 file");
-    m.path = p.string();
-    if (t.has("vp_range"))
-      throw InputError("model.vp_range: " + show(*t.get("vp_range")) +
-                       " is only used with model.generate");
+  m.format = t.choice("format", {"hdf5", "segy"}, "hdf5");
+  if (m.format == "segy") {
+    t.allow({"format", "mode", "base", "vp", "vs", "rho", "axes", "spacing", "origin"},
+            "format = \"segy\"", {"file", "generate", "vp_range"});
+    m.mode = t.choice("mode", {"scale", "isotropic"}, "scale");
+    // One SEG-Y file per quantity; the reader checks their contents.
+    for (const char *q : {"vp", "vs", "rho"}) {
+      const bool needed = std::string(q) != "vs" || m.mode == "isotropic";
+      const auto f = t.string(q);
+      if (!f) {
+        if (needed)
+          t.missing(q, "a SEG-Y file of " + std::string(q) + " for format = \"segy\", mode = \"" +
+                           m.mode + "\"");
+        continue;
+      }
+      if (!needed)
+        throw InputError(t.key(q) + ": is only used with model.mode = \"isotropic\" (mode is \"" +
+                         m.mode + "\")");
+      const fs::path p = resolve(base_dir, *f);
+      std::ifstream in(p, std::ios::binary);
+      if (!in || fs::is_directory(p))
+        throw InputError(t.key(q) + ": \"" + *f + "\" (" + p.string() +
+                         ") does not exist or is not readable; allowed: a readable SEG-Y file");
+      m.files[q] = p.string();
+    }
+    if (auto ax = t.strings("axes")) {
+      Strings sorted = *ax, want{"crossline", "inline", "sample"};
+      std::sort(sorted.begin(), sorted.end());
+      if (sorted != want)
+        throw InputError(t.key("axes") + ": " + show(*t.get("axes")) +
+                         "; allowed: a permutation of [\"inline\", \"crossline\", \"sample\"] "
+                         "(the SEG-Y axes that become x, y, z)");
+      m.axes = {(*ax)[0], (*ax)[1], (*ax)[2]};
+    }
+    if (auto sp = t.vec3("spacing")) {
+      for (int c = 0; c < 3; ++c)
+        if (!((*sp)[c] >= 0))
+          throw InputError(t.key("spacing") + ": " + vec(sp->data(), 3) +
+                           " m; allowed: >= 0 per axis x, y, z (0: from the SEG-Y headers)");
+      m.spacing = *sp;
+    }
+    if (auto o = t.vec3("origin"))
+      m.origin = *o;
   } else {
-    m.generate = t.choice("generate", {"thrust_fold"}, "");
-    if (auto r = t.numbers("vp_range", 2)) {
-      if (!((*r)[0] > 0 && (*r)[0] < (*r)[1]))
-        throw InputError("model.vp_range: " + vec(r->data(), 2) + " m/s; allowed: 0 < min < max");
-      m.vp_range = {(*r)[0], (*r)[1]};
+    t.allow({"format", "file", "generate", "mode", "base", "vp_range"}, "format = \"hdf5\"",
+            {"vp", "vs", "rho", "axes", "spacing", "origin"});
+    if (t.has("file") == t.has("generate"))
+      throw InputError("model.file: give exactly one of model.file (HDF5) and model.generate");
+    if (auto f = t.string("file")) {
+      // The engine reads the HDF5 file; here only that it can be opened.
+      const fs::path p = resolve(base_dir, *f);
+      std::ifstream in(p, std::ios::binary);
+      if (!in || fs::is_directory(p))
+        throw InputError("model.file: \"" + *f + "\" (" + p.string() +
+                         ") does not exist or is not readable; allowed: a readable HDF5 file");
+      m.path = p.string();
+      if (t.has("vp_range"))
+        throw InputError("model.vp_range: " + show(*t.get("vp_range")) +
+                         " is only used with model.generate");
+    } else {
+      m.generate = t.choice("generate", {"thrust_fold"}, "");
+      if (auto r = t.numbers("vp_range", 2)) {
+        if (!((*r)[0] > 0 && (*r)[0] < (*r)[1]))
+          throw InputError("model.vp_range: " + vec(r->data(), 2) + " m/s; allowed: 0 < min < max");
+        m.vp_range = {(*r)[0], (*r)[1]};
+      }
     }
   }
   m.mode = t.choice("mode", {"scale", "isotropic"}, "scale");
@@ -1056,7 +1102,7 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
     return;
   const Tab t(*ot, "output");
   t.allow({"folder", "prefix", "velocity", "receiver_every", "energy_every", "checkpoint_every",
-           "checkpoint_minutes"});
+           "checkpoint_minutes", "segy"});
   o.folder = t.string("folder").value_or(o.folder);
   if (o.folder.empty())
     throw InputError("output.folder: \"\"; allowed: a non-empty path");
@@ -1065,6 +1111,7 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
     throw InputError("output.prefix: \"" + o.prefix +
                      "\"; allowed: a non-empty file name without '/'");
   o.velocity = t.boolean("velocity").value_or(o.velocity);
+  o.segy = t.boolean("segy").value_or(o.segy);
   for (auto [key, dst] : {std::pair<const char *, int *>{"receiver_every", &o.receiver_every},
                           {"energy_every", &o.energy_every}}) {
     if (auto v = t.integer(key)) {

@@ -23,4 +23,11 @@ struct GridModel {
 // allowed shape or range (finite, > 0) of what is wrong.
 GridModel read_model(const std::string &path, const std::vector<std::string> &names);
 
+struct ModelSpec;
+// The scene's model: read_model for format = "hdf5", read_segy_model
+// (dlm/io/segy.hpp) for "segy". Implemented in src/io/segy_model.cpp.
+GridModel read_scene_model(const ModelSpec &ms, const std::vector<std::string> &names);
+// The model's file(s), for summaries: "PATH" or "SEG-Y (rho = PATH, vp = PATH)".
+std::string model_description(const ModelSpec &ms);
+
 } // namespace dlm

@@ -54,6 +54,17 @@ struct ModelSpec {
   // Generated instead of read: "thrust_fold" (deterministic overthrust-like)
   std::string generate;
   std::array<double, 2> vp_range{2100.0, 6000.0}; // for generate
+  // "hdf5": one file (`path`) with every quantity; "segy": one SEG-Y file per
+  // quantity (`files`: "vp", "vs", "rho" -> resolved path), read by
+  // src/io/segy_model.cpp.
+  std::string format = "hdf5";
+  std::map<std::string, std::string> files;
+  // SEG-Y only: the SEG-Y axis ("inline", "crossline", "sample") that gives
+  // x, y, z; the spacing (m) per x, y, z where > 0, else from the headers;
+  // the model's origin (m).
+  std::array<std::string, 3> axes{"inline", "crossline", "sample"};
+  std::array<double, 3> spacing{0, 0, 0};
+  std::array<double, 3> origin{0, 0, 0};
 };
 
 struct SourceSpec {
@@ -97,6 +108,7 @@ struct OutputSpec {
   int energy_every = 100;          // energy check every N steps
   int checkpoint_every = 0;        // write a checkpoint every N steps (0: never)
   double checkpoint_minutes = 0.0; // and every this many minutes of wall time (0: never)
+  bool segy = false;               // receivers also as a SEG-Y shot gather (PREFIX.sgy)
 };
 
 // [accuracy]: what the accuracy planner (dlm/plan/accuracy_plan.hpp) warns
