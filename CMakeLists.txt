@@ -31,6 +31,7 @@ add_library(dlm_host STATIC
   src/medium/medium.cpp
   src/medium/site_medium.cpp
   src/medium/scene_medium.cpp
+  src/medium/cell_media.cpp
   src/lattice/lattice.cpp
   src/lattice/springs.cpp
   src/lattice/stiffness.cpp
@@ -139,6 +140,7 @@ endif()
 # (src/scene/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
   src/medium/medium.cpp src/medium/site_medium.cpp src/medium/scene_medium.cpp
+  src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
@@ -148,7 +150,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/engine/perfectly_matched.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
-  tests/test_continuum.cpp)
+  tests/test_continuum.cpp tests/test_cell_media.cpp)
 set(DLM_NVCC_WRAPPER OFF)
 # Without the OpenMP backend (e.g. a CUDA + Serial Kokkos) the host row
 # kernels' `#pragma omp simd` still vectorise: GCC's -fopenmp-simd honours

@@ -18,7 +18,8 @@ add_executable(dlm_tests
   test_continuum.cpp
   test_arrivals.cpp
   test_plan.cpp
-  test_operator_limit.cpp)
+  test_operator_limit.cpp
+  test_cell_media.cpp)
 # The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)

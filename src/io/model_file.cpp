@@ -43,7 +43,9 @@ double GridModel::at(const std::string &f, const std::array<double, 3> &x) const
   return sum;
 }
 
-GridModel read_model(const std::string &path, const std::vector<std::string> &names) {
+GridModel read_model(const std::string &path, const std::vector<std::string> &names_required,
+                     const std::vector<std::string> &any_sign,
+                     const std::vector<std::string> &optional) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0)
@@ -68,12 +70,17 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
   };
   read_attr(file, "origin", gm.origin);
   read_attr(file, "spacing", gm.spacing);
+  std::vector<std::string> names = names_required;
+  for (const auto &o : optional)
+    if (H5Lexists(file, o.c_str(), H5P_DEFAULT) > 0)
+      names.push_back(o);
   bool first = true;
   for (const auto &name : names) {
     if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
       close();
-      throw InputError("model.file: '" + path + "' has no dataset '" + name +
-                       "'; required datasets: " + fmt::format("{}", fmt::join(names, ", ")));
+      throw InputError(
+          "model.file: '" + path + "' has no dataset '" + name +
+          "'; required datasets: " + fmt::format("{}", fmt::join(names_required, ", ")));
     }
     const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
     const hid_t sp = H5Dget_space(ds);
@@ -102,13 +109,14 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
       close();
       throw InputError("model.file: '" + path + "' dataset '" + name + "' is not numeric");
     }
+    const bool positive = std::find(any_sign.begin(), any_sign.end(), name) == any_sign.end();
     for (std::size_t q = 0; q < v.size(); ++q)
-      if (!std::isfinite(v[q]) || v[q] <= 0) {
+      if (!std::isfinite(v[q]) || (positive && v[q] <= 0)) {
         close();
         const hsize_t k = q % dims[2], j = (q / dims[2]) % dims[1], i = q / (dims[1] * dims[2]);
         throw InputError(fmt::format("model.file: '{}' dataset '{}' [{}][{}][{}] = {}; allowed: "
-                                     "finite and > 0",
-                                     path, name, i, j, k, v[q]));
+                                     "finite{}",
+                                     path, name, i, j, k, v[q], positive ? " and > 0" : ""));
       }
     gm.fields[name] = std::move(v);
   }

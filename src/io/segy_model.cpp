@@ -65,7 +65,7 @@ std::string field_of(const std::vector<int> &v) {
   return fmt::format("{} .. {} step {}", v.front(), v.back(), v[1] - v[0]);
 }
 
-Volume read_volume(const std::string &key, const std::string &path) {
+Volume read_volume(const std::string &key, const std::string &path, bool positive) {
   const std::string where = fmt::format("{}: '{}'", key, path);
   const std::string expect = "allowed: a SEG-Y rev 0/1 file (big-endian, 3600-byte headers, "
                              "4-byte IBM or IEEE float samples)";
@@ -201,10 +201,11 @@ Volume read_volume(const std::string &key, const std::string &path) {
       segy_to_native(format, ns, buf.data());
       for (int s = 0; s < ns; ++s) {
         const double x = buf[s];
-        if (!std::isfinite(x) || x <= 0)
+        if (!std::isfinite(x) || (positive && x <= 0))
           throw InputError(fmt::format("{}: trace {} (inline {}, crossline {}) sample {} = {}; "
-                                       "allowed: finite and > 0",
-                                       where, t, v.inlines[il], v.crosslines[xl], s, x));
+                                       "allowed: finite{}",
+                                       where, t, v.inlines[il], v.crosslines[xl], s, x,
+                                       positive ? " and > 0" : ""));
         v.values[(std::size_t(il) * nxl + xl) * ns + s] = x;
       }
     }
@@ -219,8 +220,8 @@ int axis_index(const std::string &name) {
 
 GridModel read_segy_model(const std::vector<std::pair<std::string, std::string>> &files,
                           const std::array<std::string, 3> &axes,
-                          const std::array<double, 3> &spacing,
-                          const std::array<double, 3> &origin) {
+                          const std::array<double, 3> &spacing, const std::array<double, 3> &origin,
+                          const std::vector<std::string> &any_sign) {
   GridModel gm;
   gm.origin = origin;
   const Volume *first = nullptr;
@@ -230,7 +231,8 @@ GridModel read_segy_model(const std::vector<std::pair<std::string, std::string>>
   static const char *axis_names[3] = {"inline", "crossline", "sample"};
   for (const auto &[name, path] : files) {
     const std::string key = "model." + name;
-    volumes.push_back(read_volume(key, path));
+    volumes.push_back(read_volume(
+        key, path, std::find(any_sign.begin(), any_sign.end(), name) == any_sign.end()));
     const Volume &v = volumes.back();
     if (!first) {
       first = &v;
@@ -282,13 +284,18 @@ GridModel read_segy_model(const std::vector<std::pair<std::string, std::string>>
   return gm;
 }
 
-GridModel read_scene_model(const ModelSpec &ms, const std::vector<std::string> &names) {
+GridModel read_scene_model(const ModelSpec &ms, const std::vector<std::string> &names,
+                           const std::vector<std::string> &any_sign,
+                           const std::vector<std::string> &optional) {
   if (ms.format != "segy")
-    return read_model(ms.path, names);
+    return read_model(ms.path, names, any_sign, optional);
   std::vector<std::pair<std::string, std::string>> files;
   for (const auto &n : names)
     files.emplace_back(n, ms.files.at(n));
-  return read_segy_model(files, ms.axes, ms.spacing, ms.origin);
+  for (const auto &n : optional)
+    if (ms.files.count(n))
+      files.emplace_back(n, ms.files.at(n));
+  return read_segy_model(files, ms.axes, ms.spacing, ms.origin, any_sign);
 }
 
 std::string model_description(const ModelSpec &ms) {

@@ -2,12 +2,14 @@
 
 #include "dlm/io/model_file.hpp"
 #include "dlm/lattice/certificate.hpp"
+#include "dlm/medium/cell_media.hpp"
 #include "dlm/scene/thrust_fold.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace dlm {
 
@@ -50,6 +52,65 @@ SceneMedium build_scene_medium(const Scene &scene) {
   auto pos = [&](int i, int j, int k) {
     return std::array<double, 3>{g.origin[0] + i * a, g.origin[1] + j * a, g.origin[2] + k * a};
   };
+
+  if (scene.model && (scene.model->mode == "thomsen" || scene.model->mode == "cij")) {
+    // Per-cell anisotropy: every model point certified first (cell_media.hpp),
+    // then each site takes C_ij and rho interpolated between model points.
+    const ModelSpec &ms = *scene.model;
+    const CellModel cm = read_cell_model(ms, inv);
+    med.rep = Representation::Full;
+    med.full.assign(np, Coefficients{});
+    med.mass.assign(np, 1.0);
+    // Few distinct media (a blocky model): an indexed table instead.
+    std::map<std::array<double, 22>, int> distinct;
+    std::vector<int> site_entry(np, 0);
+    std::vector<std::size_t> entry_site; // a site of each distinct medium
+    bool few = scene.representation != "full";
+    for_padded(L, [&](int i, int j, int k, std::size_t s) {
+      const auto x = pos(i, j, k);
+      Medium m;
+      std::array<double, 22> key;
+      int c = 0;
+      for (int p = 0; p < 6; ++p)
+        for (int q = p; q < 6; ++q) {
+          key[c] = cm.grid.at(cij_names()[c], x);
+          m.C(p, q) = m.C(q, p) = key[c];
+          ++c;
+        }
+      m.rho = key[21] = cm.grid.at("rho", x);
+      med.full[s] = inv.solve(m);
+      med.mass[s] = m.rho * v_eff;
+      if (few) {
+        const auto [it, added] = distinct.emplace(key, int(distinct.size()));
+        if (added)
+          entry_site.push_back(s);
+        site_entry[s] = it->second;
+        few = distinct.size() <= 255;
+      }
+    });
+    if (few) {
+      med.rep = Representation::Indexed;
+      for (const std::size_t s : entry_site) {
+        med.table.push_back(med.full[s]);
+        med.table_mass.push_back(med.mass[s]);
+      }
+      med.index.assign(np, 0);
+      for_padded(L,
+                 [&](int, int, int, std::size_t s) { med.index[s] = std::uint8_t(site_entry[s]); });
+      med.full.clear();
+      med.mass.clear();
+    }
+    out.dt_max = cm.dt_max;
+    out.vp_max = cm.vp_max;
+    out.distinct = cm.groups;
+    out.summary = fmt::format(
+        "{} model {}: {} model points, {} media up to scale certified in {:.3f} s (every site "
+        "is a convex combination of them), fastest qP {:.0f} m/s; {} distinct site media",
+        ms.mode == "thomsen" ? "TTI (Thomsen per cell)" : "C_ij per cell", model_description(ms),
+        cm.cells, cm.groups, cm.certify_seconds, cm.vp_max,
+        few ? std::to_string(distinct.size()) : "more than 255");
+    return out;
+  }
 
   if (scene.model) {
     const ModelSpec &ms = *scene.model;

@@ -3,6 +3,7 @@
 #include "dlm/io/model_file.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/medium/cell_media.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/scene/source.hpp"
 #include "dlm/scene/thrust_fold.hpp"
@@ -256,7 +257,26 @@ PlanMedia::PlanMedia(const Scene &scene) : scene_(scene) {
   sampler->origin = scene.grid.origin;
   sampler->extent = {scene.grid.extent(0), scene.grid.extent(1), scene.grid.extent(2)};
   sampler->vp_range = ms.vp_range;
-  sampler->isotropic = ms.mode != "scale";
+  sampler->isotropic = ms.mode == "isotropic";
+  if (ms.mode == "thomsen" || ms.mode == "cij") {
+    // Per-cell anisotropy, planned as the slowest model point's medium
+    // scaled by sqrt(C33 / rho) point by point: an approximation (the
+    // anisotropy's variation is not followed along the path).
+    const CellModel cm = read_cell_model(ms, inv);
+    sampler->file.n = cm.grid.n;
+    sampler->file.origin = cm.grid.origin;
+    sampler->file.spacing = cm.grid.spacing;
+    sampler->file.fields["vp"] = cm.grid.fields.at("vp");
+    model_ = sampler;
+    const Medium &base = cm.slowest;
+    vp_base_ = std::sqrt(base.C(2, 2) / base.rho);
+    media_.push_back(base);
+    names_.push_back("model (" + ms.mode + " per cell; planned as its slowest point, scaled)");
+    const auto &vp = cm.grid.fields.at("vp");
+    sigma_min_.push_back(*std::min_element(vp.begin(), vp.end()) / vp_base_);
+    dt_max_per_m_ = cm.dt_max; // the inversion is at a = 1 m
+    return;
+  }
   if (!sampler->generated)
     sampler->file =
         read_scene_model(ms, sampler->isotropic ? std::vector<std::string>{"vp", "vs", "rho"}

@@ -775,23 +775,46 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
   const Tab t(*mt, "model");
   ModelSpec m;
   m.format = t.choice("format", {"hdf5", "segy"}, "hdf5");
+  // The quantities of each mode (HDF5 datasets, or SEG-Y keys naming files);
+  // thomsen's tilt and azimuth are optional (0 where absent).
+  static const Strings modes{"scale", "isotropic", "thomsen", "cij"};
+  const std::string mode = t.choice("mode", modes, "scale");
+  Strings cij;
+  for (int i = 1; i <= 6; ++i)
+    for (int j = i; j <= 6; ++j)
+      cij.push_back("c" + std::to_string(i) + std::to_string(j));
+  const auto quantities = [&](const std::string &md) -> Strings {
+    if (md == "scale")
+      return {"vp", "rho"};
+    if (md == "isotropic")
+      return {"vp", "vs", "rho"};
+    if (md == "thomsen")
+      return {"vp0", "vs0", "rho", "epsilon", "delta", "gamma", "tilt", "azimuth"};
+    Strings q = cij;
+    q.push_back("rho");
+    return q;
+  };
   if (m.format == "segy") {
-    t.allow({"format", "mode", "base", "vp", "vs", "rho", "axes", "spacing", "origin"},
-            "format = \"segy\"", {"file", "generate", "vp_range"});
-    m.mode = t.choice("mode", {"scale", "isotropic"}, "scale");
+    Strings allowed{"format", "mode", "base", "axes", "spacing", "origin"},
+        other{"file", "generate", "vp_range"};
+    for (const auto &q : quantities(mode))
+      allowed.push_back(q);
+    for (const auto &md : modes)
+      for (const auto &q : quantities(md))
+        if (std::find(allowed.begin(), allowed.end(), q) == allowed.end() &&
+            std::find(other.begin(), other.end(), q) == other.end())
+          other.push_back(q);
+    t.allow(allowed, "format = \"segy\", mode = \"" + mode + "\"", other);
+    m.mode = mode;
     // One SEG-Y file per quantity; the reader checks their contents.
-    for (const char *q : {"vp", "vs", "rho"}) {
-      const bool needed = std::string(q) != "vs" || m.mode == "isotropic";
+    for (const auto &q : quantities(mode)) {
+      const bool needed = q != "tilt" && q != "azimuth";
       const auto f = t.string(q);
       if (!f) {
         if (needed)
-          t.missing(q, "a SEG-Y file of " + std::string(q) + " for format = \"segy\", mode = \"" +
-                           m.mode + "\"");
+          t.missing(q, "a SEG-Y file of " + q + " for format = \"segy\", mode = \"" + mode + "\"");
         continue;
       }
-      if (!needed)
-        throw InputError(t.key(q) + ": is only used with model.mode = \"isotropic\" (mode is \"" +
-                         m.mode + "\")");
       const fs::path p = resolve(base_dir, *f);
       std::ifstream in(p, std::ios::binary);
       if (!in || fs::is_directory(p))
@@ -818,10 +841,18 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
     if (auto o = t.vec3("origin"))
       m.origin = *o;
   } else {
-    t.allow({"format", "file", "generate", "mode", "base", "vp_range"}, "format = \"hdf5\"",
-            {"vp", "vs", "rho", "axes", "spacing", "origin"});
+    Strings other{"axes", "spacing", "origin"};
+    for (const auto &md : modes)
+      for (const auto &q : quantities(md))
+        if (std::find(other.begin(), other.end(), q) == other.end())
+          other.push_back(q);
+    t.allow({"format", "file", "generate", "mode", "base", "vp_range"}, "format = \"hdf5\"", other);
     if (t.has("file") == t.has("generate"))
       throw InputError("model.file: give exactly one of model.file (HDF5) and model.generate");
+    if (t.has("generate") && (mode == "thomsen" || mode == "cij"))
+      throw InputError("model.generate: not used with model.mode = \"" + mode +
+                       "\"; allowed: mode \"scale\" or \"isotropic\" (per-cell anisotropy "
+                       "comes from model.file or SEG-Y files)");
     if (auto f = t.string("file")) {
       // The engine reads the HDF5 file; here only that it can be opened.
       const fs::path p = resolve(base_dir, *f);
@@ -842,7 +873,7 @@ void read_model(const Tab &root, Scene &s, const fs::path &base_dir) {
       }
     }
   }
-  m.mode = t.choice("mode", {"scale", "isotropic"}, "scale");
+  m.mode = mode;
   if (m.mode == "scale") {
     const auto *bt = t.table("base");
     if (!bt)

@@ -19,14 +19,19 @@ struct GridModel {
   double at(const std::string &f, const std::array<double, 3> &x) const;
 };
 
-// Reads the datasets `names`; InputError names the file, the dataset and the
-// allowed shape or range (finite, > 0) of what is wrong.
-GridModel read_model(const std::string &path, const std::vector<std::string> &names);
+// Reads the datasets `names` (and those of `optional` that the file has);
+// InputError names the file, the dataset and the allowed shape or range of
+// what is wrong: finite, and > 0 unless the name is in `any_sign`.
+GridModel read_model(const std::string &path, const std::vector<std::string> &names,
+                     const std::vector<std::string> &any_sign = {},
+                     const std::vector<std::string> &optional = {});
 
 struct ModelSpec;
 // The scene's model: read_model for format = "hdf5", read_segy_model
 // (dlm/io/segy.hpp) for "segy". Implemented in src/io/segy_model.cpp.
-GridModel read_scene_model(const ModelSpec &ms, const std::vector<std::string> &names);
+GridModel read_scene_model(const ModelSpec &ms, const std::vector<std::string> &names,
+                           const std::vector<std::string> &any_sign = {},
+                           const std::vector<std::string> &optional = {});
 // The model's file(s), for summaries: "PATH" or "SEG-Y (rho = PATH, vp = PATH)".
 std::string model_description(const ModelSpec &ms);
 

@@ -38,11 +38,12 @@ void write_segy_gather(const std::string &path, const ShotGather &g);
 // path), each a regular inline x crossline x sample volume with the same
 // geometry. `axes[c]` names the SEG-Y axis ("inline", "crossline", "sample")
 // that becomes x, y, z for c = 0, 1, 2; `spacing[c] > 0` overrides the
-// headers' spacing along that model axis. Every failure is one InputError
+// headers' spacing along that model axis. Samples must be finite, and > 0
+// unless the quantity is in `any_sign`. Every failure is one InputError
 // naming the key, the file, the trace or sample and the allowed range.
 GridModel read_segy_model(const std::vector<std::pair<std::string, std::string>> &files,
                           const std::array<std::string, 3> &axes,
-                          const std::array<double, 3> &spacing,
-                          const std::array<double, 3> &origin);
+                          const std::array<double, 3> &spacing, const std::array<double, 3> &origin,
+                          const std::vector<std::string> &any_sign = {});
 
 } // namespace dlm
