@@ -2,8 +2,8 @@
 """`[model] format = "segy"`: vp, vs, rho volumes written by segyio here, and
 the same model (the samples as segyio reads them back) in dlm's HDF5 layout.
 Runs on the SEG-Y model, also with its axes permuted, must equal the HDF5
-model's run bit for bit (the same medium at every site), and each kind of
-bad SEG-Y input is refused with one message naming the file and the trace or
+model's run bit for bit (the same medium at every site), as must a per-cell
+TTI model (mode = "thomsen"), and each kind of bad SEG-Y input is refused with one message naming the file and the trace or
 field."""
 import os
 import re
@@ -80,7 +80,7 @@ def read_segy(path):
         return out
 
 
-def scene_text(tmp, prefix, model_table):
+def scene_text(tmp, prefix, model_table, mode="isotropic"):
     return f"""
 [grid]
 spacing = 10.0
@@ -89,7 +89,7 @@ points = [12, 12, 12]
 duration = 0.008
 dt = 0.0004
 [{model_table}
-mode = "isotropic"
+mode = "{mode}"
 [[source]]
 type = "force"
 position = [55.0, 55.0, 55.0]
@@ -111,10 +111,10 @@ energy_every = 1000
 """
 
 
-def run(tmp, prefix, model_table):
+def run(tmp, prefix, model_table, mode="isotropic"):
     path = os.path.join(tmp, prefix + ".toml")
     with open(path, "w") as f:
-        f.write(scene_text(tmp, prefix, model_table))
+        f.write(scene_text(tmp, prefix, model_table, mode))
     p = subprocess.run([dlm, "run", path], capture_output=True, text=True)
     return p
 
@@ -170,6 +170,40 @@ with tempfile.TemporaryDirectory() as tmp:
                   f"{prefix}: media {media_line(p.stdout)} vs HDF5 {media_line(ref.stdout)}")
             print(f"{prefix}: traces equal to the HDF5 model's (max diff {diff}, peak "
                   f"{peak:.3e}); media vp/Courant {media_line(p.stdout)}")
+
+    # Per-cell TTI (mode = "thomsen") from SEG-Y: epsilon, delta, gamma and
+    # the tilt may be zero or negative; against the same samples in HDF5.
+    i, j, k = np.meshgrid(np.arange(NIL), np.arange(NXL), np.arange(NS), indexing="ij")
+    tti = {"vp0": m["vp"], "vs0": m["vp"] / 1.9, "rho": m["rho"],
+           "epsilon": 0.1 + 0.0 * k, "delta": -0.05 + 0.1 * (j % 2), "gamma": 0.05 + 0.0 * k,
+           "tilt": -30.0 + 30.0 * (i % 3)}  # few media up to scale: a fast test
+    tfiles = {}
+    for q, vol in tti.items():
+        tfiles[q] = os.path.join(tmp, "tti_" + q + ".sgy")
+        write_segy(tfiles[q], vol, 5)
+    tstored = {q: read_segy(tfiles[q]) for q in tfiles}
+    th5 = os.path.join(tmp, "tti.h5")
+    with h5py.File(th5, "w") as f:
+        for q in tstored:
+            f[q] = tstored[q]
+        f.attrs["spacing"] = [STEP, STEP, STEP]
+        f.attrs["origin"] = [0.0, 0.0, 0.0]
+    tref = run(tmp, "tti_ref", f'model]\nfile = "{th5}"', mode="thomsen")
+    tgot = run(tmp, "tti_segy", 'model]\nformat = "segy"\n'
+               + "".join(f'{q} = "{tfiles[q]}"\n' for q in tfiles), mode="thomsen")
+    check(tref.returncode == 0 and tgot.returncode == 0,
+          f"thomsen runs: rc {tref.returncode}, {tgot.returncode}\n{tref.stderr}\n{tgot.stderr}")
+    if tref.returncode == 0 and tgot.returncode == 0:
+        with h5py.File(os.path.join(tmp, "tti_ref.h5"), "r") as f:
+            uref = f["receivers/displacement"][:]
+        with h5py.File(os.path.join(tmp, "tti_segy.h5"), "r") as f:
+            u = f["receivers/displacement"][:]
+        diff = float(np.max(np.abs(u - uref)))
+        check(diff == 0.0 and np.max(np.abs(uref)) > 0, f"thomsen: max |u - u_hdf5| = {diff}")
+        groups = re.search(r"(\d+) media up to scale", tgot.stdout)
+        check(groups is not None, f"thomsen: no certification line in {tgot.stdout!r}")
+        print(f"thomsen: SEG-Y run equal to the HDF5 run (max diff {diff}); "
+              f"{groups.group(0) if groups else '?'}")
 
     # Bad input: one message naming the file, the trace or field, the range.
     def refused(name, table, *needles):

@@ -39,7 +39,10 @@ std::string c_text(const Mat6 &C) {
   return "C (GPa, Voigt xx yy zz yz xz xy) = [" + fmt::format("{}", fmt::join(rows, ", ")) + "]";
 }
 
-// Media equal up to a positive scale share a key: C / ||C||, rounded.
+// Media equal up to a positive scale share a key: C / ||C|| rounded to 1e-6,
+// coarser than float32 inputs' rounding (a ratio vs0 / vp0 of two rounded
+// numbers varies by ~1e-7 from point to point), far finer than the
+// certificate's dependence on C.
 using Key = std::array<long long, 21>;
 Key scale_free_key(const Mat6 &C) {
   const double norm = C.norm();
@@ -47,7 +50,7 @@ Key scale_free_key(const Mat6 &C) {
   int q = 0;
   for (int i = 0; i < 6; ++i)
     for (int j = i; j < 6; ++j)
-      k[q++] = std::llround(C(i, j) / norm * 1e9);
+      k[q++] = std::llround(C(i, j) / norm * 1e6);
   return k;
 }
 

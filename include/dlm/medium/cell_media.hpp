@@ -11,7 +11,9 @@
 // scaling), so certifying the model points certifies every site; and since
 // stability is unchanged by scaling C, the points are certified once per
 // group of media equal up to scale (the group's dt_max and fastest qP scale
-// as sqrt(rho / s) and sqrt(s / rho) for C = s C_group).
+// as sqrt(rho / s) and sqrt(s / rho) for C = s C_group). "Equal" is to 1e-6
+// of ||C|| (C / ||C|| rounded): a tolerance, not a bound, chosen above the
+// rounding of float32 inputs.
 #pragma once
 
 #include "dlm/io/model_file.hpp"
