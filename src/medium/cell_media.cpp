@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 namespace dlm {
 
@@ -105,6 +106,23 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
     Medium rep;
     std::size_t first = 0;
   };
+  struct Memo {
+    Mat6 C;
+    double rho;
+    int group;
+    double scale;
+  };
+  struct TupleHash {
+    std::size_t operator()(const std::vector<double> &v) const {
+      std::size_t h = 1469598103934665603ull;
+      for (double x : v)
+        h = (h ^ std::hash<double>()(x)) * 1099511628211ull;
+      return h;
+    }
+  };
+  // Bounded: a model of all-distinct points gains nothing from it.
+  constexpr std::size_t kMemoMax = 1 << 20;
+  std::unordered_map<std::vector<double>, Memo, TupleHash> memo;
   std::map<Key, int> group_of;
   std::vector<Group> groups;
   std::vector<int> cell_group(N);
@@ -118,6 +136,23 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
                          g.origin[0] + i * g.spacing[0], g.origin[1] + j * g.spacing[1],
                          g.origin[2] + k * g.spacing[2]);
     };
+    // Repeated inputs (layers, a tilt that varies along one axis): the medium
+    // of an input tuple seen before is taken from the memo.
+    std::vector<double> tuple(in.size() + 2);
+    for (std::size_t f = 0; f < in.size(); ++f)
+      tuple[f] = (*in[f])[q];
+    tuple[in.size()] = tilt ? (*tilt)[q] : 0.0;
+    tuple[in.size() + 1] = azimuth ? (*azimuth)[q] : 0.0;
+    if (const auto hit = memo.find(tuple); hit != memo.end()) {
+      const Memo &e = hit->second;
+      for (int c = 0; c < 21; ++c)
+        (*cout[c])[q] = e.C(voigt[c].first, voigt[c].second);
+      rho_out[q] = e.rho;
+      vp_out[q] = std::sqrt(e.C(2, 2) / e.rho);
+      cell_group[q] = e.group;
+      cell_scale[q] = e.scale;
+      continue;
+    }
     Medium m;
     // The point's parameters, for messages only.
     const auto params = [&]() -> std::string {
@@ -170,6 +205,8 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
     }
     cell_group[q] = it->second;
     cell_scale[q] = m.C.norm() / groups[it->second].rep.C.norm();
+    if (memo.size() < kMemoMax)
+      memo.emplace(std::move(tuple), Memo{m.C, m.rho, cell_group[q], cell_scale[q]});
   }
 
   // One certificate per group; each point's dt_max and qP speed follow by
