@@ -3,7 +3,8 @@
 the same model (the samples as segyio reads them back) in dlm's HDF5 layout.
 Runs on the SEG-Y model, also with its axes permuted, must equal the HDF5
 model's run bit for bit (the same medium at every site), as must a per-cell
-TTI model (mode = "thomsen"), and each kind of bad SEG-Y input is refused with one message naming the file and the trace or
+TTI model (mode = "thomsen") and a C_ij model (mode = "cij"), and each kind
+of bad SEG-Y input is refused with one message naming the file and the trace or
 field."""
 import os
 import re
@@ -203,6 +204,44 @@ with tempfile.TemporaryDirectory() as tmp:
         groups = re.search(r"(\d+) media up to scale", tgot.stdout)
         check(groups is not None, f"thomsen: no certification line in {tgot.stdout!r}")
         print(f"thomsen: SEG-Y run equal to the HDF5 run (max diff {diff}); "
+              f"{groups.group(0) if groups else '?'}")
+
+    # The 21 C_ij per cell (mode = "cij"): signed and zero entries, from SEG-Y
+    # against the same samples in HDF5.
+    lam = stored["rho"] * (stored["vp"] ** 2 - 2 * stored["vs"] ** 2)
+    mu = stored["rho"] * stored["vs"] ** 2
+    cij = {f"c{a}{b}": np.zeros_like(mu) for a in range(1, 7) for b in range(a, 7)}
+    for a in range(1, 4):
+        cij[f"c{a}{a}"] = lam + 2 * mu
+        cij[f"c{a + 3}{a + 3}"] = mu
+        for b in range(a + 1, 4):
+            cij[f"c{a}{b}"] = lam
+    cij["c15"] = -0.05 * mu  # a small signed coupling
+    cij["rho"] = stored["rho"]
+    cfiles = {}
+    for q, vol in cij.items():
+        cfiles[q] = os.path.join(tmp, "cij_" + q + ".sgy")
+        write_segy(cfiles[q], vol, 5)
+    cstored = {q: read_segy(cfiles[q]) for q in cfiles}
+    ch5 = os.path.join(tmp, "cij.h5")
+    with h5py.File(ch5, "w") as f:
+        for q in cstored:
+            f[q] = cstored[q]
+        f.attrs["spacing"] = [STEP, STEP, STEP]
+    cref = run(tmp, "cij_ref", f'model]\nfile = "{ch5}"', mode="cij")
+    cgot = run(tmp, "cij_segy", 'model]\nformat = "segy"\n'
+               + "".join(f'{q} = "{cfiles[q]}"\n' for q in cfiles), mode="cij")
+    check(cref.returncode == 0 and cgot.returncode == 0,
+          f"cij runs: rc {cref.returncode}, {cgot.returncode}\n{cref.stderr}\n{cgot.stderr}")
+    if cref.returncode == 0 and cgot.returncode == 0:
+        with h5py.File(os.path.join(tmp, "cij_ref.h5"), "r") as f:
+            uref = f["receivers/displacement"][:]
+        with h5py.File(os.path.join(tmp, "cij_segy.h5"), "r") as f:
+            u = f["receivers/displacement"][:]
+        diff = float(np.max(np.abs(u - uref)))
+        check(diff == 0.0 and np.max(np.abs(uref)) > 0, f"cij: max |u - u_hdf5| = {diff}")
+        groups = re.search(r"(\d+) media up to scale", cgot.stdout)
+        print(f"cij: SEG-Y run equal to the HDF5 run (max diff {diff}); "
               f"{groups.group(0) if groups else '?'}")
 
     # Bad input: one message naming the file, the trace or field, the range.
