@@ -31,6 +31,7 @@ add_library(dlm_host STATIC
   src/medium/medium.cpp
   src/medium/site_medium.cpp
   src/medium/scene_medium.cpp
+  src/medium/cell_media.cpp
   src/lattice/lattice.cpp
   src/lattice/springs.cpp
   src/lattice/stiffness.cpp
@@ -38,10 +39,14 @@ add_library(dlm_host STATIC
   src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
   src/io/output.cpp
-  src/io/checkpoint.cpp)
+  src/io/checkpoint.cpp
+  src/io/segy_model.cpp
+  src/io/segy_output.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt HDF5::HDF5
   tomlplusplus::tomlplusplus)
+# SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
+target_link_libraries(dlm_host PRIVATE dlm::segyio)
 target_compile_definitions(dlm_host PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 
@@ -135,15 +140,17 @@ endif()
 # (src/scene/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
   src/medium/medium.cpp src/medium/site_medium.cpp src/medium/scene_medium.cpp
+  src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
-  src/io/output.cpp src/io/checkpoint.cpp src/verify/reference.cpp src/verify/continuum.cpp
+  src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
+  src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp
   src/engine/perfectly_matched.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
-  tests/test_continuum.cpp)
+  tests/test_continuum.cpp tests/test_cell_media.cpp)
 set(DLM_NVCC_WRAPPER OFF)
 # Without the OpenMP backend (e.g. a CUDA + Serial Kokkos) the host row
 # kernels' `#pragma omp simd` still vectorise: GCC's -fopenmp-simd honours

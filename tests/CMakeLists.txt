@@ -18,7 +18,8 @@ add_executable(dlm_tests
   test_continuum.cpp
   test_arrivals.cpp
   test_plan.cpp
-  test_operator_limit.cpp)
+  test_operator_limit.cpp
+  test_cell_media.cpp)
 # The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)
@@ -56,6 +57,15 @@ if(DLM_PYTHON)
   add_test(NAME cli_plan COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.py
     $<TARGET_FILE:dlm> ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
   set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
+endif()
+# SEG-Y: files written by dlm read back with segyio, files written by segyio
+# read by dlm (python3-segyio, python3-h5py).
+if(DLM_PYTHON)
+  add_test(NAME segy_output COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/segy_output.py
+    $<TARGET_FILE:dlm>)
+  add_test(NAME segy_model COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/segy_model.py
+    $<TARGET_FILE:dlm>)
+  set_tests_properties(segy_output segy_model PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
 endif()
 add_test(NAME kill9_leaves_no_complete_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>

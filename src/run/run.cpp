@@ -4,6 +4,7 @@
 #include "dlm/engine/engine.hpp"
 #include "dlm/io/checkpoint.hpp"
 #include "dlm/io/output.hpp"
+#include "dlm/io/segy.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/run/operator_limit.hpp"
@@ -26,10 +27,11 @@ namespace dlm {
 namespace {
 
 // Cubic-grid value at (i, j, k): the site itself, or for a point of odd
-// parity the mean of its (up to 6) face neighbours, which are sites.
-template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
+// parity the mean of its (up to 6) face neighbours, which are sites. In
+// double: the output stores it in the run's own precision.
+template <class H> double cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
   if (((i + j + k) & 1) == 0)
-    return float(u(L.index(i, j, FccLayout::m_of(k))));
+    return double(u(L.index(i, j, FccLayout::m_of(k))));
   double sum = 0;
   int n = 0;
   const int c[3] = {i, j, k}, np[3] = {L.nx, L.ny, L.nz};
@@ -42,7 +44,16 @@ template <class H> float cubic_value(const FccLayout &L, const H &u, int i, int 
       sum += u(L.index(q[0], q[1], FccLayout::m_of(q[2])));
       ++n;
     }
-  return float(sum / n);
+  return sum / n;
+}
+
+// Values in the run's precision: a float run stores float32 (rounded once,
+// here), a double run float64.
+template <class Scalar> auto in_precision(const std::vector<double> &v) {
+  if constexpr (sizeof(Scalar) == 8)
+    return v;
+  else
+    return std::vector<float>(v.begin(), v.end());
 }
 
 // SIGINT / SIGTERM during a run: the handler only records the signal; the
@@ -178,6 +189,13 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     rw.push_back(spread_weights(r.position, a, g.points, g.origin));
   if (!rw.empty())
     eng.set_receivers(rw, samples);
+  // SEG-Y's 2-byte interval and count fields: refused now, not after the run.
+  if (scene.output.segy) {
+    if (rw.empty())
+      throw InputError("output.segy: true, but the scene has no receivers; allowed: true with at "
+                       "least one [[receiver]] (or receiver line or grid)");
+    segy_interval_us(every * dt, samples, "output.segy");
+  }
 
   RunOutput out(scene.output.folder, scene.output.prefix);
   out.attribute("scene", scene.path);
@@ -200,10 +218,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   std::vector<SnapshotRecord> taken; // kept for checkpoints
   auto emit = [&](SnapshotRecord r) {
     if (r.volume)
-      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c, r.values);
+      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
+                          in_precision<Scalar>(r.values));
     else
       out.snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
-                         r.values);
+                         in_precision<Scalar>(r.values));
     taken.push_back(std::move(r));
   };
   auto take_snapshot = [&](double t) {
@@ -247,7 +266,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const int c0 = std::clamp(int(std::lround((scene.snapshots.through[n0] - g.origin[n0]) / a)),
                                 0, g.points[n0] - 1);
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<float> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
+        std::vector<double> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
         for (int p = 0; p < g.points[ax_a]; ++p)
           for (int q = 0; q < g.points[ax_b]; ++q) {
             int c[3];
@@ -270,7 +289,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     if (scene.snapshots.volume)
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<float> v(std::size_t(L.nx) * L.ny * L.nz);
+        std::vector<double> v(std::size_t(L.nx) * L.ny * L.nz);
         for (int i = 0; i < L.nx; ++i)
           for (int j = 0; j < L.ny; ++j)
             for (int k = 0; k < L.nz; ++k)
@@ -433,19 +452,20 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     std::vector<double> time(samples), pos;
     for (int q = 0; q < samples; ++q)
       time[q] = q * every * dt;
-    std::vector<float> disp(std::size_t(nr) * 3 * samples), vel;
+    std::vector<double> disp(std::size_t(nr) * 3 * samples), vel;
     for (int r = 0; r < nr; ++r)
       for (int c = 0; c < 3; ++c)
         for (int q = 0; q < samples; ++q)
-          disp[(std::size_t(r) * 3 + c) * samples + q] = float(rec(3 * r + c, q));
+          disp[(std::size_t(r) * 3 + c) * samples + q] = double(rec(3 * r + c, q));
     if (scene.output.velocity && samples > 1) {
       vel.resize(disp.size());
       const double h = every * dt;
       for (std::size_t rc = 0; rc < std::size_t(nr) * 3; ++rc)
         for (int q = 0; q < samples; ++q) {
           const int lo = std::max(0, q - 1), hi = std::min(samples - 1, q + 1);
-          vel[rc * samples + q] =
-              float((disp[rc * samples + hi] - disp[rc * samples + lo]) / ((hi - lo) * h));
+          // The difference in the run's precision, as the samples are.
+          const Scalar du = Scalar(disp[rc * samples + hi]) - Scalar(disp[rc * samples + lo]);
+          vel[rc * samples + q] = double(du) / ((hi - lo) * h);
         }
     }
     std::vector<std::string> names;
@@ -453,7 +473,27 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       names.push_back(r.name);
       pos.insert(pos.end(), r.position.begin(), r.position.end());
     }
-    out.receivers(names, pos, time, disp, vel);
+    out.receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
+    if (scene.output.segy) {
+      // Next to the HDF5 file: PREFIX.sgy (displacement), PREFIX_velocity.sgy.
+      ShotGather sg;
+      sg.names = names;
+      sg.positions = pos;
+      if (!scene.sources.empty())
+        sg.source = scene.sources[0].position;
+      sg.interval_s = every * dt;
+      sg.samples = samples;
+      const std::filesystem::path base =
+          std::filesystem::path(scene.output.folder) / scene.output.prefix;
+      sg.traces = std::move(disp);
+      sg.units = "displacement, m";
+      write_segy_gather(base.string() + ".sgy", sg);
+      if (!vel.empty()) {
+        sg.traces = std::move(vel);
+        sg.units = "velocity, m/s";
+        write_segy_gather(base.string() + "_velocity.sgy", sg);
+      }
+    }
   }
   RunResult res;
   res.steps = nsteps;
