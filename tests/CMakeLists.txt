@@ -29,13 +29,16 @@ target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every test case becomes its own ctest entry; OpenMP runs on the machine's
-# cores. ctest -j2 runs two of them at once on a 2-core runner: with idle
-# OpenMP threads spinning (libgomp's default) the two steal each other's cores,
-# and two Lamb runs side by side took 35 s against 20 s with passive waiting.
+# cores. ctest -j2 runs two of them at once on a 2-core runner, and libgomp's
+# idle threads spin for a while (GOMP_SPINCOUNT, 300000 by default) before they
+# sleep, taking the other case's core. Measured on the idle 2-core host: two
+# Lamb runs (a = 10 m) side by side took 16.9 s by default, 14.2 s with
+# OMP_WAIT_POLICY=passive and 14.3 s with GOMP_SPINCOUNT=20000; the energy case
+# (10^4 small steps) alone 0.78 s, 4.0 s and 0.82 s. So: a short spin.
 # The long physics convergence cases carry [slow] and the ctest label `slow`:
 # .ci/run's second pass (Kokkos 4) leaves them out, as they check physics, not
 # the backend, and run in the first pass.
-set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
+set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;GOMP_SPINCOUNT=20000")
 catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
 # COST: ctest -j starts the long cases first, so they do not run alone at the end.
 catch_discover_tests(dlm_tests TEST_SPEC "[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
