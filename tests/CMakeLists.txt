@@ -28,21 +28,20 @@ target_link_libraries(dlm_tests PRIVATE dlm_run dlm_verify Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Every test case becomes its own ctest entry; OpenMP runs on the machine's
-# cores. ctest -j2 runs two of them at once on a 2-core runner, and libgomp's
-# idle threads spin for a while (GOMP_SPINCOUNT, 300000 by default) before they
-# sleep, taking the other case's core. Measured on the idle 2-core host: two
-# Lamb runs (a = 10 m) side by side took 16.9 s by default, 14.2 s with
-# OMP_WAIT_POLICY=passive and 14.3 s with GOMP_SPINCOUNT=20000; the energy case
-# (10^4 small steps) alone 0.78 s, 4.0 s and 0.82 s. So: a short spin.
+# Every test case becomes its own ctest entry and runs OpenMP on 2 threads
+# (PROCESSORS 2): under ctest -j2 on a 2-core runner two such cases side by side
+# time-slice each other's threads at every kernel's barrier. Measured on the
+# idle 2-core host (3.4 build): the suite took 515 s at -j2 with both slots
+# shared, 324 s one case at a time; the four slow cases 627 s and 249 s.
 # The long physics convergence cases carry [slow] and the ctest label `slow`:
 # .ci/run's second pass (Kokkos 4) leaves them out, as they check physics, not
 # the backend, and run in the first pass.
-set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2;GOMP_SPINCOUNT=20000")
-catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
-# COST: ctest -j starts the long cases first, so they do not run alone at the end.
+set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2")
+catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
+  PROCESSORS 2)
+# COST: ctest starts the long cases first.
 catch_discover_tests(dlm_tests TEST_SPEC "[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
-  LABELS slow COST 1000)
+  PROCESSORS 2 LABELS slow COST 1000)
 
 # Command-line checks.
 if(Kokkos_ENABLE_OPENMP AND NOT Kokkos_ENABLE_CUDA)
@@ -59,7 +58,7 @@ endif()
 if(DLM_PYTHON)
   add_test(NAME cli_plan COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli_plan.py
     $<TARGET_FILE:dlm> ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
-  set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
+  set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}" PROCESSORS 2)
 endif()
 # SEG-Y: files written by dlm read back with segyio, files written by segyio
 # read by dlm (python3-segyio, python3-h5py).
@@ -68,7 +67,8 @@ if(DLM_PYTHON)
     $<TARGET_FILE:dlm>)
   add_test(NAME segy_model COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/segy_model.py
     $<TARGET_FILE:dlm>)
-  set_tests_properties(segy_output segy_model PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}")
+  set_tests_properties(segy_output segy_model PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
+    PROCESSORS 2)
 endif()
 add_test(NAME kill9_leaves_no_complete_file
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_run.sh $<TARGET_FILE:dlm>
@@ -77,4 +77,4 @@ add_test(NAME signal_writes_checkpoint
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signal_restart.sh $<TARGET_FILE:dlm>
     ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
 set_tests_properties(kill9_leaves_no_complete_file signal_writes_checkpoint PROPERTIES
-  ENVIRONMENT "${DLM_TEST_ENV}")
+  ENVIRONMENT "${DLM_TEST_ENV}" PROCESSORS 2)
