@@ -36,11 +36,14 @@ target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DI
 # The long physics convergence cases carry [slow] and the ctest label `slow`:
 # .ci/run's second pass (Kokkos 4) leaves them out, as they check physics, not
 # the backend, and run in the first pass.
+# One variable only in the discovered cases' ENVIRONMENT: catch_discover_tests
+# writes a list's items as separate arguments, so a second one turned the rest
+# into bogus property names and lost them (test_main.cpp sets OMP_PROC_BIND).
 set(DLM_TEST_ENV "OMP_PROC_BIND=false;OMP_NUM_THREADS=2")
-catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
+catch_discover_tests(dlm_tests TEST_SPEC "~[.]~[slow]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2"
   PROCESSORS 2)
 # COST: ctest starts the long cases first.
-catch_discover_tests(dlm_tests TEST_SPEC "[slow]" PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}"
+catch_discover_tests(dlm_tests TEST_SPEC "[slow]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2"
   PROCESSORS 2 LABELS slow COST 1000)
 
 # Command-line checks.
