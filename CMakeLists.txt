@@ -41,7 +41,9 @@ add_library(dlm_host STATIC
   src/io/output.cpp
   src/io/checkpoint.cpp
   src/io/segy_model.cpp
-  src/io/segy_output.cpp)
+  src/io/segy_output.cpp
+  src/parallel/decomposition.cpp
+  src/parallel/ranks.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt HDF5::HDF5
   tomlplusplus::tomlplusplus)
@@ -49,6 +51,19 @@ target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt HDF5::HDF5
 target_link_libraries(dlm_host PRIVATE dlm::segyio)
 target_compile_definitions(dlm_host PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
+
+# MPI (Open MPI from Debian): `mpirun -np N dlm run SCENE` decomposes the grid
+# (src/parallel/). Only src/parallel/ranks.cpp includes mpi.h.
+option(DLM_ENABLE_MPI "Build with MPI domain decomposition" ON)
+if(DLM_ENABLE_MPI)
+  find_package(MPI COMPONENTS C)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "DLM_ENABLE_MPI=ON but no MPI was found: install openmpi-bin and "
+      "libopenmpi-dev (scripts/setup.sh does), or configure with -DDLM_ENABLE_MPI=OFF")
+  endif()
+  target_link_libraries(dlm_host PUBLIC MPI::MPI_C)
+  set_source_files_properties(src/parallel/ranks.cpp PROPERTIES COMPILE_DEFINITIONS DLM_HAVE_MPI)
+endif()
 
 # The exact references (Stokes, periodic-box continuum, group velocity): tests
 # and perf only. The continuum sums many wavenumbers; OpenMP shares them out.
@@ -145,6 +160,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/lattice/certificate.cpp src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
+  src/parallel/decomposition.cpp src/parallel/ranks.cpp
   src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp
   src/engine/perfectly_matched.cpp)

@@ -19,7 +19,8 @@ add_executable(dlm_tests
   test_arrivals.cpp
   test_plan.cpp
   test_operator_limit.cpp
-  test_cell_media.cpp)
+  test_cell_media.cpp
+  test_decomposition.cpp)
 # The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)
@@ -81,3 +82,13 @@ add_test(NAME signal_writes_checkpoint
     ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
 set_tests_properties(kill9_leaves_no_complete_file signal_writes_checkpoint PROPERTIES
   ENVIRONMENT "${DLM_TEST_ENV}" PROCESSORS 2)
+
+# MPI: `mpirun -np 2|3|4 dlm run` bit-identical to one process (label mpi).
+if(DLM_ENABLE_MPI AND DLM_PYTHON)
+  find_program(DLM_MPIRUN NAMES mpirun mpiexec)
+  if(DLM_MPIRUN)
+    add_test(NAME mpi_identity COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi_identity.py
+      $<TARGET_FILE:dlm> ${DLM_MPIRUN})
+    set_tests_properties(mpi_identity PROPERTIES PROCESSORS 2 LABELS mpi TIMEOUT 1500)
+  endif()
+endif()

@@ -42,7 +42,8 @@ stamp "Kokkos in $prefix"
 
 mkdir -p "$build"
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DKokkos_ENABLE_CUDA=ON "-DKokkos_ARCH_$arch=ON" \
-  -DDLM_KOKKOS_PREFIX="$prefix" -DDLM_BUILD_PERF=ON >"$build/configure.log" 2>&1 ||
+  -DDLM_KOKKOS_PREFIX="$prefix" -DDLM_BUILD_PERF=ON -DDLM_ENABLE_MPI=OFF \
+  >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 grep -E '^-- dlm: ' "$build/configure.log"
 if ! cmake --build "$build" -j "$JOBS" --target dlm dlm_tests dlm_bench >"$build/build.log" 2>&1; then

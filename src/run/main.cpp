@@ -1,5 +1,6 @@
 // dlm command line: `dlm info`, `dlm medium`, `dlm run`, `dlm plan`.
 #include "dlm/medium/medium.hpp"
+#include "dlm/parallel/ranks.hpp"
 #include "dlm/run/cli.hpp"
 #include "dlm/run/info.hpp"
 #include "dlm/run/plan.hpp"
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 int main(int argc, char **argv) {
   // Kokkos warns on every start without it; unbound threads suit a laptop.
@@ -49,6 +51,12 @@ int main(int argc, char **argv) {
     return app.exit(e);
   }
 
+  // `mpirun -np N dlm run SCENE`: MPI lives until main returns, so every
+  // rank still knows its number while it reports an error below.
+  std::optional<dlm::MpiSession> mpi;
+  if (*run)
+    mpi.emplace(argc, argv);
+  const bool root = dlm::world_rank() == 0, many = dlm::world_size() > 1;
   try {
     if (*medium)
       return dlm::run_medium(medium_opts, std::cout);
@@ -59,7 +67,7 @@ int main(int argc, char **argv) {
     if (*run) {
       double chosen = 0;
       const dlm::Scene scene = dlm::load_planned_scene(scene_path, overrides, &chosen);
-      if (chosen > 0)
+      if (chosen > 0 && root)
         std::cout << "grid.spacing = \"auto\": " << chosen
                   << " m, the coarsest spacing predicted to meet accuracy.target = "
                   << scene.accuracy.target << "\n";
@@ -73,12 +81,25 @@ int main(int argc, char **argv) {
       return 0;
     }
   } catch (const dlm::Interrupted &e) {
-    std::cerr << "dlm: " << e.what() << "\n";
+    // Input errors, blow-ups and interrupts reach every rank at once: rank 0
+    // says it, every rank exits with the status.
+    if (root)
+      std::cerr << "dlm: " << e.what() << "\n";
     return e.status;
   } catch (const dlm::InputError &e) {
-    std::cerr << "dlm: error: " << e.what() << "\n";
+    if (root)
+      std::cerr << "dlm: error: " << e.what() << "\n";
     return 2;
+  } catch (const dlm::RunStopped &e) {
+    if (root)
+      std::cerr << "dlm: " << e.what() << "\n";
+    return 3;
   } catch (const std::exception &e) {
+    // Seen by this rank alone: the others would wait for it forever.
+    if (many) {
+      std::cerr << "dlm: internal error on rank " << dlm::world_rank() << ": " << e.what() << "\n";
+      dlm::abort_all_ranks(3);
+    }
     std::cerr << "dlm: internal error: " << e.what() << "\n";
     return 3;
   }

@@ -6,6 +6,8 @@
 #include "dlm/io/output.hpp"
 #include "dlm/io/segy.hpp"
 #include "dlm/medium/scene_medium.hpp"
+#include "dlm/parallel/decomposition.hpp"
+#include "dlm/parallel/ranks.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/run/operator_limit.hpp"
 #include "dlm/run/plan.hpp"
@@ -20,7 +22,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <ostream>
+#include <sstream>
 
 namespace dlm {
 
@@ -122,6 +126,34 @@ std::string key_difference(const std::string &a, const std::string &b) {
   return "checkpoint " + a.substr(p) + ", this scene " + b.substr(p);
 }
 
+// A checkpoint `c` read from `restart` continues this scene, or InputError.
+void check_checkpoint(const Checkpoint &c, const std::string &restart, const std::string &key,
+                      const FccLayout &Lg, long nsteps, std::size_t nr3, int samples,
+                      std::size_t scalar_bytes) {
+  const std::string where = "restart: checkpoint '" + restart + "'";
+  if (c.scalar_bytes != int(scalar_bytes))
+    throw InputError(fmt::format("{} holds {}-byte scalars; allowed: a checkpoint of this scene "
+                                 "at precision = \"{}\" ({}-byte scalars)",
+                                 where, c.scalar_bytes, scalar_bytes == 4 ? "float" : "double",
+                                 scalar_bytes));
+  if (c.dims != std::array<long long, 3>{Lg.nx, Lg.ny, Lg.nz} ||
+      c.padded_size != (long long)Lg.padded_size())
+    throw InputError(fmt::format("{} has grid points [{}]; allowed: a checkpoint of this scene "
+                                 "(grid points [{}, {}, {}])",
+                                 where, fmt::join(c.dims, ", "), Lg.nx, Lg.ny, Lg.nz));
+  if (c.scene_key != key)
+    throw InputError(where + " was written for a different scene (" + c.scene + ": " +
+                     key_difference(c.scene_key, key) +
+                     "); allowed: a checkpoint of the same scene (only output.folder, "
+                     "output.prefix and the checkpoint keys may change)");
+  if (c.step < 0 || c.step > nsteps)
+    throw InputError(
+        fmt::format("{} is at step {}; allowed: 0 .. {} steps", where, c.step, nsteps));
+  if (std::size_t(c.rec_rows) != nr3 || (nr3 > 0 && c.rec_cols != samples))
+    throw InputError(fmt::format("{} holds receiver samples [{}][{}]; allowed: [{}][{}]", where,
+                                 c.rec_rows, c.rec_cols, nr3, samples));
+}
+
 std::string eta(double s) {
   if (!std::isfinite(s))
     return "?";
@@ -137,10 +169,33 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   using Space = Kokkos::DefaultExecutionSpace;
   const GridSpec &g = scene.grid;
   const double a = g.spacing;
-  const EngineOptions opt = scene_engine_options(scene, sm.vp_max, dt);
-  Engine<Scalar, Space> eng(sm.sites, opt);
+  // More than one rank: this rank steps its box of the grid (README,
+  // "Running on many processes"); rank 0 writes every output.
+  const int nranks = world_size(), me = world_rank();
+  const bool root = me == 0;
+  EngineOptions opt = scene_engine_options(scene, sm.vp_max, dt);
+  std::optional<Subdomain> sub;
+  if (nranks > 1)
+    sub =
+        make_subdomain(plan_decomposition(g.points, nranks, scene.parallel.ranks), me, g.periodic);
+  opt.subdomain = sub;
+  std::optional<SiteMedium> box_medium;
+  if (sub)
+    box_medium = slice_site_medium(sm.sites, sub->box, g.periodic);
+  Engine<Scalar, Space> eng(sub ? *box_medium : sm.sites, opt);
+  box_medium.reset(); // the engine holds its own copy
   const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
   const FccLayout &L = eng.layout();
+  const FccLayout &Lg = sm.sites.layout; // the whole grid
+  const std::array<int, 3> o = sub ? sub->box.origin : std::array<int, 3>{0, 0, 0};
+  auto owns = [&](const std::array<int, 3> &p) {
+    return !sub || (sub->box.owns(0, p[0]) && sub->box.owns(1, p[1]));
+  };
+  auto local = [&](std::array<int, 3> p) {
+    for (int c = 0; c < 3; ++c)
+      p[c] -= o[c];
+    return p;
+  };
   log << fmt::format("representation: {} ({} kernel, {} family), {:.1f} bytes per particle, {} "
                      "particles, {} steps of {:.4g} s on {} ({})\n",
                      to_string(sm.sites.rep),
@@ -148,8 +203,15 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                      : opt.free_surface  ? "stencil, spring-gather on the surface row"
                                          : "stencil",
                      to_string(eng.kernel_family()), sm.sites.bytes_per_particle(sizeof(Scalar)),
-                     L.sites(), nsteps, dt, Space::name(),
+                     Lg.sites(), nsteps, dt, Space::name(),
                      sizeof(Scalar) == 4 ? "float" : "double");
+  if (sub) {
+    const auto &d = sub->decomposition;
+    log << fmt::format("decomposed over {} ranks as [{}, {}, {}]: rank 0 holds [{}, {}, {}] of "
+                       "the grid's [{}, {}, {}] points\n",
+                       nranks, d.dims[0], d.dims[1], d.dims[2], L.nx, L.ny, L.nz, Lg.nx, Lg.ny,
+                       Lg.nz);
+  }
 
   // Sources.
   double source_end = 0;
@@ -167,7 +229,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         x *= src.amplitude;
       forces = moment_forces(src.position, M, a, g.points, g.origin);
     }
-    eng.add_source(forces);
+    // Each site's force is injected by the rank that owns the site.
+    std::vector<SiteForce> mine;
+    for (const auto &f : forces)
+      if (owns(f.site))
+        mine.push_back({local(f.site), f.f});
+    eng.add_source(mine);
     source_end = std::max(source_end, src.wavelet == SourceSpec::Wavelet::Ricker
                                           ? src.t0.value_or(1.2 / src.f0) + 1.5 / src.f0
                                           : (src.file_t.empty() ? 0.0 : src.file_t.back()));
@@ -187,8 +254,47 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   std::vector<std::vector<SiteWeight>> rw;
   for (const auto &r : scene.receivers)
     rw.push_back(spread_weights(r.position, a, g.points, g.origin));
+  // A receiver is sampled by the rank owning the grid point below it, whose
+  // halo holds the rest of its weights; `owner[r]` is that rank.
+  std::vector<int> owner(rw.size(), 0);
+  std::vector<std::vector<SiteWeight>> rw_mine;
+  for (std::size_t r = 0; r < rw.size(); ++r) {
+    if (sub) {
+      std::array<int, 3> p;
+      for (int c = 0; c < 3; ++c)
+        p[c] = int(std::floor((scene.receivers[r].position[c] - g.origin[c]) / a));
+      owner[r] = owner_of(sub->decomposition, p);
+    }
+    if (owner[r] != me)
+      continue;
+    rw_mine.push_back(rw[r]);
+    for (auto &sw : rw_mine.back())
+      sw.site = local(sw.site);
+  }
   if (!rw.empty())
-    eng.set_receivers(rw, samples);
+    eng.set_receivers(rw_mine, samples);
+  // The receiver samples of every rank, in the scene's order, at rank 0
+  // (a host array [3 * receiver + component][sample]); collective.
+  auto all_recorded = [&] {
+    auto mine = eng.recorded();
+    using Host = decltype(mine);
+    if (!sub)
+      return mine;
+    const auto *b = reinterpret_cast<const unsigned char *>(mine.data());
+    const auto parts =
+        gather_bytes(std::vector<unsigned char>(b, b + mine.size() * sizeof(Scalar)), 0);
+    Host all("recorded", root ? 3 * rw.size() : 0, samples);
+    if (root) {
+      std::vector<std::size_t> next(nranks, 0); // next row of each rank's part
+      for (std::size_t r = 0; r < rw.size(); ++r) {
+        const int w = owner[r];
+        const std::size_t row = next[w]++;
+        std::memcpy(&all(3 * r, 0), parts[w].data() + 3 * row * samples * sizeof(Scalar),
+                    3 * samples * sizeof(Scalar));
+      }
+    }
+    return all;
+  };
   // SEG-Y's 2-byte interval and count fields: refused now, not after the run.
   if (scene.output.segy) {
     if (rw.empty())
@@ -197,18 +303,53 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     segy_interval_us(every * dt, samples, "output.segy");
   }
 
-  RunOutput out(scene.output.folder, scene.output.prefix);
-  out.attribute("scene", scene.path);
-  out.attribute("representation", to_string(sm.sites.rep));
-  out.attribute("dt_s", dt);
-  out.attribute("dt_max_s", sm.dt_max);
-  out.attribute("spacing_m", a);
-  // The accuracy planner's prediction, and its warning (empty: none).
-  out.attribute("predicted_misfit", plan.predicted_misfit);
-  if (plan.worst >= 0)
-    out.attribute("predicted_misfit_receiver", plan.receivers[plan.worst].name);
-  out.attribute("accuracy_warn", scene.accuracy.warn);
-  out.attribute("accuracy_warning", accuracy_warning);
+  std::optional<RunOutput> out;
+  std::string partial_path;
+  if (root) {
+    out.emplace(scene.output.folder, scene.output.prefix);
+    out->attribute("scene", scene.path);
+    out->attribute("representation", to_string(sm.sites.rep));
+    out->attribute("dt_s", dt);
+    out->attribute("dt_max_s", sm.dt_max);
+    out->attribute("spacing_m", a);
+    // The accuracy planner's prediction, and its warning (empty: none).
+    out->attribute("predicted_misfit", plan.predicted_misfit);
+    if (plan.worst >= 0)
+      out->attribute("predicted_misfit_receiver", plan.receivers[plan.worst].name);
+    out->attribute("accuracy_warn", scene.accuracy.warn);
+    out->attribute("accuracy_warning", accuracy_warning);
+    out->attribute("ranks", double(nranks));
+    partial_path = out->partial_path();
+  }
+  broadcast_string(partial_path, 0);
+
+  // The whole grid's copy of a field at rank 0 (padded like Lg; on one rank
+  // the field itself); collective.
+  using HostField = typename Kokkos::View<Scalar *, Kokkos::LayoutRight, Space>::HostMirror;
+  auto whole = [&](const typename Engine<Scalar, Space>::Field &f) {
+    HostField h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f);
+    if (!sub)
+      return h;
+    std::vector<unsigned char> box;
+    box.reserve(std::size_t(L.nx) * L.ny * L.nzh * sizeof(Scalar));
+    for (int i = 0; i < L.nx; ++i)
+      for (int j = 0; j < L.ny; ++j) {
+        const auto *b = reinterpret_cast<const unsigned char *>(&h(L.index(i, j, 0)));
+        box.insert(box.end(), b, b + L.nzh * sizeof(Scalar));
+      }
+    const auto parts = gather_bytes(box, 0);
+    HostField w("whole", root ? Lg.padded_size() : 0);
+    if (root)
+      for (int r = 0; r < nranks; ++r) {
+        const Box bx = box_of(sub->decomposition, sub->decomposition.coords_of(r));
+        std::size_t q = 0;
+        for (int i = 0; i < bx.points[0]; ++i)
+          for (int j = 0; j < bx.points[1]; ++j, q += Lg.nzh * sizeof(Scalar))
+            std::memcpy(&w(Lg.index(bx.origin[0] + i, bx.origin[1] + j, 0)), parts[r].data() + q,
+                        Lg.nzh * sizeof(Scalar));
+      }
+    return w;
+  };
 
   // Snapshots at the nearest step to each requested time.
   std::map<long, std::vector<int>> snap_at;
@@ -218,38 +359,41 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   std::vector<SnapshotRecord> taken; // kept for checkpoints
   auto emit = [&](SnapshotRecord r) {
     if (r.volume)
-      out.snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
-                          in_precision<Scalar>(r.values));
+      out->snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
+                           in_precision<Scalar>(r.values));
     else
-      out.snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
-                         in_precision<Scalar>(r.values));
+      out->snapshot_plane(r.plane, r.through, r.field, r.index, r.time, r.coord_a, r.coord_b,
+                          in_precision<Scalar>(r.values));
     taken.push_back(std::move(r));
   };
   auto take_snapshot = [&](double t) {
-    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
-    auto hy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
-    auto hz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
+    const HostField hx = whole(eng.state().ux), hy = whole(eng.state().uy),
+                    hz = whole(eng.state().uz);
     // Velocity by the backward difference (u(t) - u(t - dt)) / dt.
-    decltype(hx) vx, vy, vz;
+    HostField vx, vy, vz;
     bool want_v = false;
     for (const auto &f : scene.snapshots.fields)
       want_v = want_v || f[0] == 'v';
     if (want_v) {
       // Always a copy: on host spaces a mirror view would alias the engine's
       // previous level, and the differences below would overwrite it.
-      vx = decltype(hx)("vx", hx.extent(0));
-      vy = decltype(hx)("vy", hx.extent(0));
-      vz = decltype(hx)("vz", hx.extent(0));
-      Kokkos::deep_copy(vx, eng.state().px);
-      Kokkos::deep_copy(vy, eng.state().py);
-      Kokkos::deep_copy(vz, eng.state().pz);
+      vx = HostField("vx", hx.extent(0));
+      vy = HostField("vy", hx.extent(0));
+      vz = HostField("vz", hx.extent(0));
+      Kokkos::deep_copy(vx, whole(eng.state().px));
+      Kokkos::deep_copy(vy, whole(eng.state().py));
+      Kokkos::deep_copy(vz, whole(eng.state().pz));
       for (std::size_t q = 0; q < vx.extent(0); ++q) {
         vx(q) = (hx(q) - vx(q)) / Scalar(dt);
         vy(q) = (hy(q) - vy(q)) / Scalar(dt);
         vz(q) = (hz(q) - vz(q)) / Scalar(dt);
       }
     }
-    auto field = [&](const std::string &name) -> const decltype(hx) & {
+    if (!root) {
+      ++snap_index;
+      return;
+    }
+    auto field = [&](const std::string &name) -> const HostField & {
       if (name[0] == 'v')
         return name == "vx" ? vx : name == "vy" ? vy : vz;
       return name == "ux" ? hx : name == "uy" ? hy : hz;
@@ -273,7 +417,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
             c[n0] = c0;
             c[ax_a] = p;
             c[ax_b] = q;
-            v[std::size_t(p) * g.points[ax_b] + q] = cubic_value(L, field(f), c[0], c[1], c[2]);
+            v[std::size_t(p) * g.points[ax_b] + q] = cubic_value(Lg, field(f), c[0], c[1], c[2]);
           }
         SnapshotRecord r;
         r.plane = plane;
@@ -289,11 +433,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     if (scene.snapshots.volume)
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<double> v(std::size_t(L.nx) * L.ny * L.nz);
-        for (int i = 0; i < L.nx; ++i)
-          for (int j = 0; j < L.ny; ++j)
-            for (int k = 0; k < L.nz; ++k)
-              v[(std::size_t(i) * L.ny + j) * L.nz + k] = cubic_value(L, field(f), i, j, k);
+        std::vector<double> v(std::size_t(Lg.nx) * Lg.ny * Lg.nz);
+        for (int i = 0; i < Lg.nx; ++i)
+          for (int j = 0; j < Lg.ny; ++j)
+            for (int k = 0; k < Lg.nz; ++k)
+              v[(std::size_t(i) * Lg.ny + j) * Lg.nz + k] = cubic_value(Lg, field(f), i, j, k);
         SnapshotRecord r;
         r.volume = true;
         r.field = f;
@@ -327,74 +471,85 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     return std::array<typename Engine<Scalar, Space>::Field *, 6>{&st.ux, &st.uy, &st.uz,
                                                                   &st.px, &st.py, &st.pz};
   };
+  // The whole grid's state, whatever the number of ranks: a checkpoint
+  // restarts on any (collective; rank 0 writes it).
   auto write_ckpt = [&](long n) {
     Checkpoint c;
     c.step = n;
     c.scalar_bytes = int(sizeof(Scalar));
-    c.dims = {L.nx, L.ny, L.nz};
-    c.padded_size = (long long)L.padded_size();
+    c.dims = {Lg.nx, Lg.ny, Lg.nz};
+    c.padded_size = (long long)Lg.padded_size();
     c.snap_index = snap_index;
     c.blowup_reference = check.reference;
     c.scene_key = key;
     c.scene = scene.path;
     const auto f = fields();
     for (int q = 0; q < 6; ++q) {
-      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), *f[q]);
+      const HostField h = whole(*f[q]);
       const auto *b = reinterpret_cast<const unsigned char *>(h.data());
       c.state[q].assign(b, b + h.extent(0) * sizeof(Scalar));
     }
     if (!rw.empty()) {
-      auto rec = eng.recorded();
+      auto rec = all_recorded();
       c.rec_rows = (long long)rec.extent(0);
       c.rec_cols = (long long)rec.extent(1);
       const auto *b = reinterpret_cast<const unsigned char *>(rec.data());
       c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
     }
     c.snapshots = taken;
-    write_checkpoint(ckpt_path, c);
+    if (root)
+      write_checkpoint(ckpt_path, c);
   };
   long n_first = 0;
   if (!restart.empty()) {
-    Checkpoint c = read_checkpoint(restart);
-    const std::string where = "restart: checkpoint '" + restart + "'";
-    if (c.scalar_bytes != int(sizeof(Scalar)))
-      throw InputError(fmt::format("{} holds {}-byte scalars; allowed: a checkpoint of this scene "
-                                   "at precision = \"{}\" ({}-byte scalars)",
-                                   where, c.scalar_bytes, sizeof(Scalar) == 4 ? "float" : "double",
-                                   sizeof(Scalar)));
-    if (c.dims != std::array<long long, 3>{L.nx, L.ny, L.nz} ||
-        c.padded_size != (long long)L.padded_size())
-      throw InputError(fmt::format("{} has grid points [{}]; allowed: a checkpoint of this scene "
-                                   "(grid points [{}, {}, {}])",
-                                   where, fmt::join(c.dims, ", "), L.nx, L.ny, L.nz));
-    if (c.scene_key != key)
-      throw InputError(where + " was written for a different scene (" + c.scene + ": " +
-                       key_difference(c.scene_key, key) +
-                       "); allowed: a checkpoint of the same scene (only output.folder, "
-                       "output.prefix and the checkpoint keys may change)");
-    if (c.step < 0 || c.step > nsteps)
-      throw InputError(
-          fmt::format("{} is at step {}; allowed: 0 .. {} steps", where, c.step, nsteps));
-    const std::size_t nr3 = 3 * rw.size();
-    if (std::size_t(c.rec_rows) != nr3 || (nr3 > 0 && c.rec_cols != samples))
-      throw InputError(fmt::format("{} holds receiver samples [{}][{}]; allowed: [{}][{}]", where,
-                                   c.rec_rows, c.rec_cols, nr3, samples));
+    // Rank 0 reads and checks the checkpoint; every rank takes its box.
+    Checkpoint c;
+    std::string error;
+    if (root) {
+      try {
+        c = read_checkpoint(restart);
+        check_checkpoint(c, restart, key, Lg, nsteps, 3 * rw.size(), samples, sizeof(Scalar));
+      } catch (const InputError &e) {
+        error = e.what();
+      }
+    }
+    broadcast_string(error, 0);
+    if (!error.empty())
+      throw InputError(error);
     const auto f = fields();
     for (int q = 0; q < 6; ++q) {
+      broadcast_bytes(c.state[q], 0);
+      const auto *whole_state = reinterpret_cast<const Scalar *>(c.state[q].data());
       auto h = Kokkos::create_mirror_view(*f[q]);
-      std::memcpy(h.data(), c.state[q].data(), c.state[q].size());
+      for (int i = -2; i < L.nx + 2; ++i)
+        for (int j = -2; j < L.ny + 2; ++j)
+          for (int m = 0; m < L.nzh; ++m) {
+            const int gi = o[0] + i, gj = o[1] + j;
+            h(L.index(i, j, m)) = gi >= -2 && gi < Lg.nx + 2 && gj >= -2 && gj < Lg.ny + 2
+                                      ? whole_state[Lg.index(gi, gj, m)]
+                                      : Scalar(0);
+          }
       Kokkos::deep_copy(*f[q], h);
     }
-    if (nr3 > 0) {
+    if (!rw.empty()) {
+      broadcast_bytes(c.recorded, 0);
       auto h = eng.recorded();
-      std::memcpy(h.data(), c.recorded.data(), c.recorded.size());
+      std::size_t row = 0;
+      for (std::size_t r = 0; r < rw.size(); ++r)
+        if (owner[r] == me)
+          std::memcpy(&h(3 * row++, 0), c.recorded.data() + 3 * r * samples * sizeof(Scalar),
+                      3 * samples * sizeof(Scalar));
       eng.set_recorded(h);
     }
+    std::vector<double> head{double(c.step), c.blowup_reference, double(c.snap_index)};
+    head = {broadcast_double(head[0], 0), broadcast_double(head[1], 0),
+            broadcast_double(head[2], 0)};
+    c.step = long(head[0]);
     eng.set_step(c.step);
-    check.reference = c.blowup_reference;
+    check.reference = head[1];
     for (auto &r : c.snapshots)
       emit(std::move(r));
-    snap_index = c.snap_index;
+    snap_index = int(head[2]);
     n_first = c.step;
     log << fmt::format("restart: from step {} (t = {:.4f} s) of {}\n", c.step, eng.time(), restart);
   }
@@ -414,8 +569,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     if ((n + 1) % energy_every == 0 || n + 1 == nsteps) {
       const auto e = eng.energy();
       const std::string stop = check.check(n + 1, eng.time(), e, eng.max_displacement(), a);
-      if (!stop.empty())
-        throw std::runtime_error(stop + " (output left as " + out.partial_path() + ")");
+      if (!stop.empty()) // the same on every rank: energies and extremes are global
+        throw RunStopped(stop + " (output left as " + partial_path + ")");
     }
     const double el = elapsed();
     if (el - last_report > 5.0 || n + 1 == nsteps) {
@@ -424,15 +579,21 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       log << fmt::format("  step {}/{}  t = {:.4f} s  elapsed {}  ETA {}  ({:.2f} M particle "
                          "updates/s)\n",
                          n + 1, nsteps, eng.time(), eta(el), eta((nsteps - n - 1) / rate),
-                         rate * L.sites() / 1e6);
+                         rate * Lg.sites() / 1e6);
       log.flush();
     }
     const long done = n + 1;
     int sig = g_signal;
     if (sig == 0 && stop_after_step >= 0 && done >= stop_after_step)
       sig = SIGTERM;
-    if ((ckpt_every > 0 && done % ckpt_every == 0) || (ckpt_s > 0 && el - last_ckpt >= ckpt_s) ||
-        sig != 0) {
+    // Ranks decide together: a signal on any rank, rank 0's clock.
+    bool due = ckpt_s > 0 && el - last_ckpt >= ckpt_s;
+    if (sub) {
+      sig = max_over_ranks(sig);
+      if (ckpt_s > 0)
+        due = broadcast_double(due ? 1.0 : 0.0, 0) != 0.0;
+    }
+    if ((ckpt_every > 0 && done % ckpt_every == 0) || due || sig != 0) {
       write_ckpt(done);
       last_ckpt = el;
       log << fmt::format("  checkpoint at step {}: {}\n", done, ckpt_path);
@@ -446,8 +607,9 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
   }
   // Receivers: displacement, and velocity by centred differences.
-  if (!rw.empty()) {
-    auto rec = eng.recorded();
+  const auto rec_all = rw.empty() ? decltype(all_recorded())() : all_recorded();
+  if (!rw.empty() && root) {
+    const auto &rec = rec_all;
     const int nr = int(rw.size());
     std::vector<double> time(samples), pos;
     for (int q = 0; q < samples; ++q)
@@ -473,7 +635,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       names.push_back(r.name);
       pos.insert(pos.end(), r.position.begin(), r.position.end());
     }
-    out.receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
+    out->receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
     if (scene.output.segy) {
       // Next to the HDF5 file: PREFIX.sgy (displacement), PREFIX_velocity.sgy.
       ShotGather sg;
@@ -498,8 +660,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   RunResult res;
   res.steps = nsteps;
   res.wall_s = elapsed();
-  res.output = out.finish();
+  if (root)
+    res.output = out->finish();
   log << fmt::format("done: {} steps in {:.1f} s; output {}\n", nsteps, res.wall_s, res.output);
+  if (sub)
+    log << fmt::format("halo exchange: {:.2f} s of rank 0's {:.1f} s ({:.1f} %)\n",
+                       eng.halo_exchange_s(), res.wall_s, 100 * eng.halo_exchange_s() / res.wall_s);
   return res;
 }
 
@@ -567,20 +733,46 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
                       scene.grid.points[0], scene.grid.points[1], scene.grid.points[2],
                       need / 1073741824.0, have / 1073741824.0));
   }
+  // Several ranks: the rank grid is checked first (on every rank alike), the
+  // time step and the accuracy plan are rank 0's, broadcast, and only rank 0
+  // writes to the log.
+  const int nranks = world_size();
+  const bool root = world_rank() == 0;
+  if (nranks > 1)
+    plan_decomposition(scene.grid.points, nranks, scene.parallel.ranks);
+  std::ostringstream quiet;
+  std::ostream &say = root ? log : quiet;
   if (scene.model && !scene.regions.empty())
-    log << "note: [model] is given, so the [[medium]] regions are ignored\n";
+    say << "note: [model] is given, so the [[medium]] regions are ignored\n";
   const SceneMedium sm = build_scene_medium(scene);
-  log << "media:\n" << sm.summary;
+  say << "media:\n" << sm.summary;
   if (!sm.summary.empty() && sm.summary.back() != '\n')
-    log << "\n";
-  const double dt = scene_time_step(scene, sm, log);
-  // Before anything is written: the accuracy to expect, and its checks.
-  const PlanMedia media(scene);
-  const AccuracyPlan plan = plan_accuracy(media, scene.grid.spacing, dt);
-  const std::string warning = check_accuracy(scene, plan, media, log);
+    say << "\n";
+  double dt = 0;
+  AccuracyPlan plan;
+  std::string warning, error;
+  if (root) {
+    try {
+      dt = scene_time_step(scene, sm, say);
+      // Before anything is written: the accuracy to expect, and its checks.
+      const PlanMedia media(scene);
+      plan = plan_accuracy(media, scene.grid.spacing, dt);
+      warning = check_accuracy(scene, plan, media, say);
+    } catch (const InputError &e) {
+      if (nranks == 1)
+        throw;
+      error = e.what();
+    }
+  }
+  if (nranks > 1) {
+    broadcast_string(error, 0);
+    if (!error.empty())
+      throw InputError(error);
+    dt = broadcast_double(dt, 0);
+  }
   if (scene.precision == "double")
-    return run_with<double>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
-  return run_with<float>(scene, sm, dt, log, restart, stop_after_step, plan, warning);
+    return run_with<double>(scene, sm, dt, say, restart, stop_after_step, plan, warning);
+  return run_with<float>(scene, sm, dt, say, restart, stop_after_step, plan, warning);
 }
 
 double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &log) {

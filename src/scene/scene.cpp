@@ -622,6 +622,31 @@ void read_accuracy(const Tab &root, Scene &s) {
   s.accuracy.target = misfit("target").value_or(s.accuracy.target);
 }
 
+// [parallel] ranks = [px, py, pz]: the rank grid of an MPI run (checked
+// against the number of ranks at run time, parallel/decomposition.hpp).
+void read_parallel(const Tab &root, Scene &s) {
+  const auto *pt = root.table("parallel");
+  if (!pt)
+    return;
+  const Tab t(*pt, "parallel");
+  t.allow({"ranks"});
+  if (!t.has("ranks"))
+    return;
+  const auto *a = t.array("ranks");
+  const std::string allowed = "; allowed: an array of 3 integers in [1, 65536] (ranks along x, "
+                              "y, z; z must be 1)";
+  if (a->size() != 3)
+    throw InputError("parallel.ranks: " + show(*a) + allowed);
+  for (int i = 0; i < 3; ++i) {
+    const auto v = (*a)[i].as_integer();
+    if (!v || v->get() < 1 || v->get() > 65536)
+      throw InputError("parallel.ranks: " + show(*a) + allowed);
+    s.parallel.ranks[i] = static_cast<int>(v->get());
+  }
+  if (s.parallel.ranks[2] != 1)
+    throw InputError("parallel.ranks: " + show(*a) + allowed);
+}
+
 void read_boundary(const Tab &root, Scene &s) {
   static const Strings faces{"x-", "x+", "y-", "y+", "z-", "z+"};
   AbsorbingSpec &a = s.absorbing;
@@ -1170,7 +1195,7 @@ void read_output(const Tab &root, Scene &s, const std::string &origin) {
 
 const Strings kTopKeys{"grid",      "time",     "medium",   "model",         "lattice",
                        "source",    "boundary", "receiver", "receiver_line", "receiver_grid",
-                       "snapshots", "output",   "accuracy"};
+                       "snapshots", "output",   "accuracy", "parallel"};
 
 bool is_index(const std::string &s) {
   return !s.empty() && s.size() < 9 &&
@@ -1336,6 +1361,7 @@ Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &b
   read_snapshots(root, s, geo);
   read_output(root, s, origin);
   read_accuracy(root, s);
+  read_parallel(root, s);
   return s;
 }
 

@@ -12,12 +12,14 @@
 #include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/engine/state.hpp"
 #include "dlm/medium/site_medium.hpp"
+#include "dlm/parallel/decomposition.hpp"
 #include "dlm/scene/source.hpp"
 
 #include <Kokkos_Core.hpp>
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -38,6 +40,11 @@ struct EngineOptions {
   int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform
   KernelFamily kernel = KernelFamily::Auto; // lattice.kernel (engine/kernel_family.hpp)
+  // One box of a grid decomposed over MPI ranks (parallel/decomposition.hpp):
+  // the medium given is that box's slice, halos on split axes come from the
+  // neighbouring ranks, the layers' profiles and the reductions (energy,
+  // largest displacement) are the whole grid's. Unset: one process.
+  std::optional<Subdomain> subdomain;
 };
 
 template <class Scalar, class Space> class Engine {
@@ -60,8 +67,9 @@ public:
   double time() const { return step_ * opt_.dt; }
   double dt() const { return opt_.dt; }
 
-  // Sources and receivers sit on sites: i + j + k even, inside the grid.
-  void require_site(const std::array<int, 3> &p, const char *who) const;
+  // Sources and receivers sit on sites: i + j + k even, inside the grid (or,
+  // for receivers of a decomposed run, inside its two-row halo too).
+  void require_site(const std::array<int, 3> &p, const char *who, bool halo = false) const;
 
   // --- sources -----------------------------------------------------------
   // Adds a source: site forces (N per unit of the time function). Returns its id.
@@ -69,7 +77,8 @@ public:
 
   // --- receivers ---------------------------------------------------------
   void set_receivers(const std::vector<std::vector<SiteWeight>> &weights, int samples);
-  // Samples u(t) at every receiver into column `sample`.
+  // Samples u(t) at every receiver into column `sample`. In a decomposed run
+  // the halos are exchanged first when a receiver's weights reach into them.
   void record(int sample);
   // Host copy [3 * receiver + component][sample].
   auto recorded() const {
@@ -107,6 +116,10 @@ public:
 
   double mass_at(int s) const { return mass_host_(s); }
 
+  // Wall time spent in halo exchanges with other ranks (packing, messages,
+  // unpacking), seconds since construction.
+  double halo_exchange_s() const { return halo_s_; }
+
   // Energy of the current displacements summed spring by spring through the
   // spring gather's own entries and coefficients (any representation).
   double spring_energy();
@@ -126,8 +139,10 @@ public:
   void inject(const SourceDev &s, Scalar amp);
   double kinetic_sum(bool weighted) const;
   double potential_sum() const;
-  // Periodic axes: copy the opposite side into the halo (z, then y, then x).
+  // Periodic axes: copy the opposite side into the halo (z, then y, then x);
+  // split axes of a decomposed run: the neighbouring ranks' faces.
   void fill_halo(Field f);
+  void exchange_halo(Field f, int axis);
   void fill_halos();
 
 private:
@@ -166,6 +181,9 @@ private:
   Kokkos::View<int *, Mem> rec_ptr_, rec_site_;
   Kokkos::View<Scalar *, Mem> rec_w_;
   Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> record_;
+  bool record_reads_halo_ = false;
+  Field face_send_, face_recv_; // halo faces of a decomposed run: lo | hi
+  double halo_s_ = 0;
 };
 
 #define DLM_EXTERN_ENGINE(T, S) extern template class Engine<T, S>;

@@ -6,11 +6,13 @@
 #include "dlm/engine/host_vector.hpp"
 #include "dlm/engine/owner_blocks.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/parallel/ranks.hpp"
 
 #include <KokkosBlas1_dot.hpp>
 #include <Kokkos_Core.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <string>
@@ -31,9 +33,11 @@ Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
 }
 
 template <class Scalar, class Space>
-void Engine<Scalar, Space>::require_site(const std::array<int, 3> &p, const char *who) const {
+void Engine<Scalar, Space>::require_site(const std::array<int, 3> &p, const char *who,
+                                         bool halo) const {
+  const int h = halo ? 2 : 0;
   const bool inside =
-      p[0] >= 0 && p[0] < L_.nx && p[1] >= 0 && p[1] < L_.ny && p[2] >= 0 && p[2] < L_.nz;
+      p[0] >= -h && p[0] < L_.nx + h && p[1] >= -h && p[1] < L_.ny + h && p[2] >= 0 && p[2] < L_.nz;
   if (!inside || ((p[0] + p[1] + p[2]) & 1) != 0)
     throw std::invalid_argument(std::string("Engine::") + who + ": (" + std::to_string(p[0]) + "," +
                                 std::to_string(p[1]) + "," + std::to_string(p[2]) +
@@ -75,9 +79,13 @@ void Engine<Scalar, Space>::set_receivers(const std::vector<std::vector<SiteWeig
                                           int samples) {
   std::vector<int> ptr{0}, site;
   std::vector<double> w;
+  const bool halo = opt_.subdomain.has_value();
+  int reads_halo = 0;
   for (const auto &r : weights) {
     for (const auto &sw : r) {
-      require_site(sw.site, "set_receivers");
+      require_site(sw.site, "set_receivers", halo);
+      reads_halo = reads_halo || sw.site[0] < 0 || sw.site[0] >= L_.nx || sw.site[1] < 0 ||
+                   sw.site[1] >= L_.ny;
       site.push_back(L_.index(sw.site[0], sw.site[1], FccLayout::m_of(sw.site[2])));
       w.push_back(sw.w);
     }
@@ -101,9 +109,13 @@ void Engine<Scalar, Space>::set_receivers(const std::vector<std::vector<SiteWeig
   record_ =
       Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem>("receivers", 3 * weights.size(), samples);
   nrec_ = int(weights.size());
+  // Collective: every rank exchanges before recording if any rank must.
+  record_reads_halo_ = halo && max_over_ranks(reads_halo) != 0;
 }
 
 template <class Scalar, class Space> void Engine<Scalar, Space>::record(int sample) {
+  if (record_reads_halo_)
+    fill_halos();
   if (nrec_ == 0 || sample >= int(record_.extent(1)))
     return;
   auto ptr = rec_ptr_;
@@ -160,6 +172,15 @@ typename Engine<Scalar, Space>::Energy Engine<Scalar, Space>::energy() {
     e.kinetic = 0.5 / dt2 * kinetic_sum(true);
     e.potential = potential_sum();
   }
+  if (opt_.subdomain) {
+    // The boxes' sums added in rank order: the same total on every rank.
+    const auto all = gather_all({e.kinetic, e.potential});
+    e = Energy{};
+    for (std::size_t r = 0; r < all.size(); r += 2) {
+      e.kinetic += all[r];
+      e.potential += all[r + 1];
+    }
+  }
   return e;
 }
 
@@ -180,12 +201,25 @@ typename Engine<Scalar, Space>::Extreme Engine<Scalar, Space>::max_displacement(
         }
       },
       Red(v));
+  int i, j, m;
+  L.site_of(std::size_t(v.loc), i, j, m);
+  std::array<int, 3> site{i, j, FccLayout::k_of(i, j, m)};
+  double val = v.val;
+  if (opt_.subdomain) {
+    // The largest over the boxes (the first rank's on a tie), in grid indices.
+    const auto &o = opt_.subdomain->box.origin;
+    const auto all =
+        gather_all({val, double(site[0] + o[0]), double(site[1] + o[1]), double(site[2] + o[2])});
+    for (std::size_t r = 0; r < all.size(); r += 4)
+      if (r == 0 || all[r] > val) {
+        val = all[r];
+        site = {int(all[r + 1]), int(all[r + 2]), int(all[r + 3])};
+      }
+  }
   Extreme ex;
-  ex.finite = v.val < 1e308;
-  ex.value = ex.finite ? std::sqrt(v.val) : INFINITY;
-  const int s = v.loc;
-  const int m = s % L.nzh, j = (s / L.nzh) % L.nyp - 2, i = s / (L.nzh * L.nyp) - 2;
-  ex.site = {i, j, FccLayout::k_of(i, j, m)};
+  ex.finite = val < 1e308;
+  ex.value = ex.finite ? std::sqrt(val) : INFINITY;
+  ex.site = site;
   return ex;
 }
 
@@ -334,7 +368,9 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
           f(L.index(i, j, L.nz / 2 + 1)) = f(L.index(i, j, 1));
         });
   }
-  if (opt_.periodic[1]) {
+  if (opt_.subdomain && opt_.subdomain->split(1)) {
+    exchange_halo(f, 1);
+  } else if (opt_.periodic[1]) {
     Kokkos::parallel_for(
         "dlm::halo_y", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {L.nx, 2, L.nzh}),
         KOKKOS_LAMBDA(int i, int h, int m) {
@@ -342,7 +378,9 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
           f(L.index(i, L.ny + h, m)) = f(L.index(i, h, m));
         });
   }
-  if (opt_.periodic[0]) {
+  if (opt_.subdomain && opt_.subdomain->split(0)) {
+    exchange_halo(f, 0);
+  } else if (opt_.periodic[0]) {
     Kokkos::parallel_for(
         "dlm::halo_x",
         Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, L.ny + 4, L.nzh}),
@@ -352,6 +390,59 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
           f(L.index(L.nx + h, j, m)) = f(L.index(h, j, m));
         });
   }
+}
+
+// One axis's halo from the neighbouring ranks: the two rows next to each
+// face go to the rank across it, and its two rows fill the halo, on x over
+// every j (halo rows included, so edges and corners follow y's exchange), on
+// y over the box's i. The faces are packed on the device and sent from host
+// copies where the memory is not the host's.
+template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(Field f, int axis) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const FccLayout L = L_;
+  const int rows = axis == 0 ? L.ny + 4 : L.nx; // rows of the face, per halo row
+  const std::size_t face = std::size_t(2) * rows * L.nzh;
+  if (face_send_.extent(0) < 2 * face) {
+    face_send_ = Field("halo_send", 2 * face);
+    face_recv_ = Field("halo_recv", 2 * face);
+  }
+  const Field snd = face_send_, rcv = face_recv_;
+  const int n = axis == 0 ? L.nx : L.ny;
+  // Slot of (c along the axis, r across it, m): x: (c, r - 2, m); y: (r, c, m).
+  const int ci = axis == 0 ? L.nyp * L.nzh : L.nzh, ri = axis == 0 ? L.nzh : L.nyp * L.nzh;
+  const int base = L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0);
+  Kokkos::parallel_for(
+      "dlm::halo_pack", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, rows, L.nzh}),
+      KOKKOS_LAMBDA(int h, int r, int m) {
+        const std::size_t q = (std::size_t(h) * rows + r) * L.nzh + m;
+        snd(q) = f(base + h * ci + r * ri + m);                  // lower face: rows 0, 1
+        snd(face + q) = f(base + (n - 2 + h) * ci + r * ri + m); // upper face: rows n-2, n-1
+      });
+  Space().fence();
+  const auto &nb = opt_.subdomain->neighbour;
+  if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+    exchange_faces(axis, nb[2 * axis], nb[2 * axis + 1], snd.data(), snd.data() + face, rcv.data(),
+                   rcv.data() + face, face * sizeof(Scalar));
+  } else {
+    auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), snd);
+    auto hr = Kokkos::create_mirror_view(rcv);
+    exchange_faces(axis, nb[2 * axis], nb[2 * axis + 1], hs.data(), hs.data() + face, hr.data(),
+                   hr.data() + face, face * sizeof(Scalar));
+    Kokkos::deep_copy(rcv, hr);
+  }
+  const bool lo = nb[2 * axis] >= 0, hi = nb[2 * axis + 1] >= 0;
+  Kokkos::parallel_for(
+      "dlm::halo_unpack",
+      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, rows, L.nzh}),
+      KOKKOS_LAMBDA(int h, int r, int m) {
+        const std::size_t q = (std::size_t(h) * rows + r) * L.nzh + m;
+        if (lo)
+          f(base + (h - 2) * ci + r * ri + m) = rcv(q);
+        if (hi)
+          f(base + (n + h) * ci + r * ri + m) = rcv(face + q);
+      });
+  Space().fence();
+  halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 namespace detail {
@@ -369,8 +460,9 @@ template <class Scalar, class Space>
 void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
   const std::size_t n = L_.padded_size();
   // Halo slots take the medium of their periodic image or nearest site.
+  // A decomposed run's slice has them already (the whole grid's values).
   SiteMedium med = in;
-  for (int i = -2; i < L_.nx + 2; ++i)
+  for (int i = -2; i < L_.nx + 2 && !opt_.subdomain; ++i)
     for (int j = -2; j < L_.ny + 2; ++j)
       for (int m = 0; m < L_.nzh; ++m) {
         const std::size_t dst = L_.index(i, j, m), src = halo_source(L_, opt_.periodic, i, j, m);
@@ -494,6 +586,9 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   bool any = false;
   for (int f = 0; f < 6; ++f)
     any = any || opt_.absorbing[f] > 0;
+  if (any && opt_.pml && opt_.subdomain)
+    throw std::invalid_argument("boundary.absorber: \"pml\" on more than one rank; allowed there: "
+                                "\"sponge\" (the PML runs in one process only in this version)");
   if (any && opt_.pml) {
     if constexpr (!kHostSpace<Space>) {
       throw std::invalid_argument(std::string("boundary.absorber: \"pml\" on ") + Space::name() +
@@ -535,12 +630,17 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   // (perf/RESULTS.md, "Absorbing layers").
   if (any && opt_.absorbing_eta_max > 0) {
     damping_host_.assign(n, 0.0);
-    const int np[3] = {L_.nx, L_.ny, L_.nz};
+    // The whole grid's profile (a decomposed run's box sits at its origin).
+    std::array<int, 3> np{L_.nx, L_.ny, L_.nz}, o{0, 0, 0};
+    if (opt_.subdomain) {
+      np = opt_.subdomain->decomposition.global;
+      o = opt_.subdomain->box.origin;
+    }
     for (int i = 0; i < L_.nx; ++i)
       for (int j = 0; j < L_.ny; ++j)
         for (int m = 1; m <= L_.nz / 2; ++m) {
           const int k = FccLayout::k_of(i, j, m);
-          const int c[3] = {i, j, k};
+          const int c[3] = {o[0] + i, o[1] + j, o[2] + k};
           double eta = 0.0;
           for (int ax = 0; ax < 3; ++ax) {
             // quadratic profile, 0 at the inner edge, eta_max at the grid edge

@@ -26,8 +26,15 @@ public:
   std::string checkpoint;
 };
 
+// A run stopped by its blow-up check; the output stays .partial. Every rank
+// of a decomposed run throws it at the same step.
+class RunStopped : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 // Throws InputError for bad scenes (and for a `restart` checkpoint that is
-// missing or was written for another scene), std::runtime_error on blow-up,
+// missing or was written for another scene), RunStopped on blow-up,
 // Interrupted on SIGINT / SIGTERM. `restart`: a checkpoint to continue from
 // (empty: start at step 0). `stop_after_step` (tests): behave as if SIGTERM
 // arrived once the step counter reaches it (negative: never).

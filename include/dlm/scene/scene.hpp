@@ -119,6 +119,11 @@ struct AccuracySpec {
   double target = 0.05;          // grid.spacing = "auto" and the recommended spacing
 };
 
+// [parallel]: the rank grid of an MPI run; zeros: dlm chooses.
+struct ParallelSpec {
+  std::array<int, 3> ranks{0, 0, 0};
+};
+
 struct Scene {
   std::string path; // of the TOML file, for messages
   GridSpec grid;
@@ -135,6 +140,7 @@ struct Scene {
   SnapshotSpec snapshots;
   OutputSpec output;
   AccuracySpec accuracy;
+  ParallelSpec parallel;
 };
 
 // Parses a TOML file; `overrides` are "dotted.key=value" strings applied

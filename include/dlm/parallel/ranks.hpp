@@ -1,0 +1,48 @@
+// The processes of a run (MPI ranks) as the rest of dlm sees them: no MPI
+// types here, so code that never sends a message compiles without mpi.h.
+// Without MPI (DLM_ENABLE_MPI=OFF), or before MPI is started, there is one
+// rank and every call below is the identity.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dlm {
+
+// Starts MPI for the life of `dlm run` (MPI_Init / MPI_Finalize); a no-op
+// without MPI.
+class MpiSession {
+public:
+  MpiSession(int &argc, char **&argv);
+  ~MpiSession();
+  MpiSession(const MpiSession &) = delete;
+  MpiSession &operator=(const MpiSession &) = delete;
+};
+
+bool mpi_enabled(); // built with MPI
+int world_rank();
+int world_size();
+
+// Ends every rank at once after an error only this rank saw (no hang).
+[[noreturn]] void abort_all_ranks(int status);
+
+// Collectives over all ranks; each must be called by every rank.
+void broadcast_bytes(std::vector<unsigned char> &bytes, int root);
+void broadcast_string(std::string &s, int root);
+double broadcast_double(double x, int root);
+int max_over_ranks(int x);
+// Every rank's x, in rank order (the same vector on every rank).
+std::vector<double> gather_all(const std::vector<double> &x);
+// Each rank's bytes at `root` (rank order); empty on the others.
+std::vector<std::vector<unsigned char>> gather_bytes(const std::vector<unsigned char> &bytes,
+                                                     int root);
+
+// The face exchange of a halo: sends `send_lo` to rank `lo` and `send_hi` to
+// rank `hi`, receives what they send into `recv_hi` (from hi) and `recv_lo`
+// (from lo); a rank of -1 is no neighbour. Non-blocking sends and receives,
+// waited for before it returns. `channel` (an axis) keeps exchanges apart.
+void exchange_faces(int channel, int lo, int hi, const void *send_lo, const void *send_hi,
+                    void *recv_lo, void *recv_hi, std::size_t bytes);
+
+} // namespace dlm

@@ -1,0 +1,288 @@
+#!/usr/bin/env python3
+"""`mpirun -np N dlm run SCENE`: receiver traces and snapshots bit-identical to
+the single-process run, on 2, 3 and 4 ranks (oversubscribed), in float and
+double, for four scenes that between them take every medium representation,
+absorbing layers, a free surface, periodic axes, point and moment sources and
+receivers whose weights straddle the boxes; a checkpoint written on 2 ranks
+finishes on 3 as one process does; rank grids that do not fit are refused
+with one message and exit 2 on every rank, without a hang.
+
+    mpi_identity.py DLM [MPIRUN]
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import h5py
+import numpy as np
+
+dlm = sys.argv[1]
+mpirun = sys.argv[2] if len(sys.argv) > 2 else shutil.which("mpirun") or "mpirun"
+failures = []
+# Root in CI containers: Open MPI's own switches, here and nowhere else.
+env = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false",
+           OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1")
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+    return ok
+
+
+COMMON = """
+[[source]]
+type = "force"
+position = [{sx}, {sy}, {sz}]
+direction = [0.3, -0.5, 0.8]
+amplitude = 1.0e9
+wavelet = "ricker"
+f0 = 40.0
+[[source]]
+type = "moment"
+position = [{mx}, {my}, {mz}]
+moment = [1.0, -0.5, -0.5, 0.2, 0.0, 0.3]
+amplitude = 1.0e9
+wavelet = "ricker"
+f0 = 30.0
+t0 = 0.01
+[[receiver]]
+name = "middle"
+position = [{rx}, {ry}, {rz}]
+[[receiver_line]]
+name = "line"
+from = [42.5, 41.25, 45.0]
+to = [{lx}, 145.0, 105.0]
+count = 9
+[snapshots]
+times = [0.02, 0.04]
+planes = ["xy", "xz", "yz"]
+through = [{rx}, {ry}, {rz}]
+fields = ["ux", "uz", "vx"]
+volume = true
+[output]
+folder = "{out}"
+prefix = "{prefix}"
+energy_every = 7
+"""
+
+# (name, scene body); every grid splits into 2, 3 and 4 boxes.
+SCENES = {
+    # Uniform isotropic medium (the stencil kernel), sponge layers on all faces.
+    "homogeneous": """
+[grid]
+spacing = 10.0
+points = [24, 20, 16]
+[time]
+duration = 0.05
+[[medium]]
+type = "isotropic"
+vp = 3000.0
+vs = 1700.0
+rho = 2400.0
+[boundary]
+thickness = 4
+""",
+    # The thrust-fold model, scaled Igel tensor, with a free surface on top.
+    "thrust_fold": """
+[grid]
+spacing = 10.0
+points = [24, 20, 16]
+[time]
+duration = 0.05
+[model]
+generate = "thrust_fold"
+mode = "scale"
+vp_range = [2100.0, 6000.0]
+base = { type = "igel1995", vp = 3000.0, rho = 2000.0, order = "paper" }
+[boundary]
+free_surface = true
+absorbing = ["x-", "x+", "y-", "y+", "z+"]
+thickness = 4
+""",
+    # Two layers (an indexed medium), periodic in x and y (wrapping across ranks).
+    "periodic": """
+[grid]
+spacing = 10.0
+points = [24, 20, 16]
+periodic = [true, true, false]
+[time]
+duration = 0.05
+[[medium]]
+type = "isotropic"
+vp = 3000.0
+vs = 1700.0
+rho = 2400.0
+[[medium]]
+type = "vti"
+vp0 = 3500.0
+vs0 = 1900.0
+rho = 2500.0
+epsilon = 0.1
+delta = 0.05
+gamma = 0.08
+tilt = 30.0
+region = "layer"
+z_top = 80.0
+z_bottom = 1.0e9
+[boundary]
+absorbing = ["z-", "z+"]
+thickness = 4
+""",
+}
+
+
+def scene_file(tmp, name, prefix, extra=""):
+    body = SCENES[name] + COMMON.format(
+        sx=115.0, sy=97.5, sz=72.5, mx=80.0, my=100.0, mz=85.0, rx=118.75, ry=101.25,
+        rz=77.5, lx=185.0, out=tmp, prefix=prefix) + extra
+    path = os.path.join(tmp, f"{prefix}.toml")
+    with open(path, "w") as f:
+        f.write(body)
+    return path
+
+
+def run(ranks, scene, *args, timeout=300):
+    cmd = [dlm, "run", scene, *args]
+    if ranks > 1:
+        cmd = [mpirun, "-np", str(ranks), "--oversubscribe", "--bind-to", "none"] + cmd
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+
+
+def datasets(path):
+    """Every receiver and snapshot dataset: name -> array (raw dtype)."""
+    out = {}
+    with h5py.File(path, "r") as h:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and name.split("/")[0] in ("receivers",
+                                                                         "snapshots"):
+                out[name] = obj[()]
+        h.visititems(visit)
+    return out
+
+
+def same(a, b, what):
+    if not check(a.keys() == b.keys(), f"{what}: datasets differ: {sorted(a.keys() ^ b.keys())}"):
+        return False
+    def differ(x, y):
+        if x.dtype != y.dtype or x.shape != y.shape:
+            return True
+        if x.dtype.kind == "O":  # names: strings, compared as such
+            return list(x.ravel()) != list(y.ravel())
+        return x.tobytes() != y.tobytes()
+    bad = [k for k in a if differ(a[k], b[k])]
+    for k in bad[:4]:
+        x, y = a[k], b[k]
+        diff = (float(np.max(np.abs(x.astype(float) - y.astype(float))))
+                if x.shape == y.shape and x.dtype.kind == "f" else "shape/dtype")
+        failures.append(f"{what}: {k} not bit-identical (max |diff| {diff})")
+    return not bad
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    for name in SCENES:
+        for precision in ("float", "double"):
+            # The double homogeneous run takes the full representation.
+            extra = "[lattice]\nprecision = \"%s\"\n" % precision
+            if name == "homogeneous" and precision == "double":
+                extra += "representation = \"full\"\n"
+            ref = None
+            for ranks in (1, 2, 3, 4):
+                prefix = f"{name}_{precision}_{ranks}"
+                p = run(ranks, scene_file(tmp, name, prefix, extra))
+                what = f"{name} {precision} on {ranks} rank(s)"
+                if not check(p is not None, f"{what}: timed out"):
+                    continue
+                if not check(p.returncode == 0,
+                             f"{what}: rc={p.returncode}\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}"):
+                    continue
+                check(not os.path.exists(os.path.join(tmp, prefix + ".h5.partial")),
+                      f"{what}: .partial left")
+                d = datasets(os.path.join(tmp, prefix + ".h5"))
+                if ranks == 1:
+                    ref = d
+                    peak = float(np.max(np.abs(d["receivers/displacement"])))
+                    check(peak > 0, f"{what}: all-zero traces")
+                    print(f"{what}: {len(d)} datasets, peak |u| {peak:.3e}")
+                    continue
+                if ref is not None and same(ref, d, what):
+                    line = [l for l in p.stdout.splitlines() if l.startswith("decomposed")]
+                    print(f"{what}: bit-identical ({line[0] if line else 'no decomposition line'})")
+
+    # A checkpoint written on 2 ranks, finished on 3: the one-process result.
+    name, extra = "thrust_fold", "[lattice]\nprecision = \"double\"\n"
+    scene = scene_file(tmp, name, "ckpt", extra)
+    with open(scene) as f:
+        text = f.read()
+    text = text.replace("energy_every = 7", "energy_every = 7\ncheckpoint_every = 60")
+    with open(scene, "w") as f:
+        f.write(text)
+    p = run(2, scene)
+    if check(p is not None and p.returncode == 0, f"checkpoint run on 2 ranks: "
+             f"{p and p.returncode}\n{p and p.stderr[-2000:]}"):
+        ck = os.path.join(tmp, "ckpt.checkpoint.h5")
+        check(os.path.exists(ck), "no checkpoint written on 2 ranks")
+        os.rename(os.path.join(tmp, "ckpt.h5"), os.path.join(tmp, "ckpt_2ranks.h5"))
+        p = run(3, scene, "--restart", ck)
+        if check(p is not None and p.returncode == 0,
+                 f"restart on 3 ranks: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+            check("restart: from step 60" in p.stdout, f"restart line: {p.stdout[-500:]}")
+            ref = datasets(os.path.join(tmp, "thrust_fold_double_1.h5"))
+            if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 3 ranks"):
+                print("checkpoint of 2 ranks finished on 3: bit-identical to one process")
+
+    # Rank grids that do not fit: one message, exit 2 on every rank, no hang.
+    base = os.path.join(tmp, "bad.toml")
+    with open(base, "w") as f:
+        f.write(f"""
+[grid]
+spacing = 10.0
+points = [4, 4, 16]
+[time]
+duration = 0.01
+[[medium]]
+type = "isotropic"
+vp = 3000.0
+vs = 1700.0
+rho = 2400.0
+[[source]]
+position = [15.0, 15.0, 75.0]
+f0 = 40.0
+[boundary]
+thickness = 0
+[output]
+folder = "{tmp}"
+prefix = "bad"
+""")
+    for ranks, sets, want in (
+            (2, ["--set", "parallel.ranks=[3,1,1]"], "parallel.ranks"),
+            (2, ["--set", "parallel.ranks=[1,1,2]"], "parallel.ranks"),
+            (3, ["--set", "parallel.ranks=[3,1,1]"], "parallel.ranks"),
+            (5, [], "parallel"),
+            (3, ["--set", "grid.points=[2,2,16]", "--set", "source.0.position=[5.0,5.0,75.0]"],
+             "parallel")):
+        p = run(ranks, base, *sets, timeout=120)
+        what = f"{ranks} ranks with {' '.join(sets[1::2]) or 'the chosen grid'}"
+        if not check(p is not None, f"{what}: hung"):
+            continue
+        # Other ranks' start-up warnings may share a line with it.
+        msgs = re.findall(r"dlm: error: [^\n]*", p.stderr)
+        check(p.returncode == 2, f"{what}: rc={p.returncode}, stderr={p.stderr[-800:]!r}")
+        check(len(msgs) == 1 and want in msgs[0] and "allowed" in msgs[0],
+              f"{what}: messages {msgs!r}")
+        check(not os.path.exists(os.path.join(tmp, "bad.h5.partial"))
+              and not os.path.exists(os.path.join(tmp, "bad.h5")), f"{what}: output written")
+        if msgs:
+            print(f"{what}: rc {p.returncode}: {msgs[0]}")
+
+for f in failures:
+    print("FAIL:", f)
+print("mpi_identity:", "FAILED" if failures else "all checks passed")
+sys.exit(1 if failures else 0)
