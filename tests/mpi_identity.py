@@ -186,35 +186,40 @@ def same(a, b, what):
     return not bad
 
 
+# (scene, precision, kernel family, rank counts): every scene in both
+# precisions on the host row kernels, and the portable one-thread-per-site
+# kernels (what a GPU runs) on two scenes.
+RUNS = [(n, p, "host", (1, 2, 3, 4)) for n in SCENES for p in ("float", "double")]
+RUNS += [("homogeneous", "float", "portable", (1, 4)), ("thrust_fold", "double", "portable", (1, 3))]
+
 with tempfile.TemporaryDirectory() as tmp:
-    for name in SCENES:
-        for precision in ("float", "double"):
-            # The double homogeneous run takes the full representation.
-            extra = "[lattice]\nprecision = \"%s\"\n" % precision
-            if name == "homogeneous" and precision == "double":
-                extra += "representation = \"full\"\n"
-            ref = None
-            for ranks in (1, 2, 3, 4):
-                prefix = f"{name}_{precision}_{ranks}"
-                p = run(ranks, scene_file(tmp, name, prefix, extra))
-                what = f"{name} {precision} on {ranks} rank(s)"
-                if not check(p is not None, f"{what}: timed out"):
-                    continue
-                if not check(p.returncode == 0,
-                             f"{what}: rc={p.returncode}\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}"):
-                    continue
-                check(not os.path.exists(os.path.join(tmp, prefix + ".h5.partial")),
-                      f"{what}: .partial left")
-                d = datasets(os.path.join(tmp, prefix + ".h5"))
-                if ranks == 1:
-                    ref = d
-                    peak = float(np.max(np.abs(d["receivers/displacement"])))
-                    check(peak > 0, f"{what}: all-zero traces")
-                    print(f"{what}: {len(d)} datasets, peak |u| {peak:.3e}")
-                    continue
-                if ref is not None and same(ref, d, what):
-                    line = [l for l in p.stdout.splitlines() if l.startswith("decomposed")]
-                    print(f"{what}: bit-identical ({line[0] if line else 'no decomposition line'})")
+    for name, precision, family, counts in RUNS:
+        # The double homogeneous run takes the full representation.
+        extra = "[lattice]\nprecision = \"%s\"\nkernel = \"%s\"\n" % (precision, family)
+        if name == "homogeneous" and precision == "double":
+            extra += "representation = \"full\"\n"
+        ref = None
+        for ranks in counts:
+            prefix = f"{name}_{precision}_{family}_{ranks}"
+            p = run(ranks, scene_file(tmp, name, prefix, extra))
+            what = f"{name} {precision} {family} on {ranks} rank(s)"
+            if not check(p is not None, f"{what}: timed out"):
+                continue
+            if not check(p.returncode == 0,
+                         f"{what}: rc={p.returncode}\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}"):
+                continue
+            check(not os.path.exists(os.path.join(tmp, prefix + ".h5.partial")),
+                  f"{what}: .partial left")
+            d = datasets(os.path.join(tmp, prefix + ".h5"))
+            if ranks == 1:
+                ref = d
+                peak = float(np.max(np.abs(d["receivers/displacement"])))
+                check(peak > 0, f"{what}: all-zero traces")
+                print(f"{what}: {len(d)} datasets, peak |u| {peak:.3e}")
+                continue
+            if ref is not None and same(ref, d, what):
+                line = [l for l in p.stdout.splitlines() if l.startswith("decomposed")]
+                print(f"{what}: bit-identical ({line[0] if line else 'no decomposition line'})")
 
     # A checkpoint written on 2 ranks, finished on 3: the one-process result.
     name, extra = "thrust_fold", "[lattice]\nprecision = \"double\"\n"
@@ -234,7 +239,7 @@ with tempfile.TemporaryDirectory() as tmp:
         if check(p is not None and p.returncode == 0,
                  f"restart on 3 ranks: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
             check("restart: from step 60" in p.stdout, f"restart line: {p.stdout[-500:]}")
-            ref = datasets(os.path.join(tmp, "thrust_fold_double_1.h5"))
+            ref = datasets(os.path.join(tmp, "thrust_fold_double_host_1.h5"))
             if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 3 ranks"):
                 print("checkpoint of 2 ranks finished on 3: bit-identical to one process")
 

@@ -13,6 +13,9 @@
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
+#if __has_include(<mpi-ext.h>)
+#include <mpi-ext.h> // MPIX_CUDA_AWARE_SUPPORT (Open MPI)
+#endif
 #endif
 
 namespace dlm {
@@ -134,25 +137,61 @@ std::vector<std::vector<unsigned char>> gather_bytes(const std::vector<unsigned 
   }
   return out;
 }
-void exchange_faces(int channel, int lo, int hi, const void *send_lo, const void *send_hi,
-                    void *recv_lo, void *recv_hi, std::size_t bytes) {
-  // Tag 2c: a message travelling towards -axis; 2c + 1: towards +axis. With
-  // two ranks on a periodic axis lo == hi, and the tags tell the two apart.
+struct PendingFaces::Requests {
   MPI_Request req[4];
-  int nreq = 0;
+  int n = 0;
+};
+PendingFaces::PendingFaces() = default;
+PendingFaces::PendingFaces(PendingFaces &&) noexcept = default;
+PendingFaces &PendingFaces::operator=(PendingFaces &&o) noexcept {
+  if (this != &o) {
+    wait();
+    req_ = std::move(o.req_);
+  }
+  return *this;
+}
+PendingFaces::~PendingFaces() {
+  try {
+    wait();
+  } catch (...) {
+  }
+}
+void PendingFaces::wait() {
+  if (!req_)
+    return;
+  const auto r = std::move(req_);
+  check(MPI_Waitall(r->n, r->req, MPI_STATUSES_IGNORE), "MPI_Waitall");
+}
+PendingFaces post_faces(int channel, int lo, int hi, const void *send_lo, const void *send_hi,
+                        void *recv_lo, void *recv_hi, std::size_t bytes) {
+  // Tag 10 + 2c: a message travelling towards -axis; 10 + 2c + 1: towards
+  // +axis. With two ranks on a periodic axis lo == hi, and the tags tell the
+  // two messages apart.
+  PendingFaces p;
+  p.req_ = std::make_unique<PendingFaces::Requests>();
+  auto &q = *p.req_;
   const int count = int(bytes);
   if (std::size_t(count) != bytes)
     throw std::runtime_error("MPI: a halo face over 2 GiB (use more ranks)");
   const int down = 10 + 2 * channel, up = down + 1;
   if (lo >= 0)
-    check(MPI_Irecv(recv_lo, count, MPI_BYTE, lo, up, MPI_COMM_WORLD, &req[nreq++]), "MPI_Irecv");
+    check(MPI_Irecv(recv_lo, count, MPI_BYTE, lo, up, MPI_COMM_WORLD, &q.req[q.n++]), "MPI_Irecv");
   if (hi >= 0)
-    check(MPI_Irecv(recv_hi, count, MPI_BYTE, hi, down, MPI_COMM_WORLD, &req[nreq++]), "MPI_Irecv");
+    check(MPI_Irecv(recv_hi, count, MPI_BYTE, hi, down, MPI_COMM_WORLD, &q.req[q.n++]),
+          "MPI_Irecv");
   if (lo >= 0)
-    check(MPI_Isend(send_lo, count, MPI_BYTE, lo, down, MPI_COMM_WORLD, &req[nreq++]), "MPI_Isend");
+    check(MPI_Isend(send_lo, count, MPI_BYTE, lo, down, MPI_COMM_WORLD, &q.req[q.n++]),
+          "MPI_Isend");
   if (hi >= 0)
-    check(MPI_Isend(send_hi, count, MPI_BYTE, hi, up, MPI_COMM_WORLD, &req[nreq++]), "MPI_Isend");
-  check(MPI_Waitall(nreq, req, MPI_STATUSES_IGNORE), "MPI_Waitall");
+    check(MPI_Isend(send_hi, count, MPI_BYTE, hi, up, MPI_COMM_WORLD, &q.req[q.n++]), "MPI_Isend");
+  return p;
+}
+bool device_aware_mpi() {
+#if defined(MPIX_CUDA_AWARE_SUPPORT) && MPIX_CUDA_AWARE_SUPPORT
+  return MPIX_Query_cuda_support() == 1;
+#else
+  return false;
+#endif
 }
 
 #else // one rank
@@ -171,9 +210,16 @@ std::vector<double> gather_all(const std::vector<double> &x) { return x; }
 std::vector<std::vector<unsigned char>> gather_bytes(const std::vector<unsigned char> &bytes, int) {
   return {bytes};
 }
-void exchange_faces(int, int, int, const void *, const void *, void *, void *, std::size_t) {
-  throw std::logic_error("exchange_faces: dlm was built without MPI");
+struct PendingFaces::Requests {};
+PendingFaces::PendingFaces() = default;
+PendingFaces::PendingFaces(PendingFaces &&) noexcept = default;
+PendingFaces &PendingFaces::operator=(PendingFaces &&) noexcept = default;
+PendingFaces::~PendingFaces() = default;
+void PendingFaces::wait() {}
+PendingFaces post_faces(int, int, int, const void *, const void *, void *, void *, std::size_t) {
+  throw std::logic_error("post_faces: dlm was built without MPI");
 }
+bool device_aware_mpi() { return false; }
 
 #endif
 

@@ -13,6 +13,7 @@
 #include "dlm/engine/state.hpp"
 #include "dlm/medium/site_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
+#include "dlm/parallel/ranks.hpp"
 #include "dlm/scene/source.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -142,11 +143,14 @@ public:
   // Periodic axes: copy the opposite side into the halo (z, then y, then x);
   // split axes of a decomposed run: the neighbouring ranks' faces.
   void fill_halo(Field f);
+  void fill_halo(Field f, int axis); // one axis's part, as above
   void exchange_halo(Field f, int axis);
+  PendingFaces begin_halo(Field f, int axis, int slot);
+  void end_halo(Field f, int axis, int slot, PendingFaces &pending);
   void fill_halos();
 
 private:
-  void run_kernel(Pass pass);
+  void run_kernel(Pass pass, const RowWindow &w = {});
   // Calls f with the coefficient policy of this medium's representation.
   template <class F> void with_coef(F &&f) const;
   void ensure_scratch();
@@ -182,7 +186,8 @@ private:
   Kokkos::View<Scalar *, Mem> rec_w_;
   Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> record_;
   bool record_reads_halo_ = false;
-  Field face_send_, face_recv_; // halo faces of a decomposed run: lo | hi
+  Field face_send_, face_recv_; // halo faces of a decomposed run: lo | hi, per field
+  typename Field::HostMirror face_send_host_, face_recv_host_; // their staging copies
   double halo_s_ = 0;
 };
 

@@ -139,8 +139,34 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::record(int samp
 
 template <class Scalar, class Space>
 void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
-  fill_halos();
-  run_kernel(Pass::Step);
+  const Subdomain *sub = opt_.subdomain ? &*opt_.subdomain : nullptr;
+  if (sub && (sub->split(0) || sub->split(1)) && L_.nx > 4 && L_.ny > 4) {
+    // The first split axis's faces fly while the rows two or more away from
+    // every face (which need no halo) are stepped; then the frame of rows
+    // around them. Each row's arithmetic is the same as in one piece.
+    const Field u[3] = {state_.ux, state_.uy, state_.uz};
+    const int first = sub->split(1) ? 1 : 0;
+    PendingFaces pending[3];
+    for (int c = 0; c < 3; ++c) {
+      fill_halo(u[c], 2);
+      if (first == 0)
+        fill_halo(u[c], 1); // y is not split: its periodic copy comes before x
+      pending[c] = begin_halo(u[c], first, c);
+    }
+    run_kernel(Pass::Step, RowWindow{2, L_.nx - 2, 2, L_.ny - 2});
+    for (int c = 0; c < 3; ++c) {
+      end_halo(u[c], first, c, pending[c]);
+      if (first == 1)
+        fill_halo(u[c], 0); // x after y: its faces carry y's halo rows
+    }
+    for (const RowWindow &w :
+         {RowWindow{0, 2, 0, -1}, RowWindow{L_.nx - 2, -1, 0, -1}, RowWindow{2, L_.nx - 2, 0, 2},
+          RowWindow{2, L_.nx - 2, L_.ny - 2, -1}})
+      run_kernel(Pass::Step, w);
+  } else {
+    fill_halos();
+    run_kernel(Pass::Step);
+  }
   if (pml_) {
     Space().fence();
     pml_->apply(state_.ux.data(), state_.uy.data(), state_.uz.data(), state_.px.data(),
@@ -265,7 +291,8 @@ void Engine<Scalar, Space>::inject(const SourceDev &s, Scalar amp) {
 }
 
 // The pass's output: u(t+dt) over u(t-dt), or the acceleration scratch.
-template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass pass) {
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::run_kernel(Pass pass, const RowWindow &w) {
   const bool accel = pass == Pass::Accel;
   const Field ox = accel ? ax_ : state_.px, oy = accel ? ay_ : state_.py,
               oz = accel ? az_ : state_.pz;
@@ -282,14 +309,15 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::run_kernel(Pass
   if (use_stencil_) {
     StencilKernel<Scalar, Mem> st = stencil_;
     bind(st);
-    StencilLaunch<Scalar, Space>::run(pass, opt_.kernel, st);
+    StencilLaunch<Scalar, Space>::run(pass, opt_.kernel, st, w);
     if (st.m_first > 1) // the sites a free surface cuts springs of
-      SpringLaunch<Scalar, Space, UniformCoef<Scalar, Mem>>::surface(pass, k, uniform_, st.m_first);
+      SpringLaunch<Scalar, Space, UniformCoef<Scalar, Mem>>::surface(pass, k, uniform_, st.m_first,
+                                                                     w);
     return;
   }
   with_coef([&](const auto &coef) {
     using Coef = std::decay_t<decltype(coef)>;
-    SpringLaunch<Scalar, Space, Coef>::run(pass, opt_.kernel, k, coef, scaled_blocks_);
+    SpringLaunch<Scalar, Space, Coef>::run(pass, opt_.kernel, k, coef, scaled_blocks_, w);
   });
 }
 
@@ -359,8 +387,13 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halos() {
 }
 
 template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field f) {
+  for (int axis : {2, 1, 0})
+    fill_halo(f, axis);
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field f, int axis) {
   const FccLayout L = L_;
-  if (opt_.periodic[2]) {
+  if (axis == 2 && opt_.periodic[2]) {
     Kokkos::parallel_for(
         "dlm::halo_z", Kokkos::MDRangePolicy<Space, Kokkos::Rank<2>>({0, 0}, {L.nx, L.ny}),
         KOKKOS_LAMBDA(int i, int j) {
@@ -368,9 +401,9 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
           f(L.index(i, j, L.nz / 2 + 1)) = f(L.index(i, j, 1));
         });
   }
-  if (opt_.subdomain && opt_.subdomain->split(1)) {
+  if (axis == 1 && opt_.subdomain && opt_.subdomain->split(1)) {
     exchange_halo(f, 1);
-  } else if (opt_.periodic[1]) {
+  } else if (axis == 1 && opt_.periodic[1]) {
     Kokkos::parallel_for(
         "dlm::halo_y", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {L.nx, 2, L.nzh}),
         KOKKOS_LAMBDA(int i, int h, int m) {
@@ -378,9 +411,9 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
           f(L.index(i, L.ny + h, m)) = f(L.index(i, h, m));
         });
   }
-  if (opt_.subdomain && opt_.subdomain->split(0)) {
+  if (axis == 0 && opt_.subdomain && opt_.subdomain->split(0)) {
     exchange_halo(f, 0);
-  } else if (opt_.periodic[0]) {
+  } else if (axis == 0 && opt_.periodic[0]) {
     Kokkos::parallel_for(
         "dlm::halo_x",
         Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, L.ny + 4, L.nzh}),
@@ -395,18 +428,25 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
 // One axis's halo from the neighbouring ranks: the two rows next to each
 // face go to the rank across it, and its two rows fill the halo, on x over
 // every j (halo rows included, so edges and corners follow y's exchange), on
-// y over the box's i. The faces are packed on the device and sent from host
-// copies where the memory is not the host's.
-template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(Field f, int axis) {
+// y over the box's i. The faces are packed on the device and sent from it
+// when MPI takes device pointers, from host copies otherwise. `slot` (one
+// per field in flight) picks the buffers and the message channel.
+template <class Scalar, class Space>
+PendingFaces Engine<Scalar, Space>::begin_halo(Field f, int axis, int slot) {
   const auto t0 = std::chrono::steady_clock::now();
   const FccLayout L = L_;
   const int rows = axis == 0 ? L.ny + 4 : L.nx; // rows of the face, per halo row
   const std::size_t face = std::size_t(2) * rows * L.nzh;
-  if (face_send_.extent(0) < 2 * face) {
-    face_send_ = Field("halo_send", 2 * face);
-    face_recv_ = Field("halo_recv", 2 * face);
+  const std::size_t per = 2 * std::size_t(2) * (std::max(L.ny + 4, L.nx)) * L.nzh;
+  if (face_send_.extent(0) < 3 * per) {
+    face_send_ = Field("halo_send", 3 * per);
+    face_recv_ = Field("halo_recv", 3 * per);
+    if constexpr (!kHostSpace<Space>) {
+      face_send_host_ = Kokkos::create_mirror_view(face_send_);
+      face_recv_host_ = Kokkos::create_mirror_view(face_recv_);
+    }
   }
-  const Field snd = face_send_, rcv = face_recv_;
+  const Field snd = Kokkos::subview(face_send_, std::make_pair(slot * per, slot * per + 2 * face));
   const int n = axis == 0 ? L.nx : L.ny;
   // Slot of (c along the axis, r across it, m): x: (c, r - 2, m); y: (r, c, m).
   const int ci = axis == 0 ? L.nyp * L.nzh : L.nzh, ri = axis == 0 ? L.nzh : L.nyp * L.nzh;
@@ -420,16 +460,39 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(F
       });
   Space().fence();
   const auto &nb = opt_.subdomain->neighbour;
-  if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
-    exchange_faces(axis, nb[2 * axis], nb[2 * axis + 1], snd.data(), snd.data() + face, rcv.data(),
-                   rcv.data() + face, face * sizeof(Scalar));
-  } else {
-    auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), snd);
-    auto hr = Kokkos::create_mirror_view(rcv);
-    exchange_faces(axis, nb[2 * axis], nb[2 * axis + 1], hs.data(), hs.data() + face, hr.data(),
-                   hr.data() + face, face * sizeof(Scalar));
-    Kokkos::deep_copy(rcv, hr);
+  Scalar *s = face_send_.data() + slot * per, *r = face_recv_.data() + slot * per;
+  if constexpr (!kHostSpace<Space>) {
+    if (!device_aware_mpi()) {
+      auto hs = Kokkos::subview(face_send_host_, std::make_pair(slot * per, slot * per + 2 * face));
+      Kokkos::deep_copy(hs, snd);
+      s = face_send_host_.data() + slot * per;
+      r = face_recv_host_.data() + slot * per;
+    }
   }
+  PendingFaces p = post_faces(3 * axis + slot, nb[2 * axis], nb[2 * axis + 1], s, s + face, r,
+                              r + face, face * sizeof(Scalar));
+  halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::end_halo(Field f, int axis, int slot, PendingFaces &pending) {
+  const auto t0 = std::chrono::steady_clock::now();
+  pending.wait();
+  const FccLayout L = L_;
+  const int rows = axis == 0 ? L.ny + 4 : L.nx;
+  const std::size_t face = std::size_t(2) * rows * L.nzh;
+  const std::size_t per = 2 * std::size_t(2) * (std::max(L.ny + 4, L.nx)) * L.nzh;
+  const Field rcv = Kokkos::subview(face_recv_, std::make_pair(slot * per, slot * per + 2 * face));
+  if constexpr (!kHostSpace<Space>) {
+    if (!device_aware_mpi())
+      Kokkos::deep_copy(
+          rcv, Kokkos::subview(face_recv_host_, std::make_pair(slot * per, slot * per + 2 * face)));
+  }
+  const int n = axis == 0 ? L.nx : L.ny;
+  const int ci = axis == 0 ? L.nyp * L.nzh : L.nzh, ri = axis == 0 ? L.nzh : L.nyp * L.nzh;
+  const int base = L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0);
+  const auto &nb = opt_.subdomain->neighbour;
   const bool lo = nb[2 * axis] >= 0, hi = nb[2 * axis + 1] >= 0;
   Kokkos::parallel_for(
       "dlm::halo_unpack",
@@ -443,6 +506,11 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(F
       });
   Space().fence();
   halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(Field f, int axis) {
+  PendingFaces p = begin_halo(f, axis, 0);
+  end_halo(f, axis, 0, p);
 }
 
 namespace detail {

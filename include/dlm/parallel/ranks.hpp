@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,11 +39,30 @@ std::vector<double> gather_all(const std::vector<double> &x);
 std::vector<std::vector<unsigned char>> gather_bytes(const std::vector<unsigned char> &bytes,
                                                      int root);
 
-// The face exchange of a halo: sends `send_lo` to rank `lo` and `send_hi` to
-// rank `hi`, receives what they send into `recv_hi` (from hi) and `recv_lo`
-// (from lo); a rank of -1 is no neighbour. Non-blocking sends and receives,
-// waited for before it returns. `channel` (an axis) keeps exchanges apart.
-void exchange_faces(int channel, int lo, int hi, const void *send_lo, const void *send_hi,
-                    void *recv_lo, void *recv_hi, std::size_t bytes);
+// The face exchange of a halo, in flight: post_faces sends `send_lo` to rank
+// `lo` and `send_hi` to rank `hi` and receives what they send into `recv_lo`
+// and `recv_hi` (a rank of -1 is no neighbour), with non-blocking sends and
+// receives; wait() (or the destructor) waits for them. `channel` keeps
+// exchanges apart (one per axis and field). The buffers must outlive it.
+class PendingFaces {
+public:
+  PendingFaces();
+  PendingFaces(PendingFaces &&) noexcept;
+  PendingFaces &operator=(PendingFaces &&) noexcept;
+  ~PendingFaces();
+  void wait();
+
+private:
+  friend PendingFaces post_faces(int, int, int, const void *, const void *, void *, void *,
+                                 std::size_t);
+  struct Requests;
+  std::unique_ptr<Requests> req_;
+};
+PendingFaces post_faces(int channel, int lo, int hi, const void *send_lo, const void *send_hi,
+                        void *recv_lo, void *recv_hi, std::size_t bytes);
+
+// The MPI library takes device (CUDA) pointers itself (Open MPI's
+// MPIX_Query_cuda_support); otherwise faces are staged through host copies.
+bool device_aware_mpi();
 
 } // namespace dlm
