@@ -14,8 +14,35 @@ trap 'rm -rf "$out"' EXIT
 log=perf/mpi_scaling.log
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_PROC_BIND=false
 
-uniform=(inputs/homogeneous_iso.toml --set "boundary.thickness=10" --set "time.duration=0.06"
-  --set "snapshots.times=[]" --set "output.energy_every=100")
+# inputs/homogeneous_iso.toml's medium and source on a grid given by points.
+cat >"$out/uniform.toml" <<'TOML'
+[grid]
+spacing = 5.0
+points = [96, 96, 96]
+[time]
+duration = 0.3
+[[medium]]
+type = "isotropic"
+vp = 3000.0
+vs = 1730.0
+rho = 2400.0
+[[source]]
+type = "force"
+position = [240.0, 240.0, 240.0]
+direction = [0.0, 0.0, 1.0]
+amplitude = 1.0e9
+f0 = 20.0
+[boundary]
+thickness = 10
+[[receiver_line]]
+name = "line"
+from = [60.0, 240.0, 240.0]
+to = [420.0, 240.0, 240.0]
+count = 9
+[output]
+energy_every = 100
+TOML
+uniform=("$out/uniform.toml")
 scaled=(inputs/paper_example.toml --set "time.duration=0.04" --set "snapshots.times=[]"
   --set "output.energy_every=100")
 
@@ -28,9 +55,10 @@ one() { # NAME RANKS THREADS POINTS_X SCENE...
   pts=$(printf '[%d,%d,%d]' "$px" 96 96)
   local cmd=("$dlm" run "$scene" "$@" --set "grid.points=$pts" --set "output.folder=\"$out\""
     --set "output.prefix=\"$name-$ranks-$threads-$px\"")
-  [[ $scene == *homogeneous* ]] && cmd+=(--set "source.0.position=[$((px * 5 / 2)).0,240.0,240.0]")
-  [[ $scene == *paper* ]] && cmd+=(--set "source.0.position=[$((px * 5 / 2)).0,240.0,240.0]"
-    --set "receiver_line.0.from=[60.0,240.0,240.0]" --set "receiver_line.0.to=[$((px * 5 - 60)).0,240.0,240.0]")
+  # The source in the middle, the receivers along x through it.
+  cmd+=(--set "source.0.position=[$((px * 5 / 2)).0,240.0,240.0]"
+    --set "receiver_line.0.from=[110.0,240.0,240.0]"
+    --set "receiver_line.0.to=[$((px * 5 - 110)).0,240.0,240.0]")
   if [[ $ranks -gt 1 ]]; then
     cmd=(mpirun -np "$ranks" --oversubscribe --bind-to none -x OMP_NUM_THREADS="$threads" "${cmd[@]}")
   fi
@@ -38,11 +66,11 @@ one() { # NAME RANKS THREADS POINTS_X SCENE...
   text=$(OMP_NUM_THREADS=$threads "${cmd[@]}" 2>&1) || { echo "$text" | tail -5; exit 1; }
   local done halo
   done=$(echo "$text" | grep -E '^done:' | sed -E 's/done: ([0-9]+) steps in ([0-9.]+) s.*/\1 \2/')
-  halo=$(echo "$text" | grep -E '^halo exchange:' | sed -E 's/halo exchange: ([0-9.]+) s.*/\1/')
+  halo=$(echo "$text" | grep -E '^halo exchange:' | sed -E 's/halo exchange: ([0-9.]+) s.*/\1/' || true)
   local steps=${done% *} wall=${done#* }
   local sites=$((px * 96 * 96 / 2))
   printf '%-8s %5d x %-7d %4dx96x96 %9d %6d %8.2f %9.1f %8s\n' "$name" "$ranks" "$threads" "$px" \
-    "$sites" "$steps" "$wall" "$(echo "$sites * $steps / $wall / 1e6" | bc -l)" "${halo:--}" | tee -a "$log"
+    "$sites" "$steps" "$wall" "$(awk -v s="$sites" -v n="$steps" -v w="$wall" 'BEGIN { print s * n / w / 1e6 }')" "${halo:--}" | tee -a "$log"
 }
 
 : >"$log"

@@ -3,6 +3,8 @@
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
+#include "dlm/engine/flush_subnormals.hpp"
+
 #include <Kokkos_Core.hpp>
 
 #include <cstdlib>
@@ -13,5 +15,6 @@ int main(int argc, char *argv[]) {
   // takes each line of it for a test name.
   setenv("OMP_PROC_BIND", "false", /*overwrite=*/0);
   Kokkos::ScopeGuard kokkos(argc, argv);
+  dlm::flush_subnormals(); // as dlm run does
   return Catch::Session().run(argc, argv);
 }

@@ -2,6 +2,7 @@
 
 #include "dlm/engine/blow_up.hpp"
 #include "dlm/engine/engine.hpp"
+#include "dlm/engine/flush_subnormals.hpp"
 #include "dlm/io/checkpoint.hpp"
 #include "dlm/io/output.hpp"
 #include "dlm/io/segy.hpp"
@@ -723,6 +724,7 @@ double estimated_bytes(const Scene &scene) {
 
 RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,
                     long stop_after_step) {
+  flush_subnormals(); // engine/flush_subnormals.hpp: up to 4x per step otherwise
   {
     const double need = estimated_bytes(scene), have = available_memory_bytes();
     if (need > 0.8 * have)
