@@ -272,7 +272,9 @@ prefix = "bad"
             (3, ["--set", "parallel.ranks=[3,1,1]"], "parallel.ranks"),
             (5, [], "parallel"),
             (3, ["--set", "grid.points=[2,2,16]", "--set", "source.0.position=[5.0,5.0,75.0]"],
-             "parallel")):
+             "parallel"),
+            # Found by rank 0 alone, as it opens the output: still every rank's exit.
+            (2, ["--set", "output.folder=\"/proc/dlm-cannot-create\""], "output.folder")):
         p = run(ranks, base, *sets, timeout=120)
         what = f"{ranks} ranks with {' '.join(sets[1::2]) or 'the chosen grid'}"
         if not check(p is not None, f"{what}: hung"):

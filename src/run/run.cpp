@@ -304,10 +304,23 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     segy_interval_us(every * dt, samples, "output.segy");
   }
 
+  // Rank 0 opens the output; a refusal there (say, a folder it cannot
+  // create) reaches every rank.
   std::optional<RunOutput> out;
-  std::string partial_path;
+  std::string partial_path, out_error;
   if (root) {
-    out.emplace(scene.output.folder, scene.output.prefix);
+    try {
+      out.emplace(scene.output.folder, scene.output.prefix);
+    } catch (const InputError &e) {
+      if (!sub)
+        throw;
+      out_error = e.what();
+    }
+  }
+  broadcast_string(out_error, 0);
+  if (!out_error.empty())
+    throw InputError(out_error);
+  if (root) {
     out->attribute("scene", scene.path);
     out->attribute("representation", to_string(sm.sites.rep));
     out->attribute("dt_s", dt);
