@@ -28,6 +28,10 @@ struct Case {
   double ppw = 10, wavelengths = 1.5, spacing = 10;
   std::string medium; // continuum: "igel" or "vti30"
   double f0 = 20, offset = 110;
+  // The periodic box (m): at 320 m the source's periodic images arrived
+  // within the window, which the planner (free space) does not model; at
+  // 480 m and 640 m igel-f15-a5 measures the same 0.1365 (0.2056 at 320 m).
+  double box = 480;
 };
 
 const std::vector<Case> kCases = {
@@ -123,6 +127,7 @@ int main(int argc, char **argv) {
       cc.f0 = c.f0;
       cc.spacing = c.spacing;
       cc.offset = c.offset;
+      cc.box = c.box;
       m = cc.medium;
       const ContinuumResult r = scalar == "float"
                                     ? continuum_misfit<float, Kokkos::DefaultExecutionSpace>(cc)
