@@ -425,6 +425,24 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
   }
 }
 
+namespace detail {
+// Where one axis's halo faces lie in a padded field: the slot of (c along the
+// axis, r across it, m) is base + c ci + r ri + m, i.e. (c, r - 2, m) on x,
+// over every j with the halo rows, and (r, c, m) on y, over the box's i.
+struct HaloFace {
+  int rows, n, ci, ri, base;
+  std::size_t face; // slots of one face: two rows
+  HaloFace(const FccLayout &L, int axis)
+      : rows(axis == 0 ? L.ny + 4 : L.nx), n(axis == 0 ? L.nx : L.ny),
+        ci(axis == 0 ? L.nyp * L.nzh : L.nzh), ri(axis == 0 ? L.nzh : L.nyp * L.nzh),
+        base(L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0)), face(std::size_t(2) * rows * L.nzh) {}
+  // Buffer slots per field in flight: both faces of either axis.
+  static std::size_t per_field(const FccLayout &L) {
+    return 2 * std::size_t(2) * std::max(L.ny + 4, L.nx) * L.nzh;
+  }
+};
+} // namespace detail
+
 // One axis's halo from the neighbouring ranks: the two rows next to each
 // face go to the rank across it, and its two rows fill the halo, on x over
 // every j (halo rows included, so edges and corners follow y's exchange), on
@@ -434,10 +452,9 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
 template <class Scalar, class Space>
 PendingFaces Engine<Scalar, Space>::begin_halo(Field f, int axis, int slot) {
   const auto t0 = std::chrono::steady_clock::now();
-  const FccLayout L = L_;
-  const int rows = axis == 0 ? L.ny + 4 : L.nx; // rows of the face, per halo row
-  const std::size_t face = std::size_t(2) * rows * L.nzh;
-  const std::size_t per = 2 * std::size_t(2) * (std::max(L.ny + 4, L.nx)) * L.nzh;
+  const int nzh = L_.nzh;
+  const detail::HaloFace hf(L_, axis);
+  const std::size_t per = detail::HaloFace::per_field(L_), at = slot * per, face = hf.face;
   if (face_send_.extent(0) < 3 * per) {
     face_send_ = Field("halo_send", 3 * per);
     face_recv_ = Field("halo_recv", 3 * per);
@@ -446,27 +463,22 @@ PendingFaces Engine<Scalar, Space>::begin_halo(Field f, int axis, int slot) {
       face_recv_host_ = Kokkos::create_mirror_view(face_recv_);
     }
   }
-  const Field snd = Kokkos::subview(face_send_, std::make_pair(slot * per, slot * per + 2 * face));
-  const int n = axis == 0 ? L.nx : L.ny;
-  // Slot of (c along the axis, r across it, m): x: (c, r - 2, m); y: (r, c, m).
-  const int ci = axis == 0 ? L.nyp * L.nzh : L.nzh, ri = axis == 0 ? L.nzh : L.nyp * L.nzh;
-  const int base = L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0);
+  const Field snd = Kokkos::subview(face_send_, std::make_pair(at, at + 2 * face));
   Kokkos::parallel_for(
-      "dlm::halo_pack", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, rows, L.nzh}),
+      "dlm::halo_pack", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, hf.rows, nzh}),
       KOKKOS_LAMBDA(int h, int r, int m) {
-        const std::size_t q = (std::size_t(h) * rows + r) * L.nzh + m;
-        snd(q) = f(base + h * ci + r * ri + m);                  // lower face: rows 0, 1
-        snd(face + q) = f(base + (n - 2 + h) * ci + r * ri + m); // upper face: rows n-2, n-1
+        const std::size_t q = (std::size_t(h) * hf.rows + r) * nzh + m;
+        snd(q) = f(hf.base + h * hf.ci + r * hf.ri + m);                     // rows 0, 1
+        snd(face + q) = f(hf.base + (hf.n - 2 + h) * hf.ci + r * hf.ri + m); // rows n-2, n-1
       });
   Space().fence();
   const auto &nb = opt_.subdomain->neighbour;
-  Scalar *s = face_send_.data() + slot * per, *r = face_recv_.data() + slot * per;
+  Scalar *s = face_send_.data() + at, *r = face_recv_.data() + at;
   if constexpr (!kHostSpace<Space>) {
     if (!device_aware_mpi()) {
-      auto hs = Kokkos::subview(face_send_host_, std::make_pair(slot * per, slot * per + 2 * face));
-      Kokkos::deep_copy(hs, snd);
-      s = face_send_host_.data() + slot * per;
-      r = face_recv_host_.data() + slot * per;
+      Kokkos::deep_copy(Kokkos::subview(face_send_host_, std::make_pair(at, at + 2 * face)), snd);
+      s = face_send_host_.data() + at;
+      r = face_recv_host_.data() + at;
     }
   }
   PendingFaces p = post_faces(3 * axis + slot, nb[2 * axis], nb[2 * axis + 1], s, s + face, r,
@@ -479,30 +491,25 @@ template <class Scalar, class Space>
 void Engine<Scalar, Space>::end_halo(Field f, int axis, int slot, PendingFaces &pending) {
   const auto t0 = std::chrono::steady_clock::now();
   pending.wait();
-  const FccLayout L = L_;
-  const int rows = axis == 0 ? L.ny + 4 : L.nx;
-  const std::size_t face = std::size_t(2) * rows * L.nzh;
-  const std::size_t per = 2 * std::size_t(2) * (std::max(L.ny + 4, L.nx)) * L.nzh;
-  const Field rcv = Kokkos::subview(face_recv_, std::make_pair(slot * per, slot * per + 2 * face));
+  const int nzh = L_.nzh;
+  const detail::HaloFace hf(L_, axis);
+  const std::size_t at = slot * detail::HaloFace::per_field(L_), face = hf.face;
+  const Field rcv = Kokkos::subview(face_recv_, std::make_pair(at, at + 2 * face));
   if constexpr (!kHostSpace<Space>) {
     if (!device_aware_mpi())
-      Kokkos::deep_copy(
-          rcv, Kokkos::subview(face_recv_host_, std::make_pair(slot * per, slot * per + 2 * face)));
+      Kokkos::deep_copy(rcv, Kokkos::subview(face_recv_host_, std::make_pair(at, at + 2 * face)));
   }
-  const int n = axis == 0 ? L.nx : L.ny;
-  const int ci = axis == 0 ? L.nyp * L.nzh : L.nzh, ri = axis == 0 ? L.nzh : L.nyp * L.nzh;
-  const int base = L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0);
   const auto &nb = opt_.subdomain->neighbour;
   const bool lo = nb[2 * axis] >= 0, hi = nb[2 * axis + 1] >= 0;
   Kokkos::parallel_for(
       "dlm::halo_unpack",
-      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, rows, L.nzh}),
+      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, hf.rows, nzh}),
       KOKKOS_LAMBDA(int h, int r, int m) {
-        const std::size_t q = (std::size_t(h) * rows + r) * L.nzh + m;
+        const std::size_t q = (std::size_t(h) * hf.rows + r) * nzh + m;
         if (lo)
-          f(base + (h - 2) * ci + r * ri + m) = rcv(q);
+          f(hf.base + (h - 2) * hf.ci + r * hf.ri + m) = rcv(q);
         if (hi)
-          f(base + (n + h) * ci + r * ri + m) = rcv(face + q);
+          f(hf.base + (hf.n + h) * hf.ci + r * hf.ri + m) = rcv(face + q);
       });
   Space().fence();
   halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -530,21 +537,22 @@ void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
   // Halo slots take the medium of their periodic image or nearest site.
   // A decomposed run's slice has them already (the whole grid's values).
   SiteMedium med = in;
-  for (int i = -2; i < L_.nx + 2 && !opt_.subdomain; ++i)
-    for (int j = -2; j < L_.ny + 2; ++j)
-      for (int m = 0; m < L_.nzh; ++m) {
-        const std::size_t dst = L_.index(i, j, m), src = halo_source(L_, opt_.periodic, i, j, m);
-        if (src == dst)
-          continue;
-        if (!med.scale.empty())
-          med.scale[dst] = med.scale[src];
-        if (!med.mass.empty())
-          med.mass[dst] = med.mass[src];
-        if (!med.index.empty())
-          med.index[dst] = med.index[src];
-        if (!med.full.empty())
-          med.full[dst] = med.full[src];
-      }
+  if (!opt_.subdomain)
+    for (int i = -2; i < L_.nx + 2; ++i)
+      for (int j = -2; j < L_.ny + 2; ++j)
+        for (int m = 0; m < L_.nzh; ++m) {
+          const std::size_t dst = L_.index(i, j, m), src = halo_source(L_, opt_.periodic, i, j, m);
+          if (src == dst)
+            continue;
+          if (!med.scale.empty())
+            med.scale[dst] = med.scale[src];
+          if (!med.mass.empty())
+            med.mass[dst] = med.mass[src];
+          if (!med.index.empty())
+            med.index[dst] = med.index[src];
+          if (!med.full.empty())
+            med.full[dst] = med.full[src];
+        }
   mass_host_ = Kokkos::View<double *, Kokkos::HostSpace>("mass_host", n);
   std::vector<double> mass(n), inv_mass(n);
   for (std::size_t s = 0; s < n; ++s) {
