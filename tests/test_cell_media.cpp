@@ -5,6 +5,7 @@
 #include "dlm/medium/cell_media.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/scene/scene.hpp"
+#include "own_box_medium.hpp"
 
 #include <catch2/catch.hpp>
 #include <hdf5.h>
@@ -141,6 +142,8 @@ TEST_CASE("a per-cell TTI model: each point's medium, certified by groups", "[ce
     scale = std::max(scale, std::abs(want[c]));
   }
   CHECK(worst < 1e-9 * scale);
+  // Each rank of a decomposed run builds its own box alike.
+  dlm::test::check_own_box_medium(scene, {2, 2, 1}, "TTI per cell");
 }
 
 TEST_CASE("per-cell models: an unstable or non-positive-definite point is refused", "[cell]") {
@@ -188,4 +191,17 @@ TEST_CASE("per-cell models: an unstable or non-positive-definite point is refuse
   const SceneMedium sm = build_scene_medium(s3);
   CHECK(sm.sites.rep == Representation::Indexed);
   CHECK(sm.sites.table.size() == 1);
+  // Stiffer for x >= 40 m: a few distinct site media (the model is
+  // interpolated between its points), and ranks of a 2 x 2 grid each hold
+  // some of them; all of them pool their media into one table.
+  for (int i = 2; i < kN; ++i)
+    for (int q = 0; q < kN * kN; ++q)
+      f["c11"][std::size_t(i) * kN * kN + q] = 1.2 * iso.C(0, 0);
+  write_fields(dir / "cij.h5", f);
+  const Scene s4 = parse_scene(scene_text(dir / "cij.h5", "cij"), "c");
+  const SceneMedium two = build_scene_medium(s4);
+  CHECK(two.sites.rep == Representation::Indexed);
+  CHECK(two.sites.table.size() > 2);
+  dlm::test::check_own_box_medium(s4, {2, 2, 1}, "C_ij per cell, two media");
+  dlm::test::check_own_box_medium(s4, {4, 1, 1}, "C_ij per cell, two media");
 }

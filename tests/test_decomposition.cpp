@@ -3,6 +3,7 @@
 // halo points, bad rank grids are refused, and a box's medium slice holds
 // the whole grid's values in its halo (neighbours, periodic images, walls).
 #include "dlm/parallel/decomposition.hpp"
+#include "own_box_medium.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -10,6 +11,7 @@
 
 using namespace dlm;
 using Catch::Contains;
+using dlm::test::check_own_box_medium;
 
 TEST_CASE("boxes tile the grid in whole point pairs", "[parallel]") {
   for (int n : {1, 2, 3, 4, 5, 6, 7}) {
@@ -100,6 +102,32 @@ TEST_CASE("a box's medium slice holds the whole grid's values, halo included", "
       }
     }
   }
+}
+
+TEST_CASE("each rank builds its own box's medium, equal to the whole grid's slice", "[parallel]") {
+  const std::string grid = "[grid]\nspacing = 10.0\npoints = [12, 10, 8]\n";
+  const std::string rest = "[time]\nduration = 0.01\n[[source]]\nposition = [40.0, 40.0, "
+                           "40.0]\nf0 = 20.0\n[boundary]\nthickness = 0\n";
+  const std::string iso = "[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1700.0\nrho = "
+                          "2400.0\n";
+  // A second medium in a box that only the ranks at x < 40 m and y < 40 m
+  // hold: every rank must still table it.
+  const std::string corner = iso + "[[medium]]\ntype = \"igel1995\"\nvp = 3500.0\nrho = "
+                                   "2000.0\nregion = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = "
+                                   "[30.0, 30.0, 1.0e9]\n";
+  const std::string fold = "[model]\ngenerate = \"thrust_fold\"\nvp_range = [2100.0, 6000.0]\n";
+  for (const auto &[name, body] : std::vector<std::pair<std::string, std::string>>{
+           {"uniform", iso},
+           {"indexed, one rank's corner", corner},
+           {"full", corner + "[lattice]\nrepresentation = \"full\"\n"},
+           {"scaled thrust fold",
+            fold + "mode = \"scale\"\nbase = { type = \"igel1995\", vp = 3000.0, rho = "
+                   "2000.0, order = \"paper\" }\n"},
+           {"isotropic thrust fold", fold + "mode = \"isotropic\"\n"}})
+    for (const std::string periodic : {"", "periodic = [true, true, false]\n"})
+      for (const std::array<int, 3> ranks : {std::array<int, 3>{2, 2, 1}, {3, 1, 1}, {1, 5, 1}})
+        check_own_box_medium(parse_scene(grid + periodic + rest + body, "t.toml"), ranks,
+                             name + (periodic.empty() ? "" : ", periodic"));
 }
 
 TEST_CASE("a subdomain's neighbours wrap only on periodic axes", "[parallel]") {

@@ -3,12 +3,14 @@
 #include "dlm/io/model_file.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/medium/cell_media.hpp"
+#include "dlm/parallel/ranks.hpp"
 #include "dlm/scene/thrust_fold.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 namespace dlm {
@@ -28,24 +30,91 @@ bool region_contains(const RegionSpec &r, const std::array<double, 3> &x) {
 
 namespace {
 
-template <class F> void for_padded(const FccLayout &L, F &&f) {
-  for (int i = 0; i < L.nx; ++i)
-    for (int j = 0; j < L.ny; ++j)
-      for (int m = 1; m <= L.nz / 2; ++m)
-        f(i, j, FccLayout::k_of(i, j, m), std::size_t(L.index(i, j, m)));
+// The slots a build fills, each with the cubic index point of the whole grid
+// whose medium it takes: every site of the whole grid, or every slot of one
+// box and its halo, a halo slot by the whole grid's own rule (halo_source: a
+// neighbour's site, a periodic image, the nearest site behind a wall).
+struct SiteWalk {
+  FccLayout grid, local;
+  const Subdomain *sub = nullptr;
+  std::array<bool, 3> periodic{false, false, false};
+  template <class F> void operator()(F &&f) const {
+    if (!sub) {
+      for (int i = 0; i < grid.nx; ++i)
+        for (int j = 0; j < grid.ny; ++j)
+          for (int m = 1; m <= grid.nz / 2; ++m)
+            f(i, j, FccLayout::k_of(i, j, m), std::size_t(grid.index(i, j, m)));
+      return;
+    }
+    for (int i = -2; i < local.nx + 2; ++i)
+      for (int j = -2; j < local.ny + 2; ++j)
+        for (int m = 0; m < local.nzh; ++m) {
+          const std::size_t src =
+              halo_source(grid, periodic, sub->box.origin[0] + i, sub->box.origin[1] + j, m);
+          int gi = 0, gj = 0, gm = 0;
+          grid.site_of(src, gi, gj, gm);
+          f(gi, gj, FccLayout::k_of(gi, gj, gm), std::size_t(local.index(i, j, m)));
+        }
+  }
+};
+
+// Every member's doubles, in rank order.
+std::vector<std::vector<double>> share_doubles(const RankGroup &ranks,
+                                               const std::vector<double> &x) {
+  const auto *b = reinterpret_cast<const unsigned char *>(x.data());
+  std::vector<std::vector<double>> out;
+  for (const auto &part :
+       ranks.share(std::vector<unsigned char>(b, b + x.size() * sizeof(double)))) {
+    out.emplace_back(part.size() / sizeof(double));
+    std::memcpy(out.back().data(), part.data(), part.size());
+  }
+  return out;
+}
+
+// The smallest lo and the largest hi over the ranks of a decomposed build.
+void agree_range(const Subdomain *sub, const RankGroup &ranks, double &lo, double &hi) {
+  if (!sub)
+    return;
+  for (const auto &p : share_doubles(ranks, {lo, hi})) {
+    lo = std::min(lo, p[0]);
+    hi = std::max(hi, p[1]);
+  }
+}
+
+// Runs fill(); in a decomposed build the first input error any rank met is
+// thrown on every rank (a lone rank's throw would leave the rest waiting).
+template <class F> void fill_collectively(const Subdomain *sub, const RankGroup &ranks, F &&fill) {
+  std::string error;
+  try {
+    fill();
+  } catch (const InputError &e) {
+    if (!sub)
+      throw;
+    error = e.what();
+  }
+  if (sub)
+    error = first_message(error, ranks);
+  if (!error.empty())
+    throw InputError(error);
 }
 
 } // namespace
 
-SceneMedium build_scene_medium(const Scene &scene) {
+SceneMedium build_scene_medium(const Scene &scene, const std::optional<Subdomain> &subdomain,
+                               const RankGroup &ranks) {
   const GridSpec &g = scene.grid;
   const double a = g.spacing;
   SceneMedium out;
+  out.grid = FccLayout(g.points[0], g.points[1], g.points[2]);
+  out.subdomain = subdomain;
+  const Subdomain *sub = subdomain ? &*subdomain : nullptr;
   SiteMedium &med = out.sites;
   med.spacing = a;
-  med.layout = FccLayout(g.points[0], g.points[1], g.points[2]);
+  med.layout =
+      sub ? FccLayout(sub->box.points[0], sub->box.points[1], sub->box.points[2]) : out.grid;
   const FccLayout &L = med.layout;
   const std::size_t np = L.padded_size();
+  const SiteWalk for_padded{out.grid, L, sub, g.periodic};
   const StiffnessInversion inv(a);
   const double v_eff = inv.springs().volume_per_particle();
   std::string summary;
@@ -61,42 +130,71 @@ SceneMedium build_scene_medium(const Scene &scene) {
     med.rep = Representation::Full;
     med.full.assign(np, Coefficients{});
     med.mass.assign(np, 1.0);
-    // Few distinct media (a blocky model): an indexed table instead.
+    // Few distinct media (a blocky model): an indexed table instead. The
+    // ranks of a decomposed build pool their media, so all decide alike.
     std::map<std::array<double, 22>, int> distinct;
+    std::vector<std::array<double, 22>> key_of; // distinct's keys by number
     std::vector<int> site_entry(np, 0);
-    std::vector<std::size_t> entry_site; // a site of each distinct medium
     bool few = scene.representation != "full";
-    for_padded(L, [&](int i, int j, int k, std::size_t s) {
-      const auto x = pos(i, j, k);
-      Medium m;
-      std::array<double, 22> key;
-      int c = 0;
-      for (int p = 0; p < 6; ++p)
-        for (int q = p; q < 6; ++q) {
-          key[c] = cm.grid.at(cij_names()[c], x);
-          m.C(p, q) = m.C(q, p) = key[c];
-          ++c;
+    fill_collectively(sub, ranks, [&] {
+      for_padded([&](int i, int j, int k, std::size_t s) {
+        const auto x = pos(i, j, k);
+        Medium m;
+        std::array<double, 22> key;
+        int c = 0;
+        for (int p = 0; p < 6; ++p)
+          for (int q = p; q < 6; ++q) {
+            key[c] = cm.grid.at(cij_names()[c], x);
+            m.C(p, q) = m.C(q, p) = key[c];
+            ++c;
+          }
+        m.rho = key[21] = cm.grid.at("rho", x);
+        med.full[s] = inv.solve(m);
+        med.mass[s] = m.rho * v_eff;
+        if (few) {
+          const auto [it, added] = distinct.emplace(key, int(distinct.size()));
+          if (added)
+            key_of.push_back(key);
+          site_entry[s] = it->second;
+          few = distinct.size() <= 255;
         }
-      m.rho = key[21] = cm.grid.at("rho", x);
-      med.full[s] = inv.solve(m);
-      med.mass[s] = m.rho * v_eff;
-      if (few) {
-        const auto [it, added] = distinct.emplace(key, int(distinct.size()));
-        if (added)
-          entry_site.push_back(s);
-        site_entry[s] = it->second;
-        few = distinct.size() <= 255;
-      }
+      });
     });
+    std::map<std::array<double, 22>, int> pooled = distinct;
+    if (sub) {
+      // A rank with too many sends one byte; the others their media's keys.
+      const auto *b = reinterpret_cast<const unsigned char *>(key_of.data());
+      const std::vector<unsigned char> mine =
+          few ? std::vector<unsigned char>(b, b + key_of.size() * sizeof(key_of[0]))
+              : std::vector<unsigned char>(1, 0);
+      for (const auto &part : ranks.share(mine)) {
+        few = few && part.size() != 1;
+        for (std::size_t o = 0; few && o < part.size(); o += sizeof(key_of[0])) {
+          std::array<double, 22> key;
+          std::memcpy(key.data(), part.data() + o, sizeof key);
+          pooled.emplace(key, 0);
+        }
+      }
+      few = few && pooled.size() <= 255;
+    }
     if (few) {
+      // The table in the keys' order: the same on every rank.
       med.rep = Representation::Indexed;
-      for (const std::size_t s : entry_site) {
-        med.table.push_back(med.full[s]);
-        med.table_mass.push_back(med.mass[s]);
+      for (auto &[key, entry] : pooled) {
+        entry = int(med.table.size());
+        Medium m;
+        int c = 0;
+        for (int p = 0; p < 6; ++p)
+          for (int q = p; q < 6; ++q, ++c)
+            m.C(p, q) = m.C(q, p) = key[c];
+        m.rho = key[21];
+        med.table.push_back(inv.solve(m));
+        med.table_mass.push_back(m.rho * v_eff);
       }
       med.index.assign(np, 0);
-      for_padded(L,
-                 [&](int, int, int, std::size_t s) { med.index[s] = std::uint8_t(site_entry[s]); });
+      for_padded([&](int, int, int, std::size_t s) {
+        med.index[s] = std::uint8_t(pooled.at(key_of[site_entry[s]]));
+      });
       med.full.clear();
       med.mass.clear();
     }
@@ -108,7 +206,7 @@ SceneMedium build_scene_medium(const Scene &scene) {
         "is a convex combination of them), fastest qP {:.0f} m/s; {} distinct site media",
         ms.mode == "thomsen" ? "TTI (Thomsen per cell)" : "C_ij per cell", model_description(ms),
         cm.cells, cm.groups, cm.certify_seconds, cm.vp_max,
-        few ? std::to_string(distinct.size()) : "more than 255");
+        few ? std::to_string(pooled.size()) : "more than 255");
     return out;
   }
 
@@ -140,13 +238,16 @@ SceneMedium build_scene_medium(const Scene &scene) {
       med.table = {base};
       med.scale.assign(np, 1.0);
       med.mass.assign(np, ms.base.rho * v_eff);
-      for_padded(L, [&](int i, int j, int k, std::size_t s) {
-        const auto v = sample(i, j, k);
-        med.scale[s] = v[0] * v[0] * v[2] / ms.base.C(2, 2);
-        med.mass[s] = v[2] * v_eff;
-        vmax = std::max(vmax, v[0]);
-        vmin = std::min(vmin, v[0]);
+      fill_collectively(sub, ranks, [&] {
+        for_padded([&](int i, int j, int k, std::size_t s) {
+          const auto v = sample(i, j, k);
+          med.scale[s] = v[0] * v[0] * v[2] / ms.base.C(2, 2);
+          med.mass[s] = v[2] * v_eff;
+          vmax = std::max(vmax, v[0]);
+          vmin = std::min(vmin, v[0]);
+        });
       });
+      agree_range(sub, ranks, vmin, vmax);
       // Scaling C by s and m by rho/rho_base scales omega^2 by (vp / vp_base)^2:
       // the fastest site bounds the step.
       const double vp_base = std::sqrt(ms.base.C(2, 2) / ms.base.rho);
@@ -165,24 +266,28 @@ SceneMedium build_scene_medium(const Scene &scene) {
     med.rep = Representation::Full;
     med.full.assign(np, Coefficients{});
     med.mass.assign(np, 1.0);
-    double courant = 0;
-    for_padded(L, [&](int i, int j, int k, std::size_t s) {
-      const auto v = sample(i, j, k);
-      const auto x = pos(i, j, k);
-      Medium m;
+    auto medium_at = [&](const std::array<double, 3> &v, int i, int j, int k) {
       try {
-        m = isotropic(v[0], v[1], v[2]);
+        return isotropic(v[0], v[1], v[2]);
       } catch (const InputError &e) {
+        const auto x = pos(i, j, k);
         throw InputError(
             fmt::format("model.file: at x = ({}, {}, {}) m: {}", x[0], x[1], x[2], e.what()));
       }
-      med.full[s] = inv.solve(m);
-      med.mass[s] = v[2] * v_eff;
-      vmax = std::max(vmax, v[0]);
-      vmin = std::min(vmin, v[0]);
-      if (courant == 0)
-        courant = certify(m, inv, med.full[s]).courant;
+    };
+    // The Courant number of the grid's first site, on every rank.
+    const Medium first = medium_at(sample(0, 0, 0), 0, 0, 0);
+    const double courant = certify(first, inv, inv.solve(first)).courant;
+    fill_collectively(sub, ranks, [&] {
+      for_padded([&](int i, int j, int k, std::size_t s) {
+        const auto v = sample(i, j, k);
+        med.full[s] = inv.solve(medium_at(v, i, j, k));
+        med.mass[s] = v[2] * v_eff;
+        vmax = std::max(vmax, v[0]);
+        vmin = std::min(vmin, v[0]);
+      });
     });
+    agree_range(sub, ranks, vmin, vmax);
     out.dt_max = courant * a / vmax;
     out.vp_max = vmax;
     out.distinct = 1;
@@ -195,7 +300,7 @@ SceneMedium build_scene_medium(const Scene &scene) {
   // inverted and certified once each.
   std::vector<int> region_of(np, 0);
   std::vector<int> used(scene.regions.size(), 0);
-  for_padded(L, [&](int i, int j, int k, std::size_t s) {
+  for_padded([&](int i, int j, int k, std::size_t s) {
     int r = 0;
     for (std::size_t q = 0; q < scene.regions.size(); ++q)
       if (region_contains(scene.regions[q], pos(i, j, k)))
@@ -203,6 +308,12 @@ SceneMedium build_scene_medium(const Scene &scene) {
     region_of[s] = r;
     used[r] = 1;
   });
+  if (sub) {
+    // Every rank tables the media used anywhere, so all tables agree.
+    for (const auto &p : share_doubles(ranks, std::vector<double>(used.begin(), used.end())))
+      for (std::size_t q = 0; q < used.size(); ++q)
+        used[q] |= p[q] != 0 ? 1 : 0;
+  }
   std::vector<int> table_of(scene.regions.size(), -1);
   out.dt_max = INFINITY;
   for (std::size_t q = 0; q < scene.regions.size(); ++q) {
@@ -232,16 +343,15 @@ SceneMedium build_scene_medium(const Scene &scene) {
   } else {
     med.rep = Representation::Indexed;
     med.index.assign(np, 0);
-    for_padded(L, [&](int, int, int, std::size_t s) {
-      med.index[s] = std::uint8_t(table_of[region_of[s]]);
-    });
+    for_padded(
+        [&](int, int, int, std::size_t s) { med.index[s] = std::uint8_t(table_of[region_of[s]]); });
   }
   if (scene.representation == "full") {
     SiteMedium f = med;
     f.rep = Representation::Full;
     f.full.assign(np, med.table[0]);
     f.mass.assign(np, med.table_mass[0]);
-    for_padded(L, [&](int, int, int, std::size_t s) {
+    for_padded([&](int, int, int, std::size_t s) {
       f.full[s] = med.coefficients_at(s);
       f.mass[s] = med.mass_at(s);
     });

@@ -223,4 +223,50 @@ bool device_aware_mpi() { return false; }
 
 #endif
 
+// In terms of the collectives above, with or without MPI.
+std::vector<std::vector<unsigned char>> share_bytes(const std::vector<unsigned char> &bytes) {
+  if (world_size() == 1)
+    return {bytes};
+  const auto parts = gather_bytes(bytes, 0);
+  // Rank 0 sends them all as one message: a length before each part.
+  std::vector<unsigned char> all;
+  for (const auto &p : parts) {
+    const unsigned long long n = p.size();
+    const auto *b = reinterpret_cast<const unsigned char *>(&n);
+    all.insert(all.end(), b, b + sizeof n);
+    all.insert(all.end(), p.begin(), p.end());
+  }
+  broadcast_bytes(all, 0);
+  std::vector<std::vector<unsigned char>> out;
+  for (std::size_t o = 0; o < all.size();) {
+    unsigned long long n = 0;
+    std::memcpy(&n, all.data() + o, sizeof n);
+    o += sizeof n;
+    out.emplace_back(all.begin() + std::ptrdiff_t(o), all.begin() + std::ptrdiff_t(o + n));
+    o += n;
+  }
+  return out;
+}
+
+namespace {
+struct WorldRanks final : RankGroup {
+  std::vector<std::vector<unsigned char>>
+  share(const std::vector<unsigned char> &bytes) const override {
+    return share_bytes(bytes);
+  }
+};
+} // namespace
+
+const RankGroup &world_ranks() {
+  static const WorldRanks w;
+  return w;
+}
+
+std::string first_message(const std::string &mine, const RankGroup &group) {
+  for (const auto &p : group.share(std::vector<unsigned char>(mine.begin(), mine.end())))
+    if (!p.empty())
+      return std::string(p.begin(), p.end());
+  return "";
+}
+
 } // namespace dlm

@@ -175,19 +175,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   const int nranks = world_size(), me = world_rank();
   const bool root = me == 0;
   EngineOptions opt = scene_engine_options(scene, sm.vp_max, dt);
-  std::optional<Subdomain> sub;
-  if (nranks > 1)
-    sub =
-        make_subdomain(plan_decomposition(g.points, nranks, scene.parallel.ranks), me, g.periodic);
+  const std::optional<Subdomain> &sub = sm.subdomain; // sm.sites is its box
   opt.subdomain = sub;
-  std::optional<SiteMedium> box_medium;
-  if (sub)
-    box_medium = slice_site_medium(sm.sites, sub->box, g.periodic);
-  Engine<Scalar, Space> eng(sub ? *box_medium : sm.sites, opt);
-  box_medium.reset(); // the engine holds its own copy
+  Engine<Scalar, Space> eng(sm.sites, opt);
   const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
   const FccLayout &L = eng.layout();
-  const FccLayout &Lg = sm.sites.layout; // the whole grid
+  const FccLayout &Lg = sm.grid;
   const std::array<int, 3> o = sub ? sub->box.origin : std::array<int, 3>{0, 0, 0};
   auto owns = [&](const std::array<int, 3> &p) {
     return !sub || (sub->box.owns(0, p[0]) && sub->box.owns(1, p[1]));
@@ -687,9 +680,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 
 template <class Scalar>
 OperatorLimit scene_operator_limit(const Scene &scene, const SceneMedium &sm) {
-  Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(
-      sm.sites, scene_engine_options(scene, sm.vp_max, sm.dt_max));
-  return operator_limit(eng);
+  EngineOptions opt = scene_engine_options(scene, sm.vp_max, sm.dt_max);
+  opt.subdomain = sm.subdomain; // then collective
+  Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(sm.sites, opt);
+  return operator_limit(eng, 60, 1,
+                        sm.subdomain ? sm.subdomain->box.origin : std::array<int, 3>{0, 0, 0});
 }
 
 EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt) {
@@ -728,8 +723,10 @@ Representation expected_representation(const Scene &scene) {
   return scene.representation == "full" ? Representation::Full : Representation::Indexed;
 }
 
-double estimated_bytes(const Scene &scene) {
-  const FccLayout L(scene.grid.points[0], scene.grid.points[1], scene.grid.points[2]);
+double estimated_bytes(const Scene &scene) { return estimated_bytes(scene, scene.grid.points); }
+
+double estimated_bytes(const Scene &scene, const std::array<int, 3> &points) {
+  const FccLayout L(points[0], points[1], points[2]);
   const Representation rep = expected_representation(scene);
   const int scalar = scene.precision == "double" ? 8 : 4;
   return double(L.padded_size()) * (device_bytes_per_slot(rep, scalar) + host_bytes_per_slot(rep));
@@ -738,37 +735,47 @@ double estimated_bytes(const Scene &scene) {
 RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,
                     long stop_after_step) {
   flush_subnormals(); // engine/flush_subnormals.hpp: up to 4x per step otherwise
-  {
-    const double need = estimated_bytes(scene), have = available_memory_bytes();
-    if (need > 0.8 * have)
-      throw InputError(
-          fmt::format("grid.points: [{}, {}, {}] needs about {:.1f} GiB; allowed: at most 80 % of "
-                      "the {:.1f} GiB "
-                      "of memory available (use a larger grid.spacing or a smaller extent)",
-                      scene.grid.points[0], scene.grid.points[1], scene.grid.points[2],
-                      need / 1073741824.0, have / 1073741824.0));
-  }
-  // Several ranks: the rank grid is checked first (on every rank alike), the
-  // time step and the accuracy plan are rank 0's, broadcast, and only rank 0
-  // writes to the log.
+  // Several ranks: the rank grid is checked first (on every rank alike).
+  // Each rank then builds the medium of its own box; the time step is
+  // computed by all of them together, the accuracy plan by rank 0 alone,
+  // and only rank 0 writes to the log.
   const int nranks = world_size();
   const bool root = world_rank() == 0;
+  std::optional<Subdomain> sub;
   if (nranks > 1)
-    plan_decomposition(scene.grid.points, nranks, scene.parallel.ranks);
+    sub = make_subdomain(plan_decomposition(scene.grid.points, nranks, scene.parallel.ranks),
+                         world_rank(), scene.grid.periodic);
+  {
+    // Each rank's own share (ranks that share a machine share its memory).
+    const double need = estimated_bytes(scene, sub ? sub->box.points : scene.grid.points),
+                 have = available_memory_bytes();
+    std::string error;
+    if (need > 0.8 * have)
+      error = fmt::format(
+          "grid.points: [{}, {}, {}] needs about {:.1f} GiB{}; allowed: at most 80 % of the {:.1f} "
+          "GiB of memory available (use a larger grid.spacing, a smaller extent{})",
+          scene.grid.points[0], scene.grid.points[1], scene.grid.points[2], need / 1073741824.0,
+          sub ? " on each rank" : "", have / 1073741824.0, sub ? " or more ranks" : "");
+    if (sub)
+      error = first_message(error);
+    if (!error.empty())
+      throw InputError(error);
+  }
   std::ostringstream quiet;
   std::ostream &say = root ? log : quiet;
   if (scene.model && !scene.regions.empty())
     say << "note: [model] is given, so the [[medium]] regions are ignored\n";
-  const SceneMedium sm = build_scene_medium(scene);
+  const SceneMedium sm = build_scene_medium(scene, sub);
   say << "media:\n" << sm.summary;
   if (!sm.summary.empty() && sm.summary.back() != '\n')
     say << "\n";
-  double dt = 0;
+  // Collective with a subdomain; its input errors follow from global values,
+  // so every rank throws alike.
+  double dt = scene_time_step(scene, sm, say);
   AccuracyPlan plan;
   std::string warning, error;
   if (root) {
     try {
-      dt = scene_time_step(scene, sm, say);
       // Before anything is written: the accuracy to expect, and its checks.
       const PlanMedia media(scene);
       plan = plan_accuracy(media, scene.grid.spacing, dt);
@@ -783,6 +790,7 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
     broadcast_string(error, 0);
     if (!error.empty())
       throw InputError(error);
+    // The same on every rank by construction; rank 0's, to be sure of it.
     dt = broadcast_double(dt, 0);
   }
   if (scene.precision == "double")

@@ -39,6 +39,22 @@ std::vector<double> gather_all(const std::vector<double> &x);
 std::vector<std::vector<unsigned char>> gather_bytes(const std::vector<unsigned char> &bytes,
                                                      int root);
 
+// The members of a collective: the processes of the run (world_ranks()),
+// or, in a test, threads standing in for them.
+class RankGroup {
+public:
+  virtual ~RankGroup() = default;
+  // Every member's bytes, in rank order, on every member (sizes may differ).
+  virtual std::vector<std::vector<unsigned char>>
+  share(const std::vector<unsigned char> &bytes) const = 0;
+};
+const RankGroup &world_ranks();
+// share() of world_ranks().
+std::vector<std::vector<unsigned char>> share_bytes(const std::vector<unsigned char> &bytes);
+// The first non-empty message in rank order, on every member ("" if none):
+// an error that some ranks saw becomes every rank's, so all can throw it.
+std::string first_message(const std::string &mine, const RankGroup &group = world_ranks());
+
 // The face exchange of a halo, in flight: post_faces sends `send_lo` to rank
 // `lo` and `send_hi` to rank `hi` and receives what they send into `recv_lo`
 // and `recv_hi` (a rank of -1 is no neighbour), with non-blocking sends and

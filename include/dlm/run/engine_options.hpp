@@ -10,7 +10,9 @@ namespace dlm {
 // vp_max: the fastest qP velocity anywhere (m/s), for the absorbing layers' damping.
 EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt);
 
-// Bytes dlm run's memory check counts for the scene (device and the host's build).
+// Bytes dlm run's memory check counts for the scene (device and the host's
+// build): for the whole grid, or for one rank's box of `points`.
 double estimated_bytes(const Scene &scene);
+double estimated_bytes(const Scene &scene, const std::array<int, 3> &points);
 
 } // namespace dlm

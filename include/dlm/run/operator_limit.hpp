@@ -24,7 +24,15 @@ struct OperatorLimit {
 
 // Plain Lanczos in the M inner product from a random start (seed), on the
 // engine's accelerations; leaves the engine's displacements at zero.
+//
+// An engine of one rank's box (origin: the box's first point in the whole
+// grid) makes the call collective, and its result is the one a single
+// process gets, to the bit: each site's start value is a function of its
+// place in the whole grid, not of the order of visits, and every inner
+// product is summed exactly (in fixed point), so the order in which ranks
+// add their parts does not matter.
 template <class Scalar, class Space>
-OperatorLimit operator_limit(Engine<Scalar, Space> &eng, int iterations = 60, unsigned seed = 1);
+OperatorLimit operator_limit(Engine<Scalar, Space> &eng, int iterations = 60, unsigned seed = 1,
+                             const std::array<int, 3> &origin = {0, 0, 0});
 
 } // namespace dlm
