@@ -43,10 +43,10 @@ add_library(dlm_host STATIC
   src/io/segy_model.cpp
   src/io/segy_output.cpp
   src/parallel/decomposition.cpp
-  src/parallel/ranks.cpp)
+  src/parallel/ranks.cpp
+  src/io/parallel_volume.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt HDF5::HDF5
-  tomlplusplus::tomlplusplus)
+target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus)
 # SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
 target_link_libraries(dlm_host PRIVATE dlm::segyio)
 target_compile_definitions(dlm_host PUBLIC DLM_VERSION="${PROJECT_VERSION}")
@@ -63,7 +63,33 @@ if(DLM_ENABLE_MPI)
   endif()
   target_link_libraries(dlm_host PUBLIC MPI::MPI_C)
   set_source_files_properties(src/parallel/ranks.cpp PROPERTIES COMPILE_DEFINITIONS DLM_HAVE_MPI)
+  # Parallel HDF5 (Debian's libhdf5-openmpi-dev, installed by scripts/setup.sh):
+  # every rank writes its box of volume snapshots and checkpoints into the one
+  # file (src/io/parallel_volume.cpp). It replaces the serial library in the
+  # whole build (one libhdf5 per program). Without it, rank 0 gathers them.
+  find_path(DLM_HDF5_MPI_INCLUDE_DIR hdf5.h PATHS /usr/include/hdf5/openmpi NO_DEFAULT_PATH)
+  find_library(DLM_HDF5_MPI_LIBRARY NAMES hdf5_openmpi)
+  if(DLM_HDF5_MPI_INCLUDE_DIR AND DLM_HDF5_MPI_LIBRARY)
+    message(STATUS "dlm: parallel HDF5 ${DLM_HDF5_MPI_LIBRARY}")
+    set(DLM_PARALLEL_HDF5 ON)
+  else()
+    message(STATUS "dlm: no parallel HDF5 (libhdf5-openmpi-dev): rank 0 gathers volumes")
+    set(DLM_PARALLEL_HDF5 OFF)
+  endif()
 endif()
+# dlm_hdf5: the HDF5 that dlm's own files and the tests that read HDF5 use.
+# Linked PRIVATE, so the engine units' flags do not depend on it.
+add_library(dlm_hdf5 INTERFACE)
+if(DLM_PARALLEL_HDF5)
+  # OMPI_SKIP_MPICXX: hdf5.h includes mpi.h, whose C++ bindings need a library of their own.
+  target_include_directories(dlm_hdf5 SYSTEM INTERFACE ${DLM_HDF5_MPI_INCLUDE_DIR})
+  target_link_libraries(dlm_hdf5 INTERFACE ${DLM_HDF5_MPI_LIBRARY} MPI::MPI_C)
+  target_compile_definitions(dlm_hdf5 INTERFACE DLM_PARALLEL_HDF5 OMPI_SKIP_MPICXX=1
+                                                MPICH_SKIP_MPICXX=1)
+else()
+  target_link_libraries(dlm_hdf5 INTERFACE HDF5::HDF5)
+endif()
+target_link_libraries(dlm_host PRIVATE dlm_hdf5)
 
 # The exact references (Stokes, periodic-box continuum, group velocity): tests
 # and perf only. The continuum sums many wavenumbers; OpenMP shares them out.
@@ -138,6 +164,7 @@ add_library(dlm_run STATIC
   src/run/cli_plan.cpp
   src/run/operator_limit.cpp)
 target_link_libraries(dlm_run PUBLIC dlm_engine CLI11::CLI11)
+target_link_libraries(dlm_run PRIVATE dlm_hdf5)
 # dlm plan --plot runs scripts/plot_tradeoff.py from the source tree.
 target_compile_definitions(dlm_run PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(dlm_run PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)

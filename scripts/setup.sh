@@ -18,7 +18,7 @@ JOBS=${JOBS:-$(nproc)}
 BUILD=${DLM_BUILD_DIR:-build}
 
 packages=(build-essential cmake dpkg-dev libeigen3-dev libhdf5-dev catch2 libtomlplusplus-dev
-  libcli11-dev libfmt-dev libsegyio-dev openmpi-bin libopenmpi-dev python3 python3-numpy
+  libcli11-dev libfmt-dev libsegyio-dev openmpi-bin libopenmpi-dev libhdf5-openmpi-dev python3 python3-numpy
   python3-h5py python3-matplotlib python3-segyio)
 missing=()
 for p in "${packages[@]}"; do

@@ -25,7 +25,7 @@ add_executable(dlm_tests
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)
 endif()
-target_link_libraries(dlm_tests PRIVATE dlm_run dlm_verify Catch2::Catch2)
+target_link_libraries(dlm_tests PRIVATE dlm_run dlm_verify dlm_hdf5 Catch2::Catch2)
 target_compile_options(dlm_tests PRIVATE -Wall -Wextra)
 target_compile_definitions(dlm_tests PRIVATE DLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

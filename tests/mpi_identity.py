@@ -25,7 +25,10 @@ failures = []
 # Root in CI containers: Open MPI's own switches, here and nowhere else.
 env = dict(os.environ, OMP_NUM_THREADS="1", OMP_PROC_BIND="false",
            OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-           OMPI_MCA_rmaps_base_oversubscribe="1")
+           OMPI_MCA_rmaps_base_oversubscribe="1",
+           # Kokkos' start-up warnings (oversubscribed cores) on other ranks
+           # could break into the one error line the refusals are checked by.
+           KOKKOS_DISABLE_WARNINGS="1")
 
 
 def check(ok, what):
@@ -235,6 +238,8 @@ with tempfile.TemporaryDirectory() as tmp:
         ck = os.path.join(tmp, "ckpt.checkpoint.h5")
         check(os.path.exists(ck), "no checkpoint written on 2 ranks")
         os.rename(os.path.join(tmp, "ckpt.h5"), os.path.join(tmp, "ckpt_2ranks.h5"))
+        ck2 = os.path.join(tmp, "ckpt_2ranks.checkpoint.h5")  # the 3-rank run may write its own
+        shutil.copyfile(ck, ck2)
         p = run(3, scene, "--restart", ck)
         if check(p is not None and p.returncode == 0,
                  f"restart on 3 ranks: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
@@ -242,6 +247,13 @@ with tempfile.TemporaryDirectory() as tmp:
             ref = datasets(os.path.join(tmp, "thrust_fold_double_host_1.h5"))
             if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 3 ranks"):
                 print("checkpoint of 2 ranks finished on 3: bit-identical to one process")
+        # And on one process (the checkpoint's state and volumes were written by 2 ranks).
+        p = run(1, scene, "--restart", ck2)
+        if check(p is not None and p.returncode == 0,
+                 f"restart on 1 rank: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+            ref = datasets(os.path.join(tmp, "thrust_fold_double_host_1.h5"))
+            if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 1 rank"):
+                print("checkpoint of 2 ranks finished on 1: bit-identical to one process")
 
     # Rank grids that do not fit: one message, exit 2 on every rank, no hang.
     base = os.path.join(tmp, "bad.toml")

@@ -43,15 +43,23 @@ void attr_num(hid_t obj, const char *name, hid_t type, const void *v, hsize_t n,
   H5Sclose(sp);
 }
 
+// data == nullptr: allocated now and never filled, for the ranks to write
+// (io/parallel_volume.hpp).
 void dataset(hid_t loc, const char *name, hid_t type, const std::vector<hsize_t> &dims,
              const void *data, const std::string &file) {
   const hid_t sp = ok(H5Screate_simple(int(dims.size()), dims.data(), nullptr), "H5Screate", file);
-  const hid_t d = ok(H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                     "H5Dcreate2", file);
+  const hid_t dcpl = ok(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", file);
+  if (!data) {
+    ok(H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY), "H5Pset_alloc_time", file);
+    ok(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time", file);
+  }
+  const hid_t d =
+      ok(H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT), "H5Dcreate2", file);
+  H5Pclose(dcpl);
   hsize_t count = 1;
   for (auto n : dims)
     count *= n;
-  if (count > 0)
+  if (count > 0 && data)
     ok(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite", file);
   H5Dclose(d);
   H5Sclose(sp);
@@ -145,10 +153,10 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
     const hid_t gs =
         ok(H5Gcreate2(f, "state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "H5Gcreate2", partial);
     for (int q = 0; q < 6; ++q) {
-      if (c.state[q].size() != std::size_t(c.padded_size) * c.scalar_bytes)
+      if (!c.state[q].empty() && c.state[q].size() != std::size_t(c.padded_size) * c.scalar_bytes)
         throw std::logic_error("write_checkpoint: state array of the wrong size");
-      dataset(gs, kCheckpointFields[q], scalar, {hsize_t(c.padded_size)}, c.state[q].data(),
-              partial);
+      dataset(gs, kCheckpointFields[q], scalar, {hsize_t(c.padded_size)},
+              c.state[q].empty() ? nullptr : c.state[q].data(), partial);
     }
     H5Gclose(gs);
     if (c.rec_rows > 0 && c.rec_cols > 0)
@@ -171,7 +179,12 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
       for (auto [cn, cv] :
            {std::pair{"coord_a", &s.coord_a}, {"coord_b", &s.coord_b}, {"coord_c", &s.coord_c}})
         dataset(g, cn, H5T_NATIVE_DOUBLE, {hsize_t(cv->size())}, cv->data(), partial);
-      dataset(g, "values", H5T_NATIVE_DOUBLE, {hsize_t(s.values.size())}, s.values.data(), partial);
+      const std::size_t n =
+          s.volume ? s.coord_a.size() * s.coord_b.size() * s.coord_c.size() : s.values.size();
+      if (!s.values.empty() && s.values.size() != n)
+        throw std::logic_error("write_checkpoint: snapshot values of the wrong size");
+      dataset(g, "values", H5T_NATIVE_DOUBLE, {hsize_t(n)},
+              s.values.empty() && n > 0 ? nullptr : s.values.data(), partial);
       H5Gclose(g);
     }
     H5Gclose(gn);
@@ -181,6 +194,17 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
   }
   if (H5Fclose(f) < 0)
     throw std::runtime_error("checkpoint: cannot close '" + partial + "'");
+  bool deferred = false;
+  for (const auto &a : c.state)
+    deferred = deferred || a.empty();
+  for (const auto &r : c.snapshots)
+    deferred = deferred || (r.volume && r.values.empty());
+  if (!deferred)
+    commit_checkpoint(path);
+}
+
+void commit_checkpoint(const std::string &path) {
+  const std::string partial = path + ".partial";
   std::error_code ec;
   fs::rename(partial, path, ec);
   if (ec)

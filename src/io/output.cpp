@@ -150,6 +150,22 @@ Handle write_dataset(hid_t loc, const std::string &name, hid_t file_type, hid_t 
   return d;
 }
 
+// A dataset whose space is allocated now and never filled, for the ranks to
+// write their parts into (io/parallel_volume.hpp) once the file is closed.
+Handle create_unwritten(hid_t loc, const std::string &name, hid_t file_type,
+                        const std::vector<hsize_t> &dims, const std::string &file) {
+  Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                     "H5Screate_simple", file),
+               H5Sclose);
+  Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", file), H5Pclose);
+  check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "H5Pset_alloc_time", file);
+  check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", file);
+  return Handle(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                 H5P_DEFAULT),
+                      "H5Dcreate(" + name + ")", file),
+                H5Dclose);
+}
+
 void require_size(std::size_t got, std::size_t want, const std::string &what) {
   if (got != want)
     throw std::invalid_argument("RunOutput: " + what + " has " + std::to_string(got) +
@@ -259,10 +275,10 @@ struct RunOutput::Impl {
     return sg;
   }
 
+  // values == nullptr: the dataset is created for the ranks to write.
   template <class T>
   void write_snapshot(const std::string &gname, SnapshotGroup &sg, const std::string &field,
-                      int index, double time, const std::vector<hsize_t> &dims,
-                      const std::vector<T> &values) {
+                      int index, double time, const std::vector<hsize_t> &dims, const T *values) {
     std::string units = field_units(field);
     std::string iname = index_name(index);
     auto st = sg.steps.find(index);
@@ -270,8 +286,9 @@ struct RunOutput::Impl {
       throw std::invalid_argument("RunOutput: snapshot " + std::to_string(index) + " of '" + gname +
                                   "' written with two different times");
     Handle g = ensure_group(file, "/snapshots/" + gname + "/" + field, partial);
-    Handle d = write_dataset(g.get(), iname, Stored<T>::file(), Stored<T>::mem(), dims,
-                             values.data(), partial);
+    Handle d = values ? write_dataset(g.get(), iname, Stored<T>::file(), Stored<T>::mem(), dims,
+                                      values, partial)
+                      : create_unwritten(g.get(), iname, Stored<T>::file(), dims, partial);
     write_attr(d.get(), "time", time, partial);
     write_attr(d.get(), "units", units, partial);
     write_attr(d.get(), "plane", gname, partial);
@@ -402,7 +419,7 @@ void RunOutput::Impl::snapshot_plane(const std::string &plane, double through,
   field_units(field); // validate before anything is written
   index_name(index);
   SnapshotGroup &sg = group_for(plane, false, through, {coord_a, coord_b});
-  write_snapshot(plane, sg, field, index, time, {coord_a.size(), coord_b.size()}, values);
+  write_snapshot(plane, sg, field, index, time, {coord_a.size(), coord_b.size()}, values.data());
 }
 
 void RunOutput::snapshot_volume(const std::string &field, int index, double time,
@@ -427,7 +444,38 @@ void RunOutput::Impl::snapshot_volume(const std::string &field, int index, doubl
   field_units(field);
   index_name(index);
   SnapshotGroup &sg = group_for("volume", true, 0.0, {x, y, z});
-  write_snapshot("volume", sg, field, index, time, {x.size(), y.size(), z.size()}, values);
+  write_snapshot("volume", sg, field, index, time, {x.size(), y.size(), z.size()}, values.data());
+}
+
+std::string RunOutput::volume_dataset(const std::string &field, int index, double time,
+                                      const std::vector<double> &x, const std::vector<double> &y,
+                                      const std::vector<double> &z, int bytes) {
+  Impl &m = *impl_;
+  if (m.file < 0)
+    throw std::logic_error("RunOutput::volume_dataset after finish() or suspend()");
+  field_units(field);
+  SnapshotGroup &sg = m.group_for("volume", true, 0.0, {x, y, z});
+  const std::vector<hsize_t> dims{x.size(), y.size(), z.size()};
+  if (bytes == 8)
+    m.write_snapshot<double>("volume", sg, field, index, time, dims, nullptr);
+  else
+    m.write_snapshot<float>("volume", sg, field, index, time, dims, nullptr);
+  return "/snapshots/volume/" + field + "/" + index_name(index);
+}
+
+void RunOutput::suspend() {
+  if (impl_->file < 0)
+    throw std::logic_error("RunOutput::suspend: the file is not open");
+  if (H5Fclose(impl_->file) < 0)
+    throw std::runtime_error("RunOutput: cannot close '" + impl_->partial + "'");
+  impl_->file = -1;
+}
+
+void RunOutput::resume() {
+  Impl &m = *impl_;
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", m.partial), H5Pclose);
+  check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "H5Pset_fclose_degree", m.partial);
+  m.file = check(H5Fopen(m.partial.c_str(), H5F_ACC_RDWR, fapl.get()), "H5Fopen", m.partial);
 }
 
 void RunOutput::receivers(const std::vector<std::string> &names,

@@ -5,6 +5,7 @@
 #include "dlm/engine/flush_subnormals.hpp"
 #include "dlm/io/checkpoint.hpp"
 #include "dlm/io/output.hpp"
+#include "dlm/io/parallel_volume.hpp"
 #include "dlm/io/segy.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
@@ -34,19 +35,23 @@ namespace {
 // Cubic-grid value at (i, j, k): the site itself, or for a point of odd
 // parity the mean of its (up to 6) face neighbours, which are sites. In
 // double: the output stores it in the run's own precision.
-template <class H> double cubic_value(const FccLayout &L, const H &u, int i, int j, int k) {
+// (i, j, k) in the whole grid G; u on the layout L of the box from `o` (its
+// halo filled), or on G itself.
+template <class H>
+double cubic_value(const FccLayout &L, const H &u, int i, int j, int k, const FccLayout &G,
+                   const std::array<int, 3> &o = {0, 0, 0}) {
   if (((i + j + k) & 1) == 0)
-    return double(u(L.index(i, j, FccLayout::m_of(k))));
+    return double(u(L.index(i - o[0], j - o[1], FccLayout::m_of(k))));
   double sum = 0;
   int n = 0;
-  const int c[3] = {i, j, k}, np[3] = {L.nx, L.ny, L.nz};
+  const int c[3] = {i, j, k}, np[3] = {G.nx, G.ny, G.nz};
   for (int ax = 0; ax < 3; ++ax)
     for (int s : {-1, 1}) {
       int q[3] = {c[0], c[1], c[2]};
       q[ax] += s;
       if (q[ax] < 0 || q[ax] >= np[ax])
         continue;
-      sum += u(L.index(q[0], q[1], FccLayout::m_of(q[2])));
+      sum += u(L.index(q[0] - o[0], q[1] - o[1], FccLayout::m_of(q[2])));
       ++n;
     }
   return sum / n;
@@ -202,9 +207,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   if (sub) {
     const auto &d = sub->decomposition;
     log << fmt::format("decomposed over {} ranks as [{}, {}, {}]: rank 0 holds [{}, {}, {}] of "
-                       "the grid's [{}, {}, {}] points\n",
+                       "the grid's [{}, {}, {}] points; volume snapshots and checkpoints {}\n",
                        nranks, d.dims[0], d.dims[1], d.dims[2], L.nx, L.ny, L.nz, Lg.nx, Lg.ny,
-                       Lg.nz);
+                       Lg.nz,
+                       parallel_hdf5() ? "written by every rank (parallel HDF5)"
+                                       : "gathered to rank 0 (no parallel HDF5 in this build)");
   }
 
   // Sources.
@@ -333,10 +340,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   // The whole grid's copy of a field at rank 0 (padded like Lg; on one rank
   // the field itself); collective.
   using HostField = typename Kokkos::View<Scalar *, Kokkos::LayoutRight, Space>::HostMirror;
-  auto whole = [&](const typename Engine<Scalar, Space>::Field &f) {
-    HostField h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f);
-    if (!sub)
-      return h;
+  // This rank's rows of a field, [L.nx][L.ny][L.nzh] slots, as raw bytes.
+  auto box_rows = [&](const HostField &h) {
     std::vector<unsigned char> box;
     box.reserve(std::size_t(L.nx) * L.ny * L.nzh * sizeof(Scalar));
     for (int i = 0; i < L.nx; ++i)
@@ -344,7 +349,13 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         const auto *b = reinterpret_cast<const unsigned char *>(&h(L.index(i, j, 0)));
         box.insert(box.end(), b, b + L.nzh * sizeof(Scalar));
       }
-    const auto parts = gather_bytes(box, 0);
+    return box;
+  };
+  auto whole = [&](const typename Engine<Scalar, Space>::Field &f) {
+    HostField h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f);
+    if (!sub)
+      return h;
+    const auto parts = gather_bytes(box_rows(h), 0);
     HostField w("whole", root ? Lg.padded_size() : 0);
     if (root)
       for (int r = 0; r < nranks; ++r) {
@@ -363,7 +374,42 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   for (std::size_t q = 0; q < scene.snapshots.times.size(); ++q)
     snap_at[std::lround(scene.snapshots.times[q] / dt)].push_back(int(q));
   int snap_index = 0;
-  std::vector<SnapshotRecord> taken; // kept for checkpoints
+  // Kept for checkpoints. Written by every rank (parallel HDF5), a volume
+  // record holds this rank's box, [L.nx][L.ny][nz]: rank 0 keeps every
+  // record, the other ranks their volume parts, in the same order.
+  std::vector<SnapshotRecord> taken;
+  const bool parallel_out = sub && parallel_hdf5();
+  // Rank 0 creates the dataset and closes the file; every rank writes its
+  // box; collective.
+  auto emit_volume_part = [&](SnapshotRecord r) {
+    std::string dataset, error;
+    if (root) {
+      try {
+        dataset = out->volume_dataset(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
+                                      int(sizeof(Scalar)));
+        out->suspend();
+      } catch (const std::exception &e) {
+        error = e.what();
+      }
+    }
+    error = first_message(error);
+    if (!error.empty())
+      throw std::runtime_error(error);
+    broadcast_string(dataset, 0);
+    const auto values = in_precision<Scalar>(r.values);
+    DatasetPart part;
+    part.dataset = dataset;
+    part.start = {(unsigned long long)o[0], (unsigned long long)o[1], 0};
+    part.stride = {1, 1, 1};
+    part.count = {(unsigned long long)L.nx, (unsigned long long)L.ny, (unsigned long long)L.nz};
+    part.block = {1, 1, 1};
+    part.values = values.data();
+    part.bytes = int(sizeof(Scalar));
+    write_parts(partial_path, {part});
+    if (root)
+      out->resume();
+    taken.push_back(std::move(r));
+  };
   auto emit = [&](SnapshotRecord r) {
     if (r.volume)
       out->snapshot_volume(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
@@ -373,59 +419,92 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                           in_precision<Scalar>(r.values));
     taken.push_back(std::move(r));
   };
-  auto take_snapshot = [&](double t) {
-    const HostField hx = whole(eng.state().ux), hy = whole(eng.state().uy),
-                    hz = whole(eng.state().uz);
-    // Velocity by the backward difference (u(t) - u(t - dt)) / dt.
-    HostField vx, vy, vz;
-    bool want_v = false;
-    for (const auto &f : scene.snapshots.fields)
-      want_v = want_v || f[0] == 'v';
-    if (want_v) {
-      // Always a copy: on host spaces a mirror view would alias the engine's
-      // previous level, and the differences below would overwrite it.
-      vx = HostField("vx", hx.extent(0));
-      vy = HostField("vy", hx.extent(0));
-      vz = HostField("vz", hx.extent(0));
-      Kokkos::deep_copy(vx, whole(eng.state().px));
-      Kokkos::deep_copy(vy, whole(eng.state().py));
-      Kokkos::deep_copy(vz, whole(eng.state().pz));
-      for (std::size_t q = 0; q < vx.extent(0); ++q) {
-        vx(q) = (hx(q) - vx(q)) / Scalar(dt);
-        vy(q) = (hy(q) - vy(q)) / Scalar(dt);
-        vz(q) = (hz(q) - vz(q)) / Scalar(dt);
+  // u and v = (u(t) - u(t - dt)) / dt per component, from `get`: the whole
+  // grid at rank 0 (whole), or this rank's box with its halo.
+  struct SnapFields {
+    HostField u[3], v[3];
+    const HostField &operator()(const std::string &name) const {
+      return name[0] == 'v' ? v[name[1] - 'x'] : u[name[1] - 'x'];
+    }
+  };
+  bool want_v = false;
+  for (const auto &f : scene.snapshots.fields)
+    want_v = want_v || f[0] == 'v';
+  auto snapshot_fields = [&](auto &&get) {
+    SnapFields F;
+    auto &st = eng.state();
+    const typename Engine<Scalar, Space>::Field u[3] = {st.ux, st.uy, st.uz},
+                                                pv[3] = {st.px, st.py, st.pz};
+    for (int c = 0; c < 3; ++c)
+      F.u[c] = get(u[c]);
+    if (want_v)
+      for (int c = 0; c < 3; ++c) {
+        // Always a copy: on host spaces a mirror view would alias the engine's
+        // previous level, and the differences below would overwrite it.
+        F.v[c] = HostField("v", F.u[c].extent(0));
+        Kokkos::deep_copy(F.v[c], get(pv[c]));
+        for (std::size_t q = 0; q < F.v[c].extent(0); ++q)
+          F.v[c](q) = (F.u[c](q) - F.v[c](q)) / Scalar(dt);
       }
+    return F;
+  };
+  auto coords = [&](int ax) {
+    std::vector<double> c(g.points[ax]);
+    for (int i = 0; i < g.points[ax]; ++i)
+      c[i] = g.origin[ax] + i * a;
+    return c;
+  };
+  // The values at `pts` (cubic points of the whole grid, in order) of a
+  // field held box by box (halo filled): each rank computes its own points,
+  // rank 0 puts them in order (empty on the other ranks); collective.
+  auto gather_points = [&](const HostField &f, const std::vector<std::array<int, 3>> &pts) {
+    std::vector<double> mine;
+    for (const auto &c : pts)
+      if (owns(c))
+        mine.push_back(cubic_value(L, f, c[0], c[1], c[2], Lg, o));
+    if (!sub)
+      return mine;
+    const auto *b = reinterpret_cast<const unsigned char *>(mine.data());
+    const auto parts =
+        gather_bytes(std::vector<unsigned char>(b, b + mine.size() * sizeof(double)), 0);
+    std::vector<double> all;
+    if (!root)
+      return all;
+    all.resize(pts.size());
+    std::vector<std::size_t> next(std::size_t(nranks), 0);
+    for (std::size_t q = 0; q < pts.size(); ++q) {
+      const int r = owner_of(sub->decomposition, pts[q]);
+      std::memcpy(&all[q], parts[std::size_t(r)].data() + sizeof(double) * next[r]++,
+                  sizeof(double));
     }
-    if (!root) {
-      ++snap_index;
-      return;
-    }
-    auto field = [&](const std::string &name) -> const HostField & {
-      if (name[0] == 'v')
-        return name == "vx" ? vx : name == "vy" ? vy : vz;
-      return name == "ux" ? hx : name == "uy" ? hy : hz;
-    };
-    auto coords = [&](int ax) {
-      std::vector<double> c(g.points[ax]);
-      for (int i = 0; i < g.points[ax]; ++i)
-        c[i] = g.origin[ax] + i * a;
-      return c;
-    };
+    return all;
+  };
+  auto take_snapshot = [&](double t) {
+    // This rank's fields; u's halo first, for the points beside the box's
+    // faces (the previous level's halo is the last step's).
+    if (sub)
+      eng.fill_halos();
+    const SnapFields F = snapshot_fields([](const typename Engine<Scalar, Space>::Field &f) {
+      return HostField(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f));
+    });
     for (const auto &plane : scene.snapshots.planes) {
       const int n0 = plane == "yz" ? 0 : plane == "xz" ? 1 : 2; // normal axis
       const int ax_a = plane == "yz" ? 1 : 0, ax_b = plane == "xy" ? 1 : 2;
       const int c0 = std::clamp(int(std::lround((scene.snapshots.through[n0] - g.origin[n0]) / a)),
                                 0, g.points[n0] - 1);
+      std::vector<std::array<int, 3>> pts;
+      for (int p = 0; p < g.points[ax_a]; ++p)
+        for (int q = 0; q < g.points[ax_b]; ++q) {
+          std::array<int, 3> c;
+          c[n0] = c0;
+          c[ax_a] = p;
+          c[ax_b] = q;
+          pts.push_back(c);
+        }
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<double> v(std::size_t(g.points[ax_a]) * g.points[ax_b]);
-        for (int p = 0; p < g.points[ax_a]; ++p)
-          for (int q = 0; q < g.points[ax_b]; ++q) {
-            int c[3];
-            c[n0] = c0;
-            c[ax_a] = p;
-            c[ax_b] = q;
-            v[std::size_t(p) * g.points[ax_b] + q] = cubic_value(Lg, field(f), c[0], c[1], c[2]);
-          }
+        std::vector<double> v = gather_points(F(f), pts);
+        if (!root)
+          continue;
         SnapshotRecord r;
         r.plane = plane;
         r.through = g.origin[n0] + c0 * a;
@@ -438,13 +517,24 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         emit(std::move(r));
       }
     }
-    if (scene.snapshots.volume)
+    if (scene.snapshots.volume) {
+      // Every rank its own box (parallel HDF5), or the whole grid at rank 0.
+      const bool gathered = sub && !parallel_out;
+      std::optional<SnapFields> W;
+      if (gathered)
+        W = snapshot_fields(whole);
+      const FccLayout &V = parallel_out ? L : Lg;
+      const std::array<int, 3> vo = parallel_out ? o : std::array<int, 3>{0, 0, 0};
       for (const auto &f : scene.snapshots.fields) {
-        std::vector<double> v(std::size_t(Lg.nx) * Lg.ny * Lg.nz);
-        for (int i = 0; i < Lg.nx; ++i)
-          for (int j = 0; j < Lg.ny; ++j)
-            for (int k = 0; k < Lg.nz; ++k)
-              v[(std::size_t(i) * Lg.ny + j) * Lg.nz + k] = cubic_value(Lg, field(f), i, j, k);
+        if (gathered && !root)
+          continue;
+        const HostField &h = gathered ? (*W)(f) : F(f);
+        std::vector<double> v(std::size_t(V.nx) * V.ny * V.nz);
+        for (int i = 0; i < V.nx; ++i)
+          for (int j = 0; j < V.ny; ++j)
+            for (int k = 0; k < V.nz; ++k)
+              v[(std::size_t(i) * V.ny + j) * V.nz + k] =
+                  cubic_value(V, h, vo[0] + i, vo[1] + j, k, Lg, vo);
         SnapshotRecord r;
         r.volume = true;
         r.field = f;
@@ -454,8 +544,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         r.coord_b = coords(1);
         r.coord_c = coords(2);
         r.values = std::move(v);
-        emit(std::move(r));
+        if (parallel_out)
+          emit_volume_part(std::move(r));
+        else
+          emit(std::move(r));
       }
+    }
     ++snap_index;
   };
 
@@ -491,7 +585,14 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     c.scene_key = key;
     c.scene = scene.path;
     const auto f = fields();
+    // Written by every rank (parallel HDF5): the state and the volume
+    // snapshots are left out here, and each rank writes its box below.
+    std::array<std::vector<unsigned char>, 6> rows;
     for (int q = 0; q < 6; ++q) {
+      if (parallel_out) {
+        rows[q] = box_rows(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), *f[q]));
+        continue;
+      }
       const HostField h = whole(*f[q]);
       const auto *b = reinterpret_cast<const unsigned char *>(h.data());
       c.state[q].assign(b, b + h.extent(0) * sizeof(Scalar));
@@ -503,9 +604,57 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const auto *b = reinterpret_cast<const unsigned char *>(rec.data());
       c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
     }
-    c.snapshots = taken;
-    if (root)
-      write_checkpoint(ckpt_path, c);
+    if (!parallel_out) {
+      c.snapshots = taken;
+      if (root)
+        write_checkpoint(ckpt_path, c);
+      return;
+    }
+    // Which records are volumes (their place in rank 0's list): every
+    // rank's volume parts are those, in order.
+    std::string volumes, error;
+    if (root) {
+      c.snapshots = taken;
+      for (std::size_t q = 0; q < c.snapshots.size(); ++q)
+        if (c.snapshots[q].volume) {
+          c.snapshots[q].values.clear();
+          volumes += std::to_string(q) + " ";
+        }
+      try {
+        write_checkpoint(ckpt_path, c); // stays .partial: the ranks write the rest
+      } catch (const std::exception &e) {
+        error = e.what();
+      }
+    }
+    error = first_message(error);
+    if (!error.empty())
+      throw std::runtime_error(error);
+    broadcast_string(volumes, 0);
+    std::vector<DatasetPart> parts;
+    const int sb = int(sizeof(Scalar));
+    for (int q = 0; q < 6; ++q)
+      parts.push_back(rows_part(std::string("/state/") + kCheckpointFields[q], Lg.nyp, Lg.nzh,
+                                o[0] + 2, o[1] + 2, L.nx, L.ny, rows[q].data(), sb));
+    std::istringstream vq(volumes);
+    std::size_t mine = 0;
+    for (int q; vq >> q;) {
+      while (mine < taken.size() && !taken[mine].volume)
+        ++mine;
+      parts.push_back(rows_part("/snapshots/" + std::to_string(q) + "/values", Lg.ny, Lg.nz, o[0],
+                                o[1], L.nx, L.ny, taken[mine++].values.data(), 8));
+    }
+    write_parts(ckpt_path + ".partial", parts);
+    // Every rank's part is in: only then does the checkpoint count.
+    if (root) {
+      try {
+        commit_checkpoint(ckpt_path);
+      } catch (const std::exception &e) {
+        error = e.what();
+      }
+    }
+    error = first_message(error);
+    if (!error.empty())
+      throw std::runtime_error(error);
   };
   long n_first = 0;
   if (!restart.empty()) {
@@ -554,8 +703,38 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     c.step = long(head[0]);
     eng.set_step(c.step);
     check.reference = head[1];
-    for (auto &r : c.snapshots)
-      emit(std::move(r));
+    if (!parallel_out) {
+      for (auto &r : c.snapshots)
+        emit(std::move(r));
+    } else {
+      // Rank 0 writes the planes again; each volume goes to every rank,
+      // which writes its box of it (and keeps that for the next checkpoint).
+      const long count = long(broadcast_double(double(c.snapshots.size()), 0));
+      for (long q = 0; q < count; ++q) {
+        SnapshotRecord r = root ? std::move(c.snapshots[std::size_t(q)]) : SnapshotRecord{};
+        if (broadcast_double(r.volume ? 1.0 : 0.0, 0) == 0.0) {
+          if (root)
+            emit(std::move(r));
+          continue;
+        }
+        std::vector<unsigned char> b;
+        if (root) {
+          const auto *p = reinterpret_cast<const unsigned char *>(r.values.data());
+          b.assign(p, p + r.values.size() * sizeof(double));
+        }
+        broadcast_bytes(b, 0);
+        const auto *all = reinterpret_cast<const double *>(b.data());
+        std::vector<double> box(std::size_t(L.nx) * L.ny * L.nz);
+        for (int i = 0; i < L.nx; ++i)
+          for (int j = 0; j < L.ny; ++j)
+            std::memcpy(&box[(std::size_t(i) * L.ny + j) * L.nz],
+                        all + (std::size_t(o[0] + i) * Lg.ny + o[1] + j) * Lg.nz,
+                        L.nz * sizeof(double));
+        r.volume = true;
+        r.values = std::move(box);
+        emit_volume_part(std::move(r));
+      }
+    }
     snap_index = int(head[2]);
     n_first = c.step;
     log << fmt::format("restart: from step {} (t = {:.4f} s) of {}\n", c.step, eng.time(), restart);

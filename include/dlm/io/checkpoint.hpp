@@ -50,7 +50,12 @@ struct Checkpoint {
 inline const std::array<const char *, 6> kCheckpointFields{"ux", "uy", "uz", "px", "py", "pz"};
 
 // Writes PATH.partial and renames it to PATH. Throws std::runtime_error.
+// State arrays left empty, and volume records with no values, are created
+// (allocated, unfilled) for the ranks to write their boxes into
+// (io/parallel_volume.hpp); the file then stays PATH.partial until
+// commit_checkpoint(PATH) renames it.
 void write_checkpoint(const std::string &path, const Checkpoint &c);
+void commit_checkpoint(const std::string &path);
 // Throws InputError naming the path when it is not a dlm checkpoint.
 Checkpoint read_checkpoint(const std::string &path);
 

@@ -53,6 +53,16 @@ public:
                        const std::vector<double> &x, const std::vector<double> &y,
                        const std::vector<double> &z, const std::vector<double> &values);
 
+  // A volume snapshot for the ranks to write (io/parallel_volume.hpp): the
+  // dataset is created, its space allocated and never filled, and its path
+  // returned; `bytes`: 4 (float32) or 8 (float64). Then suspend() closes the
+  // file for the ranks' writes and resume() opens it again.
+  std::string volume_dataset(const std::string &field, int index, double time,
+                             const std::vector<double> &x, const std::vector<double> &y,
+                             const std::vector<double> &z, int bytes);
+  void suspend();
+  void resume();
+
   // displacement/velocity: row-major [names.size()][3][time.size()]; velocity may be empty
   void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,
                  const std::vector<double> &time, const std::vector<float> &displacement,
