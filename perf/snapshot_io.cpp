@@ -55,6 +55,18 @@ hid_t ok(hid_t h, const char *what) {
   return h;
 }
 
+// The [n][n][n] float dataset of field f (ux, uy, uz).
+hid_t field_dataset(hid_t file, int n, int f) {
+  const hsize_t dims[3] = {hsize_t(n), hsize_t(n), hsize_t(n)};
+  const hid_t space = ok(H5Screate_simple(3, dims, nullptr), "H5Screate_simple");
+  const std::string name = "u" + std::string(1, char('x' + f));
+  const hid_t d = ok(H5Dcreate2(file, name.c_str(), H5T_NATIVE_FLOAT, space, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT),
+                     "H5Dcreate2");
+  H5Sclose(space);
+  return d;
+}
+
 double write_gathered(const std::string &path, int n, const Pencil &me,
                       const std::vector<Pencil> &all, const std::vector<std::vector<float>> &fields,
                       int rank, int size) {
@@ -80,16 +92,10 @@ double write_gathered(const std::string &path, int n, const Pencil &me,
         for (int j = 0; j < all[r].ny; ++j)
           std::copy_n(&parts[displs[r] + (std::size_t(i) * all[r].ny + j) * n], n,
                       &grid[((std::size_t(all[r].x0) + i) * n + all[r].y0 + j) * n]);
-    const hsize_t dims[3] = {hsize_t(n), hsize_t(n), hsize_t(n)};
-    hid_t space = ok(H5Screate_simple(3, dims, nullptr), "H5Screate_simple");
-    const std::string name = "u" + std::string(1, char('x' + f));
-    hid_t d = ok(H5Dcreate2(file, name.c_str(), H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 "H5Dcreate2");
+    const hid_t d = field_dataset(file, n, int(f));
     if (H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, grid.data()) < 0)
       die("H5Dwrite");
     H5Dclose(d);
-    H5Sclose(space);
   }
   if (rank == 0)
     H5Fclose(file);
@@ -108,12 +114,8 @@ double write_parallel(const std::string &path, int n, const Pencil &me,
   hid_t dxpl = ok(H5Pcreate(H5P_DATASET_XFER), "H5Pcreate");
   H5Pset_dxpl_mpio(dxpl, collective ? H5FD_MPIO_COLLECTIVE : H5FD_MPIO_INDEPENDENT);
   for (std::size_t f = 0; f < fields.size(); ++f) {
-    const hsize_t dims[3] = {hsize_t(n), hsize_t(n), hsize_t(n)};
-    hid_t space = ok(H5Screate_simple(3, dims, nullptr), "H5Screate_simple");
-    const std::string name = "u" + std::string(1, char('x' + f));
-    hid_t d = ok(H5Dcreate2(file, name.c_str(), H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 "H5Dcreate2");
+    const hid_t d = field_dataset(file, n, int(f));
+    const hid_t space = ok(H5Dget_space(d), "H5Dget_space");
     const hsize_t start[3] = {hsize_t(me.x0), hsize_t(me.y0), 0};
     const hsize_t count[3] = {hsize_t(me.nx), hsize_t(me.ny), hsize_t(n)};
     H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);

@@ -336,6 +336,21 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     partial_path = out->partial_path();
   }
   broadcast_string(partial_path, 0);
+  // Runs f on rank 0 alone; what it throws is thrown on every rank, so none
+  // is left waiting in the collective that follows (collective).
+  auto on_root = [&](auto &&f) {
+    std::string error;
+    if (root) {
+      try {
+        f();
+      } catch (const std::exception &e) {
+        error = e.what();
+      }
+    }
+    error = first_message(error);
+    if (!error.empty())
+      throw std::runtime_error(error);
+  };
 
   // The whole grid's copy of a field at rank 0 (padded like Lg; on one rank
   // the field itself); collective.
@@ -382,19 +397,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   // Rank 0 creates the dataset and closes the file; every rank writes its
   // box; collective.
   auto emit_volume_part = [&](SnapshotRecord r) {
-    std::string dataset, error;
-    if (root) {
-      try {
-        dataset = out->volume_dataset(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
-                                      int(sizeof(Scalar)));
-        out->suspend();
-      } catch (const std::exception &e) {
-        error = e.what();
-      }
-    }
-    error = first_message(error);
-    if (!error.empty())
-      throw std::runtime_error(error);
+    std::string dataset;
+    on_root([&] {
+      dataset = out->volume_dataset(r.field, r.index, r.time, r.coord_a, r.coord_b, r.coord_c,
+                                    int(sizeof(Scalar)));
+      out->suspend();
+    });
     broadcast_string(dataset, 0);
     const auto values = in_precision<Scalar>(r.values);
     DatasetPart part;
@@ -612,23 +620,16 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     // Which records are volumes (their place in rank 0's list): every
     // rank's volume parts are those, in order.
-    std::string volumes, error;
-    if (root) {
+    std::string volumes;
+    on_root([&] {
       c.snapshots = taken;
       for (std::size_t q = 0; q < c.snapshots.size(); ++q)
         if (c.snapshots[q].volume) {
           c.snapshots[q].values.clear();
           volumes += std::to_string(q) + " ";
         }
-      try {
-        write_checkpoint(ckpt_path, c); // stays .partial: the ranks write the rest
-      } catch (const std::exception &e) {
-        error = e.what();
-      }
-    }
-    error = first_message(error);
-    if (!error.empty())
-      throw std::runtime_error(error);
+      write_checkpoint(ckpt_path, c); // stays .partial: the ranks write the rest
+    });
     broadcast_string(volumes, 0);
     std::vector<DatasetPart> parts;
     const int sb = int(sizeof(Scalar));
@@ -644,17 +645,10 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                                 o[1], L.nx, L.ny, taken[mine++].values.data(), 8));
     }
     write_parts(ckpt_path + ".partial", parts);
-    // Every rank's part is in: only then does the checkpoint count.
-    if (root) {
-      try {
-        commit_checkpoint(ckpt_path);
-      } catch (const std::exception &e) {
-        error = e.what();
-      }
-    }
-    error = first_message(error);
-    if (!error.empty())
-      throw std::runtime_error(error);
+    // Only once every rank's part is in (an all-reduce: no rank leaves it
+    // before all have entered) does the checkpoint count.
+    max_over_ranks(0);
+    on_root([&] { commit_checkpoint(ckpt_path); });
   };
   long n_first = 0;
   if (!restart.empty()) {
