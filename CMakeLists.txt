@@ -53,7 +53,8 @@ target_compile_definitions(dlm_host PUBLIC DLM_VERSION="${PROJECT_VERSION}")
 target_compile_options(dlm_host PRIVATE -Wall -Wextra)
 
 # MPI (Open MPI from Debian): `mpirun -np N dlm run SCENE` decomposes the grid
-# (src/parallel/). Only src/parallel/ranks.cpp includes mpi.h.
+# (src/parallel/). Only src/parallel/ranks.cpp calls MPI itself (parallel HDF5's
+# hdf5.h includes mpi.h too).
 option(DLM_ENABLE_MPI "Build with MPI domain decomposition" ON)
 if(DLM_ENABLE_MPI)
   find_package(MPI COMPONENTS C)
