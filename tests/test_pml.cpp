@@ -30,12 +30,13 @@ enum class Wave { P, SH, PSV };
 struct Layer {
   bool pml = true;
   int thickness = 12;
-  double R = 1e-3;        // PML: theoretical reflection of the profile
-  double alpha = 1;       // PML: CFS shift at the inner edge, in units of pi f0
-  double alpha_floor = 0; // PML: the shift at the outer edge, over the inner one
-  int order = 4;          // PML: difference order
-  double strength = 0;    // sponge: 0 takes the default
-  double pml_sponge = 0;  // PML: strength of a sponge in the same layer (0: none)
+  double R = 1e-3;                 // PML: theoretical reflection of the profile
+  double alpha = 1;                // PML: CFS shift at the inner edge, in units of pi f0
+  double alpha_floor = 0;          // PML: the shift at the outer edge, over the inner one
+  PmlForm form = PmlForm::Springs; // PML: stretched springs or differences
+  int order = 4;                   // PML (differences): their order
+  double strength = 0;             // sponge: 0 takes the default
+  double pml_sponge = 0;           // PML: strength of a sponge in the same layer (0: none)
 };
 
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2".
@@ -51,9 +52,10 @@ Layer layer_from_env() {
       lay.alpha = x;
     else if (key == "floor")
       lay.alpha_floor = x;
-    else if (key == "order")
+    else if (key == "order") {
       lay.order = int(x);
-    else if (key == "R")
+      lay.form = PmlForm::Differences;
+    } else if (key == "R")
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
@@ -99,6 +101,7 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_order = lay.order;
+      opt.pml_form = lay.form;
       if (lay.pml_sponge > 0)
         opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
     } else {

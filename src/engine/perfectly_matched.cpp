@@ -1,5 +1,11 @@
 #include "dlm/engine/perfectly_matched.hpp"
 
+#include "dlm/engine/spring_gather.hpp"
+#include "dlm/lattice/heterogeneity.hpp"
+#include "dlm/lattice/springs.hpp"
+#include "dlm/lattice/stiffness.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -16,15 +22,18 @@ constexpr int kVoigt[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
 }
 
 template <class Scalar>
-PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const FccLayout &L, double spacing, double dt,
-                                                     const PmlProfile &p,
-                                                     const std::function<Mat6(int)> &C,
-                                                     const std::function<double(int)> &mass)
-    : L_(L), region_of_(L.padded_size(), -1), inv_8a_(1.0 / (8.0 * spacing)) {
+void PerfectlyMatchedLayer<Scalar>::build_differences(const SiteMedium &med, double dt,
+                                                      const PmlProfile &p) {
+  const FccLayout &L = med.layout;
+  L_ = L;
+  region_of_.assign(L.padded_size(), -1);
+  inv_8a_ = 1.0 / (8.0 * med.spacing);
+  const double spacing = med.spacing;
+  // The stiffness a site's coefficients give (linear in them).
+  const StiffnessInversion inv(med.spacing);
+  auto C = [&](int s) { return inv.reconstruct(med.coefficients_at(std::size_t(s))); };
+  auto mass = [&](int s) { return med.mass_at(std::size_t(s)); };
   const int n[3] = {L.nx, L.ny, L.nz};
-  for (int f = 0; f < 6; ++f)
-    if (p.thickness[f] > 0 && p.periodic[f / 2])
-      throw std::invalid_argument("PML on a periodic axis");
   if (p.order != 2 && p.order != 4)
     throw std::invalid_argument("PML difference order " + std::to_string(p.order) +
                                 "; allowed: 2 or 4");
@@ -132,8 +141,9 @@ PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const FccLayout &L, double 
 }
 
 template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, const Scalar *uz,
-                                          Scalar *px, Scalar *py, Scalar *pz) {
+void PerfectlyMatchedLayer<Scalar>::apply_differences(const Scalar *ux, const Scalar *uy,
+                                                      const Scalar *uz, Scalar *px, Scalar *py,
+                                                      Scalar *pz) {
   const Scalar *u[3] = {ux, uy, uz};
   const int nreg = int(region_.size()), nlay = int(layer_.size());
   // Pass A: gradients, phi, sigma~ and sum_b C_ab phi_b on the region.
@@ -201,6 +211,556 @@ void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, co
     for (int i = 0; i < 3; ++i)
       p[i][s.slot] += Scalar(inv_m_dt2_[l] * df[i]);
   }
+}
+
+// ---------------------------------------------------------------------------
+// The Springs form.
+namespace {
+
+// The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
+// a site are these, reversed, held by the site at the other end.
+constexpr int kArmDirs = 6;
+constexpr int kArmDir[kArmDirs][3] = {{1, 1, 0},  {1, -1, 0}, {1, 0, 1},
+                                      {1, 0, -1}, {0, 1, 1},  {0, 1, -1}};
+
+// What the stretching of one axis does at one place: psi <- b psi + c q.
+struct Stretch {
+  float b = 1, c = 0;
+  bool on() const { return c != 0; }
+};
+
+} // namespace
+
+template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
+  FccLayout L;
+  std::array<bool, 3> periodic{};
+  int n[3] = {0, 0, 0};
+  static constexpr int kMargin = 3; // positions beyond a rigid face that hold arms and springs
+  int lo[3] = {0, 0, 0}, ext[3] = {0, 0, 0};
+  std::vector<int> id_of; // extended box point -> position id, or -1
+
+  // Positions, by band (distance in sites from the layer), nearest first.
+  struct Position {
+    int c[3];
+    int slot; // padded slot if a grid site, else -1
+    int band;
+  };
+  std::vector<Position> pos;
+  int n_arms = 0, n_springs = 0, n_cotangents = 0, n_corrected = 0; // prefixes of pos
+  std::vector<int> corrected;                                       // grid positions, band <= 3
+  std::size_t n_layer = 0;
+
+  // One arm direction: its axes p, q, and the X sites (relative to the owner),
+  // 4 counted +1/6 and 4 counted -1/6.
+  struct ArmShape {
+    int p, q;
+    int x[8][3];
+    int end, back, xp[8]; // stencil points of the far end, its mirror, and the X sites
+  };
+  ArmShape arm[kArmDirs];
+
+  // The springs, as arms.
+  struct SpringArm {
+    int dir, sign; // arm direction, +1 if the pivot owns it, -1 reversed
+    int owner[3];  // the arm owner relative to the pivot
+    int owner_point;
+    double s[3];
+  };
+  struct SpringShape {
+    int group, sites;
+    int site[3][3];
+    int arms;
+    SpringArm a[2];
+  };
+  std::vector<SpringShape> springs;
+  // Per arm direction: the springs (k, l) that use it and where their pivot
+  // is from the arm owner.
+  struct ArmUse {
+    int spring, arm, pivot[3], sign, pivot_point;
+  };
+  std::vector<ArmUse> uses[kArmDirs];
+  // Per axis: the (arm direction, owner offset from the receiving site,
+  // weight) of u_t in D_a.
+  struct AxisTerm {
+    int dir, owner[3];
+    double w;
+    int owner_point;
+  };
+  std::vector<AxisTerm> axis_terms[3];
+
+  // Per position with arms: stretches [dir][p or q], memory, and per step the
+  // difference Delta and the stretched part E = sum_a psi_a, 3 each.
+  std::vector<Stretch> arm_stretch;
+  std::vector<Scalar> arm_psi;
+  std::vector<double> delta, extra;
+  // Per position with springs: coefficient x weight, then y = c delta~, z = c (delta~ - delta).
+  std::vector<double> cw, y, z;
+  // Per position with cotangents: Y, Z per arm direction.
+  std::vector<double> Y, Z;
+  // Per corrected site: the outer stretch per axis and its memory; dt^2 / m.
+  std::vector<Stretch> site_stretch;
+  std::vector<Scalar> site_psi;
+  std::vector<double> dt2_over_m;
+
+  int wrap(int a, int c) const {
+    if (periodic[a])
+      c += c < 0 ? n[a] : (c >= n[a] ? -n[a] : 0);
+    return c;
+  }
+  // The 19 sites of the stencil about a position (0: itself, 1 + stencil_index):
+  // every point a pass reads is one of them.
+  static constexpr int kPoints = 1 + kStencilCount;
+  void ids_about(const int c[3], int id[kPoints]) const {
+    id[0] = id_at(c, kZero);
+    for (int s = 0; s < kStencilCount; ++s)
+      id[1 + s] = id_at(c, stencil_offsets()[s].data());
+  }
+  void slots_about(const int c[3], int sl[kPoints]) const {
+    sl[0] = slot_at(c, kZero);
+    for (int s = 0; s < kStencilCount; ++s)
+      sl[1 + s] = slot_at(c, stencil_offsets()[s].data());
+  }
+  static constexpr int kZero[3] = {0, 0, 0};
+  static int point(const int d[3]) {
+    const int s = site_index(Offset{d[0], d[1], d[2]});
+    if (s < 0)
+      throw std::logic_error("PML: a point outside the stencil");
+    return s;
+  }
+  int id_at(const int c0[3], const int d[3]) const {
+    int e = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int c = wrap(a, c0[a] + d[a]) - lo[a];
+      if (c < 0 || c >= ext[a])
+        return -1;
+      e = e * ext[a] + c;
+    }
+    return id_of[std::size_t(e)];
+  }
+  // Padded slot of a grid site, or -1 outside the grid (a rigid wall: u = 0).
+  int slot_at(const int c0[3], const int d[3]) const {
+    int c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = wrap(a, c0[a] + d[a]);
+      if (c[a] < 0 || c[a] >= n[a])
+        return -1;
+    }
+    return L.index(c[0], c[1], FccLayout::m_of(c[2]));
+  }
+  // Padded slot (halo included) of a point within the padded arrays, or -1.
+  int padded_slot(const int c0[3], const int d[3]) const {
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = wrap(a, c0[a] + d[a]);
+    if (c[0] < -2 || c[0] >= n[0] + 2 || c[1] < -2 || c[1] >= n[1] + 2 || c[2] < -2 ||
+        c[2] >= n[2] + 2)
+      return -1;
+    return L.index(c[0], c[1], FccLayout::m_of(c[2]));
+  }
+
+  StretchedSprings(const SiteMedium &med, double dt, const PmlProfile &p);
+  void apply(const Scalar *u[3], Scalar *next[3]);
+};
+
+template <class Scalar>
+PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedium &med, double dt,
+                                                                  const PmlProfile &p)
+    : L(med.layout), periodic(p.periodic) {
+  n[0] = L.nx;
+  n[1] = L.ny;
+  n[2] = L.nz;
+  // Depth into a layer (0 outside, 1 at the outer edge and beyond) of a
+  // point at coordinate x along an axis.
+  auto depth = [&](int ax, double x) {
+    const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
+    if (tl > 0 && x < tl)
+      return std::min(1.0, (tl - x) / tl);
+    if (th > 0 && x > n[ax] - 1 - th)
+      return std::min(1.0, (x - (n[ax] - 1 - th)) / th);
+    return 0.0;
+  };
+  auto stretch = [&](int ax, double x) {
+    Stretch s;
+    const double f = depth(ax, x);
+    if (f > 0) {
+      const double d = p.d0 * f * f, al = p.alpha_max * (1 - f + p.alpha_floor * f);
+      const double b = std::exp(-(d + al) * dt);
+      s.b = float(b);
+      s.c = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
+    }
+    return s;
+  };
+  // Distance in sites from a layer (0 inside one), along the layered axes.
+  auto band = [&](const int c[3]) {
+    int b = 1 << 20;
+    for (int ax = 0; ax < 3; ++ax) {
+      const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
+      if (tl > 0)
+        b = std::min(b, std::max(0, c[ax] - (tl - 1)));
+      if (th > 0)
+        b = std::min(b, std::max(0, (n[ax] - th) - c[ax]));
+    }
+    return b;
+  };
+  constexpr int kArmBand = 6, kSpringBand = 5, kCotangentBand = 4, kCorrectedBand = 3;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = periodic[a] ? 0 : -kMargin;
+    ext[a] = periodic[a] ? n[a] : n[a] + 2 * kMargin;
+  }
+  id_of.assign(std::size_t(ext[0]) * ext[1] * ext[2], -1);
+  for (int i = lo[0]; i < lo[0] + ext[0]; ++i)
+    for (int j = lo[1]; j < lo[1] + ext[1]; ++j)
+      for (int k = lo[2]; k < lo[2] + ext[2]; ++k) {
+        if (((i + j + k) & 1) != 0)
+          continue;
+        Position q{{i, j, k}, -1, 0};
+        q.band = band(q.c);
+        if (q.band > kArmBand)
+          continue;
+        const int zero[3] = {0, 0, 0};
+        q.slot = slot_at(q.c, zero);
+        pos.push_back(q);
+      }
+  std::stable_sort(pos.begin(), pos.end(),
+                   [](const Position &x, const Position &y) { return x.band < y.band; });
+  auto prefix = [&](int b) {
+    return int(std::partition_point(pos.begin(), pos.end(),
+                                    [&](const Position &x) { return x.band <= b; }) -
+               pos.begin());
+  };
+  n_arms = int(pos.size());
+  n_springs = prefix(kSpringBand);
+  n_cotangents = prefix(kCotangentBand);
+  n_corrected = prefix(kCorrectedBand);
+  for (int r = 0; r < n_arms; ++r) {
+    int e = 0;
+    for (int a = 0; a < 3; ++a)
+      e = e * ext[a] + (pos[r].c[a] - lo[a]);
+    id_of[std::size_t(e)] = r;
+  }
+  for (int r = 0; r < n_corrected; ++r)
+    if (pos[r].slot >= 0)
+      corrected.push_back(r);
+
+  // Arms: axes and X sites.
+  for (int d = 0; d < kArmDirs; ++d) {
+    ArmShape &A = arm[d];
+    int ax[2], k = 0, third = 0;
+    for (int a = 0; a < 3; ++a)
+      (kArmDir[d][a] != 0 ? ax[k++] : third) = a;
+    A.p = ax[0];
+    A.q = ax[1];
+    const int sp = kArmDir[d][A.p], sq = kArmDir[d][A.q];
+    auto put = [&](int m, int dp, int dq, int de) {
+      int *x = A.x[m];
+      x[A.p] = dp;
+      x[A.q] = dq;
+      x[third] = de;
+    };
+    put(0, 2 * sp, 0, 0);
+    put(1, sp, -sq, 0);
+    put(2, sp, 0, 1);
+    put(3, sp, 0, -1);
+    put(4, 0, 2 * sq, 0);
+    put(5, -sp, sq, 0);
+    put(6, 0, sq, 1);
+    put(7, 0, sq, -1);
+  }
+  auto dir_of = [&](const Offset &r, int &sign) {
+    for (int d = 0; d < kArmDirs; ++d) {
+      bool same = true, opposite = true;
+      for (int a = 0; a < 3; ++a) {
+        same = same && r[a] == kArmDir[d][a];
+        opposite = opposite && r[a] == -kArmDir[d][a];
+      }
+      if (same || opposite) {
+        sign = same ? 1 : -1;
+        return d;
+      }
+    }
+    throw std::logic_error("PML: a spring arm that is not a nearest-neighbour bond");
+  };
+  const SpringSet set(med.spacing);
+  for (const Spring &sp : set.springs()) {
+    SpringShape S{};
+    S.group = sp.group;
+    S.sites = sp.sites;
+    S.arms = sp.sites - 1;
+    for (int l = 0; l < sp.sites; ++l)
+      for (int a = 0; a < 3; ++a)
+        S.site[l][a] = sp.site[l][a];
+    for (int l = 1; l < sp.sites; ++l) {
+      SpringArm &A = S.a[l - 1];
+      A.dir = dir_of(sp.site[l], A.sign);
+      for (int a = 0; a < 3; ++a) {
+        A.owner[a] = A.sign > 0 ? 0 : sp.site[l][a];
+        A.s[a] = sp.s[l][a];
+      }
+    }
+    springs.push_back(S);
+  }
+  for (int k = 0; k < int(springs.size()); ++k)
+    for (int l = 0; l < springs[k].arms; ++l) {
+      const SpringArm &A = springs[k].a[l];
+      ArmUse u{k, l, {-A.owner[0], -A.owner[1], -A.owner[2]}, A.sign, 0};
+      uses[A.dir].push_back(u);
+    }
+  for (int d = 0; d < kArmDirs; ++d)
+    for (int w = 0; w < 2; ++w) {
+      const int a = w == 0 ? arm[d].p : arm[d].q;
+      const double sgn = w == 0 ? 1.0 : -1.0;
+      axis_terms[a].push_back({d, {-kArmDir[d][0], -kArmDir[d][1], -kArmDir[d][2]}, 0.5, 0});
+      axis_terms[a].push_back({d, {0, 0, 0}, -0.5, 0});
+      for (int m = 0; m < 8; ++m)
+        axis_terms[a].push_back({d,
+                                 {-arm[d].x[m][0], -arm[d].x[m][1], -arm[d].x[m][2]},
+                                 sgn * (m < 4 ? 1.0 : -1.0) / 12,
+                                 0});
+    }
+
+  for (int d = 0; d < kArmDirs; ++d) {
+    arm[d].end = point(kArmDir[d]);
+    const int back[3] = {-kArmDir[d][0], -kArmDir[d][1], -kArmDir[d][2]};
+    arm[d].back = point(back);
+    for (int m = 0; m < 8; ++m)
+      arm[d].xp[m] = point(arm[d].x[m]);
+    for (ArmUse &U : uses[d])
+      U.pivot_point = point(U.pivot);
+  }
+  for (SpringShape &S : springs)
+    for (int l = 0; l < S.arms; ++l)
+      S.a[l].owner_point = point(S.a[l].owner);
+  for (auto &terms : axis_terms)
+    for (AxisTerm &T : terms)
+      T.owner_point = point(T.owner);
+
+  // Arm stretches at the arm midpoints.
+  arm_stretch.resize(std::size_t(n_arms) * kArmDirs * 2);
+  for (int r = 0; r < n_arms; ++r)
+    for (int d = 0; d < kArmDirs; ++d)
+      for (int w = 0; w < 2; ++w) {
+        const int a = w == 0 ? arm[d].p : arm[d].q;
+        arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] =
+            stretch(a, pos[r].c[a] + 0.5 * kArmDir[d][a]);
+      }
+  arm_psi.assign(std::size_t(n_arms) * kArmDirs * 2 * 3, Scalar(0));
+  delta.assign(std::size_t(n_arms) * kArmDirs * 3, 0.0);
+  extra.assign(std::size_t(n_arms) * kArmDirs * 3, 0.0);
+
+  // Spring coefficients (the heterogeneity rule) and free-surface weights,
+  // for the springs the lattice has: those with a site in the grid.
+  const int ns = int(springs.size());
+  cw.assign(std::size_t(n_springs) * ns, 0.0);
+  std::vector<std::uint8_t> present;
+  if (p.free_surface) {
+    present.resize(L.padded_size());
+    for (std::size_t s = 0; s < present.size(); ++s)
+      present[s] = surface_code(L, s);
+  }
+  for (int r = 0; r < n_springs; ++r)
+    for (int k = 0; k < ns; ++k) {
+      const SpringShape &S = springs[k];
+      int slot[3] = {-1, -1, -1};
+      bool touches = false, held = true;
+      for (int l = 0; l < S.sites; ++l) {
+        touches = touches || slot_at(pos[r].c, S.site[l]) >= 0;
+        slot[l] = padded_slot(pos[r].c, S.site[l]);
+        held = held && slot[l] >= 0;
+      }
+      if (!touches)
+        continue;
+      if (!held)
+        throw std::logic_error("PML: a spring of the grid reaches past the halo");
+      const Coefficients c0 = med.coefficients_at(std::size_t(slot[0]));
+      double c = c0[S.group];
+      if (S.sites == 2)
+        c = bond_coefficient<double>(c0[S.group],
+                                     med.coefficients_at(std::size_t(slot[1]))[S.group]);
+      if (p.free_surface)
+        c *= spring_weight<double>(present.data(), S.sites, S.group, slot[0], slot[1],
+                                   S.sites == 3 ? slot[2] : slot[0]);
+      cw[std::size_t(r) * ns + k] = c;
+    }
+  y.assign(cw.size(), 0.0);
+  z.assign(cw.size(), 0.0);
+  Y.assign(std::size_t(n_cotangents) * kArmDirs * 3, 0.0);
+  Z.assign(Y.size(), 0.0);
+
+  site_stretch.resize(corrected.size() * 3);
+  site_psi.assign(corrected.size() * 9, Scalar(0));
+  for (std::size_t t = 0; t < corrected.size(); ++t) {
+    const Position &q = pos[corrected[t]];
+    bool in = false;
+    for (int a = 0; a < 3; ++a) {
+      site_stretch[3 * t + a] = stretch(a, q.c[a]);
+      in = in || site_stretch[3 * t + a].on();
+    }
+    n_layer += in;
+    double m = med.mass_at(std::size_t(q.slot));
+    if (p.free_surface && q.c[2] == 0)
+      m *= 0.5;
+    dt2_over_m.push_back(dt * dt / m);
+  }
+}
+
+template <class Scalar>
+void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], Scalar *next[3]) {
+  const int ns = int(springs.size());
+  // 1. Arms: Delta, the split D_p, D_q, their memory and E = sum_a psi_a.
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < n_arms; ++r) {
+    int sl[kPoints];
+    slots_about(pos[r].c, sl);
+    double v[kPoints][3];
+    for (int k = 0; k < kPoints; ++k)
+      for (int comp = 0; comp < 3; ++comp)
+        v[k][comp] = sl[k] < 0 ? 0.0 : double(u[comp][sl[k]]);
+    for (int d = 0; d < kArmDirs; ++d) {
+      const ArmShape &A = arm[d];
+      const std::size_t rd = std::size_t(r) * kArmDirs + d;
+      const bool on = arm_stretch[2 * rd].on() || arm_stretch[2 * rd + 1].on();
+      for (int comp = 0; comp < 3; ++comp) {
+        const double D = v[A.end][comp] - v[0][comp];
+        double e = 0;
+        if (on) {
+          double X = 0;
+          for (int m = 0; m < 8; ++m)
+            X += (m < 4 ? 1.0 : -1.0) * v[A.xp[m]][comp];
+          X /= 6;
+          const double Dw[2] = {0.5 * (D + X), 0.5 * (D - X)};
+          for (int w = 0; w < 2; ++w) {
+            const Stretch &st = arm_stretch[2 * rd + w];
+            if (!st.on())
+              continue;
+            Scalar &psi = arm_psi[(2 * rd + w) * 3 + comp];
+            psi = Scalar(st.b * double(psi) + st.c * Dw[w]);
+            e += double(psi);
+          }
+        }
+        delta[3 * rd + comp] = D;
+        extra[3 * rd + comp] = e;
+      }
+    }
+  }
+  // 2. Springs: y = c delta~, z = c (delta~ - delta).
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < n_springs; ++r) {
+    int id[kPoints];
+    ids_about(pos[r].c, id);
+    for (int k = 0; k < ns; ++k) {
+      const double c = cw[std::size_t(r) * ns + k];
+      if (c == 0)
+        continue;
+      const SpringShape &S = springs[k];
+      double dl = 0, ex = 0;
+      for (int l = 0; l < S.arms; ++l) {
+        const SpringArm &A = S.a[l];
+        const int o = id[A.owner_point];
+        if (o < 0)
+          continue; // an arm wholly in the wall
+        const std::size_t rd = std::size_t(o) * kArmDirs + A.dir;
+        for (int comp = 0; comp < 3; ++comp) {
+          dl += A.sign * A.s[comp] * delta[3 * rd + comp];
+          ex += A.sign * A.s[comp] * extra[3 * rd + comp];
+        }
+      }
+      y[std::size_t(r) * ns + k] = c * (dl + ex);
+      z[std::size_t(r) * ns + k] = c * ex;
+    }
+  }
+  // 3. Arm cotangents Y = sum c delta~ sign s_l, Z likewise with z.
+#pragma omp parallel for schedule(static)
+  for (int r = 0; r < n_cotangents; ++r) {
+    int id[kPoints];
+    ids_about(pos[r].c, id);
+    for (int d = 0; d < kArmDirs; ++d) {
+      double Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
+      for (const ArmUse &U : uses[d]) {
+        const int o = id[U.pivot_point];
+        if (o < 0 || o >= n_springs)
+          continue;
+        const double yy = y[std::size_t(o) * ns + U.spring], zz = z[std::size_t(o) * ns + U.spring];
+        const double *s = springs[U.spring].a[U.arm].s;
+        for (int comp = 0; comp < 3; ++comp) {
+          Yd[comp] += U.sign * yy * s[comp];
+          Zd[comp] += U.sign * zz * s[comp];
+        }
+      }
+      for (int comp = 0; comp < 3; ++comp) {
+        Y[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Yd[comp];
+        Z[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Zd[comp];
+      }
+    }
+  }
+  // 4. Sites: f~ - f = -sum_arms Z dDelta/du_t - sum_a psi_a[g_a], with
+  // g_a = sum_arms Y dD_a/du_t on the axes stretched at the site.
+  const int nc = int(corrected.size());
+#pragma omp parallel for schedule(static)
+  for (int t = 0; t < nc; ++t) {
+    const Position &q = pos[corrected[t]];
+    int id[kPoints];
+    ids_about(q.c, id);
+    double f[3] = {0, 0, 0};
+    auto cot = [&](const std::vector<double> &V, int o, int d, double w, double *out) {
+      if (o < 0 || o >= n_cotangents)
+        return;
+      for (int comp = 0; comp < 3; ++comp)
+        out[comp] += w * V[(std::size_t(o) * kArmDirs + d) * 3 + comp];
+    };
+    for (int d = 0; d < kArmDirs; ++d) {
+      cot(Z, id[arm[d].back], d, -1.0, f);
+      cot(Z, id[0], d, 1.0, f);
+    }
+    for (int a = 0; a < 3; ++a) {
+      const Stretch &st = site_stretch[3 * t + a];
+      if (!st.on())
+        continue;
+      double g[3] = {0, 0, 0};
+      for (const AxisTerm &T : axis_terms[a])
+        cot(Y, id[T.owner_point], T.dir, T.w, g);
+      for (int comp = 0; comp < 3; ++comp) {
+        Scalar &psi = site_psi[9 * std::size_t(t) + 3 * a + comp];
+        psi = Scalar(st.b * double(psi) + st.c * g[comp]);
+        f[comp] -= double(psi);
+      }
+    }
+    for (int comp = 0; comp < 3; ++comp)
+      next[comp][q.slot] += Scalar(dt2_over_m[t] * f[comp]);
+  }
+}
+
+template <class Scalar>
+PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const SiteMedium &med, double dt,
+                                                     const PmlProfile &p)
+    : L_(med.layout) {
+  for (int f = 0; f < 6; ++f)
+    if (p.thickness[f] > 0 && p.periodic[f / 2])
+      throw std::invalid_argument("PML on a periodic axis");
+  if (p.form == PmlForm::Springs)
+    springs_ = std::make_unique<StretchedSprings>(med, dt, p);
+  else
+    build_differences(med, dt, p);
+}
+
+template <class Scalar> PerfectlyMatchedLayer<Scalar>::~PerfectlyMatchedLayer() = default;
+
+template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::layer_sites() const {
+  return springs_ ? springs_->n_layer : layer_.size();
+}
+template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::region_sites() const {
+  return springs_ ? springs_->pos.size() : region_.size();
+}
+
+template <class Scalar>
+void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, const Scalar *uz,
+                                          Scalar *px, Scalar *py, Scalar *pz) {
+  if (!springs_) {
+    apply_differences(ux, uy, uz, px, py, pz);
+    return;
+  }
+  const Scalar *u[3] = {ux, uy, uz};
+  Scalar *next[3] = {px, py, pz};
+  springs_->apply(u, next);
 }
 
 template class PerfectlyMatchedLayer<float>;

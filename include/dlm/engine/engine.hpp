@@ -33,10 +33,11 @@ struct EngineOptions {
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
   double absorbing_eta_max = 0.0;                 // sponge: 1/s at the outer edge
   // The layers' kind: the sponge (damping eta) or a C-PML (host spaces only
-  // for now; engine/perfectly_matched.hpp) with damping pml_d0 at the outer
-  // edge, CFS shift pml_alpha at the inner edge falling to pml_alpha_floor x
-  // pml_alpha at the outer one, and differences of pml_order 4 or 2.
+  // for now; engine/perfectly_matched.hpp) of form pml_form, with damping
+  // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
+  // pml_alpha_floor x pml_alpha at the outer one (Differences: of pml_order).
   bool pml = false;
+  PmlForm pml_form = PmlForm::Springs;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.0;
   int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform

@@ -676,30 +676,11 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.d0 = opt_.pml_d0;
       prof.alpha_max = opt_.pml_alpha;
       prof.alpha_floor = opt_.pml_alpha_floor;
+      prof.form = opt_.pml_form;
       prof.order = opt_.pml_order;
       prof.periodic = opt_.periodic;
-      // The stiffness a site's coefficients give (linear in them): once per
-      // distinct set.
-      const StiffnessInversion inv(med.spacing);
-      std::vector<Mat6> table;
-      for (const auto &c : med.table)
-        table.push_back(inv.reconstruct(c));
-      auto stiffness = [&](int s) -> Mat6 {
-        switch (med.rep) {
-        case Representation::Uniform:
-          return table[0];
-        case Representation::Scaled:
-          return med.scale[s] * table[0];
-        case Representation::Indexed:
-          return table[med.index[s]];
-        case Representation::Full:
-          break;
-        }
-        return inv.reconstruct(med.full[s]);
-      };
-      pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(
-          L_, med.spacing, opt_.dt, prof, stiffness,
-          [&](int s) { return med.mass_at(std::size_t(s)); });
+      prof.free_surface = opt_.free_surface;
+      pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(med, opt_.dt, prof);
     }
   }
   // With a PML as well, the sponge damps what the PML's stretching leaves bare

@@ -1,8 +1,27 @@
 // A convolutional perfectly matched layer (C-PML) for the lattice, as an
 // extra pass over the layer sites after the interior kernel (any family): the
 // lattice's own force stays the interior operator everywhere, and in the
-// layers the pass adds the difference between the complex-stretched elastic
-// operator and the plain one,
+// layers the pass adds the difference between a complex-stretched operator
+// and the plain one. Two forms (PmlForm):
+//
+// Springs (the default): the lattice's own springs, stretched. Every spring's
+// stretch is a sum over its arms (nearest-neighbour bonds from its pivot) of
+// s_l . (u_l - u_0), and each arm's difference is split exactly into one part
+// per axis it spans: for an arm r = s_p e_p + s_q e_q, through the two
+// non-sites A = s_p e_p and B = s_q e_q (each the mean of its 6 face
+// neighbours),
+//   D_p = (Delta + X) / 2,  D_q = (Delta - X) / 2,  X = u_A - u_B,
+// so that D_p + D_q = Delta whatever X is: with no stretching the layer is
+// the lattice itself, and nothing is left bare. At long waves D_a = r_a d_a u.
+// The stretched force is
+//   f~_t = -sum_a (1/s_a(t)) sum_springs c delta~ d(delta_a)/du_t,
+//   delta~ = sum_l s_l . sum_a D_a / s_a(arm),
+// (the second-order C-PML form rho u'' = sum_a (1/s_a) d_a sigma~_a, with
+// CFS 1/s_a = 1 - d_a / (d_a + alpha_a + i omega) as a recursive
+// convolution). For real s it is a positive form, as the lattice is. Memory:
+// per arm and stretched axis (3), per layer site and stretched axis (3).
+//
+// Differences (kept for comparison, perf/RESULTS.md "Absorbing layers"):
 //   rho u'' = sum_a d~_a sigma~_a,  sigma~_a = sum_b C_ab d~_b u,
 //   d~_a q = d_a q + psi_a,  psi_a^n = b_a psi_a^(n-1) + c_a (d_a q)^n,
 // (Komatitsch & Martin 2007, the second-order form; CFS stretching
@@ -13,46 +32,57 @@
 // the 12) less 1/3 of the one over the second neighbours at a = +-2. (The
 // second-order one alone is 13 % soft at 10 points per wavelength, and the
 // layer's echo grew with it.)
-// Auxiliary variables (phi, psi) live on the layer sites only.
+// Auxiliary variables (phi, psi) live on the layer sites only. It leaves the
+// lattice's K - D C D unstretched, which grows (RESULTS, "Why the C-PML grows").
 //
-// Host memory only for now (Serial, OpenMP); no Kokkos here.
+// Host memory only for now (Serial, OpenMP).
 #pragma once
 
 #include "dlm/lattice/fcc_layout.hpp"
 #include "dlm/linalg.hpp"
+#include "dlm/medium/site_medium.hpp"
 
 #include <array>
-#include <functional>
+#include <memory>
 #include <vector>
 
 namespace dlm {
+
+enum class PmlForm { Springs, Differences };
 
 struct PmlProfile {
   std::array<int, 6> thickness{0, 0, 0, 0, 0, 0}; // sites: x-, x+, y-, y+, z-, z+
   double d0 = 0;                                  // damping at the outer edge (1/s)
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
   double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
-  int order = 4;          // of the differences: 4 or 2 (perf/RESULTS.md, "Absorbing layers")
+  PmlForm form = PmlForm::Springs;
+  int order = 4; // Differences: their order, 4 or 2 (perf/RESULTS.md, "Absorbing layers")
   std::array<bool, 3> periodic{false, false, false};
+  bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^2).
   static double damping_for(double R, double v, int T, double a);
 };
 
 template <class Scalar> class PerfectlyMatchedLayer {
 public:
-  // C(s): the 6x6 stiffness (standard Voigt) of the medium at padded slot s;
-  // mass(s) its mass. Called for the layer sites and a ring of one site.
-  PerfectlyMatchedLayer(const FccLayout &L, double spacing, double dt, const PmlProfile &p,
-                        const std::function<Mat6(int)> &C, const std::function<double(int)> &mass);
+  // The medium's springs and masses come from med (its layout is L).
+  PerfectlyMatchedLayer(const SiteMedium &med, double dt, const PmlProfile &p);
+  ~PerfectlyMatchedLayer();
 
   // Adds dt^2 (f~ - f)/m to next (u(t+dt) written by the interior kernel) at
   // the layer sites and advances the memory variables; u is u(t), halo filled.
   void apply(const Scalar *ux, const Scalar *uy, const Scalar *uz, Scalar *px, Scalar *py,
              Scalar *pz);
-  std::size_t layer_sites() const { return layer_.size(); }
-  std::size_t region_sites() const { return region_.size(); }
+  std::size_t layer_sites() const;
+  // Sites whose auxiliary variables or scratch the layer keeps.
+  std::size_t region_sites() const;
 
 private:
+  struct StretchedSprings; // the Springs form (perfectly_matched.cpp)
+  std::unique_ptr<StretchedSprings> springs_;
+  void build_differences(const SiteMedium &med, double dt, const PmlProfile &p);
+  void apply_differences(const Scalar *ux, const Scalar *uy, const Scalar *uz, Scalar *px,
+                         Scalar *py, Scalar *pz);
   struct Site {
     int slot;   // padded index
     int parity; // row parity
