@@ -34,6 +34,7 @@ struct Layer {
   double alpha = 1;                // PML: CFS shift at the inner edge, in units of pi f0
   double alpha_floor = 0;          // PML: the shift at the outer edge, over the inner one
   PmlForm form = PmlForm::Springs; // PML: stretched springs or differences
+  double multiaxial = 0.0;         // PML (springs): damping of the other axes, over the own
   int order = 4;                   // PML (differences): their order
   double strength = 0;             // sponge: 0 takes the default
   double pml_sponge = 0;           // PML: strength of a sponge in the same layer (0: none)
@@ -59,6 +60,8 @@ Layer layer_from_env() {
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
+    else if (key == "mpml")
+      lay.multiaxial = x;
     else if (key == "sponge")
       lay.pml_sponge = x;
     p = q + 1;
@@ -102,6 +105,7 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_order = lay.order;
       opt.pml_form = lay.form;
+      opt.pml_multiaxial = lay.multiaxial;
       if (lay.pml_sponge > 0)
         opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
     } else {
@@ -206,63 +210,84 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
       }
 }
 
-// What the C-PML reaches today (issue 14 asks for 0.3 % with 12 sites, not
-// met yet): at 10 points per wavelength, 0 to 45 degrees, P and SH echoes
-// under 1 % with 12 sites, and under the sponge's of the same thickness.
-// (The second-order differences this layer had first gave 4 %.)
-TEST_CASE("the C-PML's echo stays under 1 % at 0-45 degrees, 10 points per wavelength",
+// The stretched-spring PML (the default form), 12 sites, 10 points per
+// wavelength: P, SH and P-SV (which made the difference form grow) echo at
+// most 0.3 % of the incident wave at 0-60 degrees (issue 14's target there;
+// the whole table, 5-20 ppw and 75 degrees, is the hidden [pml-table]).
+TEST_CASE("the PML's echo stays under 0.3 % at 0-60 degrees, 10 points per wavelength",
           "[boundary][pml]") {
-  const std::vector<double> angles{0, 30, 45};
+  const std::vector<double> angles{0, 30, 60};
   const Medium iso = isotropic(3000, 1730, 2000);
-  for (Wave w : {Wave::P, Wave::SH}) {
-    Layer pml, sponge;
-    sponge.pml = false;
-    const auto rp = reflection(iso, w, 10, pml, angles);
-    const auto rs = reflection(iso, w, 10, sponge, angles);
+  for (Wave w : {Wave::P, Wave::SH, Wave::PSV}) {
+    const auto r = reflection(iso, w, 10, Layer{}, angles);
     for (std::size_t k = 0; k < angles.size(); ++k) {
-      INFO((w == Wave::P ? "P" : "SH")
-           << " at " << angles[k] << " degrees: PML " << rp.R[k] << ", sponge " << rs.R[k]);
-      CHECK(rp.R[k] < 0.01);
-      CHECK(rp.R[k] < rs.R[k]);
+      INFO((w == Wave::P    ? "P"
+            : w == Wave::SH ? "SH"
+                            : "P-SV")
+           << " at " << angles[k] << " degrees: echo " << r.R[k]);
+      CHECK(r.R[k] < 0.003);
     }
   }
 }
 
-// Hidden ([.]): fails today (issue 14). A horizontal force (P-SV) makes the
-// layer grow: echo 16x the incident at 10 ppw, and a climb to the end of the
-// window (DLM_PML_TRACE=0). Why (perf/RESULTS.md, "Absorbing layers"): the
-// layer stretches the differences' operator D C D, not the lattice's own K;
-// fourth-order D is stiffer than K at long waves, so K - D C D is a small
-// negative stiffness that the stretching leaves bare where the CFS shift
-// falls to zero. P (explosion) and SH above do not excite it in their window.
-TEST_CASE("the C-PML absorbs P-SV (a horizontal force) without growing", "[.][pml-psv]") {
-  const std::vector<double> angles{0, 30, 45};
+// Issue 14's whole target, hidden ([.]) because it is not met everywhere yet
+// (perf/RESULTS.md, "The stretched-spring PML"): at most 0.3 % at 0-60
+// degrees and 1 % at 75, at 5, 10 and 20 points per wavelength.
+TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
+  const std::vector<double> angles{0, 15, 30, 45, 60, 75};
   const Medium iso = isotropic(3000, 1730, 2000);
-  for (double ppw : {10.0, 20.0}) {
-    const auto r = reflection(iso, Wave::PSV, ppw, Layer{}, angles);
-    for (std::size_t k = 0; k < angles.size(); ++k) {
-      INFO("P-SV at " << ppw << " ppw, " << angles[k] << " degrees: PML " << r.R[k]);
-      CHECK(r.R[k] < 0.01);
+  for (Wave w : {Wave::P, Wave::SH, Wave::PSV})
+    for (double ppw : {5.0, 10.0, 20.0}) {
+      const auto r = reflection(iso, w, ppw, Layer{}, angles);
+      for (std::size_t k = 0; k < angles.size(); ++k) {
+        INFO((w == Wave::P    ? "P"
+              : w == Wave::SH ? "SH"
+                              : "P-SV")
+             << " at " << ppw << " ppw, " << angles[k] << " degrees: echo " << r.R[k]);
+        CHECK(r.R[k] < (angles[k] > 60 ? 0.01 : 0.003));
+      }
     }
-  }
 }
 
 // Stability: layers on every face (edges and corners too) of a small box
 // holding a smooth random pulse; with no source the kinetic energy of the
 // interior (outside the layers) must fall away and stay down, in an
-// isotropic, a triclinic (Igel) and a tilted VTI medium.
-static void check_pml_stability(int steps, int n, int T) {
+// isotropic, a triclinic (Igel, both Voigt orders) and VTI tilted by 30 and
+// 60 degrees; with `surface`, under a free surface instead of the top layer.
+static void check_pml_stability(int steps, int n, int T, bool surface = false) {
   const double a = 5.0;
+  // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+);
+  // DLM_PML_MEDIA, e.g. "0,2": which of the media below.
+  const char *faces = std::getenv("DLM_PML_FACES");
+  const char *only = std::getenv("DLM_PML_MEDIA");
+  int index = -1;
   for (const Medium &med : {isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
-                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20)}) {
+                            igel1995(3000, 2000, VoigtOrder::Paper),
+                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
+                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)}) {
+    ++index;
+    if (only && std::string(only).find(std::to_string(index)) == std::string::npos)
+      continue;
     const StiffnessInversion inv(a);
     EngineOptions opt;
     opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-    opt.absorbing = {T, T, T, T, T, T};
+    opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
+    if (faces)
+      for (int f = 0; f < 6; ++f)
+        if (faces[f] == '0') {
+          opt.absorbing[f] = 0;
+          opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
+        }
+    opt.free_surface = surface;
     opt.pml = true;
     const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
-    opt.pml_d0 = PmlProfile::damping_for(1e-3, vmax, T, a);
-    opt.pml_alpha = M_PI * vmax / (10 * a);
+    const Layer lay = layer_from_env();
+    opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a);
+    opt.pml_alpha = lay.alpha * M_PI * vmax / (10 * a); // f0 at 10 points per wavelength
+    opt.pml_alpha_floor = lay.alpha_floor;
+    opt.pml_form = lay.form;
+    opt.pml_multiaxial = lay.multiaxial;
+    opt.pml_order = lay.order;
     Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, a, {n, n, n}), opt);
     const FccLayout &L = eng.layout();
     auto hx = Kokkos::create_mirror_view(eng.state().ux);
@@ -293,7 +318,7 @@ static void check_pml_stability(int steps, int n, int T) {
         for (int j = T; j < n - T; ++j)
           for (int m = 1; m <= n / 2; ++m) {
             const int k = FccLayout::k_of(i, j, m);
-            if (k < T || k >= n - T)
+            if (k < (surface ? 0 : T) || k >= n - T)
               continue;
             const int s = L.index(i, j, m);
             e += std::pow(u(s) - p(s), 2) + std::pow(uy(s) - py(s), 2) + std::pow(uz(s) - pz(s), 2);
@@ -305,6 +330,8 @@ static void check_pml_stability(int steps, int n, int T) {
       eng.step();
       if (s % 200 == 0) {
         const double e = interior_energy();
+        if (std::getenv("DLM_PML_TRACE"))
+          std::printf("%s step %d interior energy %.4e\n", med.label.c_str(), s, e);
         peak = std::max(peak, e);
         if (s > steps / 2)
           late = std::max(late, e);
@@ -317,17 +344,14 @@ static void check_pml_stability(int steps, int n, int T) {
   }
 }
 
-// Hidden ([.]): both fail today (issue 14). After 2000 steps (20^3, 5-site
-// layers) the interior keeps 0.17-0.33 of its peak kinetic energy
-// (isotropic, Igel, tilted VTI): short waves whose central differences
-// vanish are not absorbed. Over 100 000 steps (28^3, 8-site layers) the
-// isotropic box decays to 2e-5 of its peak, but the Igel medium blows up:
-// the anisotropic PML instability (Becache, Fauqueux & Joly 2003).
-TEST_CASE("the C-PML lets the interior energy decay", "[.][pml-stability]") {
-  check_pml_stability(2000, 20, 5);
+// Hidden ([.]): long runs for perf/RESULTS.md ("The stretched-spring PML").
+// DLM_PML_STEPS sets the length (default 2000; issue 14 asks 100 000).
+TEST_CASE("the PML lets the interior energy decay, layers on every face", "[.][pml-stability]") {
+  const char *env = std::getenv("DLM_PML_STEPS");
+  check_pml_stability(env ? std::atoi(env) : 2000, 20, 5);
 }
 
-// The issue's length: 100 000 steps (about 40 minutes here).
-TEST_CASE("the C-PML does not grow the interior energy in 100 000 steps", "[.][pml-stability]") {
-  check_pml_stability(100000, 28, 8);
+TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pml-stability]") {
+  const char *env = std::getenv("DLM_PML_STEPS");
+  check_pml_stability(env ? std::atoi(env) : 2000, 20, 5, true);
 }

@@ -379,11 +379,20 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       return std::min(1.0, (x - (n[ax] - 1 - th)) / th);
     return 0.0;
   };
-  auto stretch = [&](int ax, double x) {
+  // Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
+  // axis also damps the other two, at `multiaxial` of its own damping.
+  const double ratio = p.multiaxial;
+  auto stretch = [&](int ax, const double x[3]) {
     Stretch s;
-    const double f = depth(ax, x);
-    if (f > 0) {
-      const double d = p.d0 * f * f, al = p.alpha_max * (1 - f + p.alpha_floor * f);
+    double F = depth(ax, x[ax]), f2 = F * F;
+    for (int b = 0; b < 3; ++b)
+      if (b != ax && ratio > 0) {
+        const double g = depth(b, x[b]);
+        f2 += ratio * g * g;
+        F = std::max(F, g);
+      }
+    if (F > 0) {
+      const double d = p.d0 * f2, al = p.alpha_max * (1 - F + p.alpha_floor * F);
       const double b = std::exp(-(d + al) * dt);
       s.b = float(b);
       s.c = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
@@ -540,8 +549,10 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     for (int d = 0; d < kArmDirs; ++d)
       for (int w = 0; w < 2; ++w) {
         const int a = w == 0 ? arm[d].p : arm[d].q;
-        arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] =
-            stretch(a, pos[r].c[a] + 0.5 * kArmDir[d][a]);
+        double mid[3];
+        for (int b = 0; b < 3; ++b)
+          mid[b] = pos[r].c[b] + 0.5 * kArmDir[d][b];
+        arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] = stretch(a, mid);
       }
   arm_psi.assign(std::size_t(n_arms) * kArmDirs * 2 * 3, Scalar(0));
   delta.assign(std::size_t(n_arms) * kArmDirs * 3, 0.0);
@@ -591,8 +602,9 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   for (std::size_t t = 0; t < corrected.size(); ++t) {
     const Position &q = pos[corrected[t]];
     bool in = false;
+    const double at[3] = {double(q.c[0]), double(q.c[1]), double(q.c[2])};
     for (int a = 0; a < 3; ++a) {
-      site_stretch[3 * t + a] = stretch(a, q.c[a]);
+      site_stretch[3 * t + a] = stretch(a, at);
       in = in || site_stretch[3 * t + a].on();
     }
     n_layer += in;

@@ -35,9 +35,11 @@ struct EngineOptions {
   // The layers' kind: the sponge (damping eta) or a C-PML (host spaces only
   // for now; engine/perfectly_matched.hpp) of form pml_form, with damping
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
-  // pml_alpha_floor x pml_alpha at the outer one (Differences: of pml_order).
+  // pml_alpha_floor x pml_alpha at the outer one (Differences: of pml_order),
+  // and the other axes damped at pml_multiaxial of it (Springs).
   bool pml = false;
   PmlForm pml_form = PmlForm::Springs;
+  double pml_multiaxial = 0.0;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.0;
   int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform

@@ -677,6 +677,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.alpha_max = opt_.pml_alpha;
       prof.alpha_floor = opt_.pml_alpha_floor;
       prof.form = opt_.pml_form;
+      prof.multiaxial = opt_.pml_multiaxial;
       prof.order = opt_.pml_order;
       prof.periodic = opt_.periodic;
       prof.free_surface = opt_.free_surface;

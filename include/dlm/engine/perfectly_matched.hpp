@@ -16,10 +16,17 @@
 // The stretched force is
 //   f~_t = -sum_a (1/s_a(t)) sum_springs c delta~ d(delta_a)/du_t,
 //   delta~ = sum_l s_l . sum_a D_a / s_a(arm),
-// (the second-order C-PML form rho u'' = sum_a (1/s_a) d_a sigma~_a, with
-// CFS 1/s_a = 1 - d_a / (d_a + alpha_a + i omega) as a recursive
-// convolution). For real s it is a positive form, as the lattice is. Memory:
-// per arm and stretched axis (3), per layer site and stretched axis (3).
+// the second-order C-PML form rho u'' = sum_a (1/s_a) d_a sigma~_a with CFS
+// 1/s_a = 1 - d_a / (d_a + alpha_a + i omega) as recursive convolutions: the
+// inner stretch at each arm's midpoint, the outer one at the site. Memory:
+// 2 x 3 per arm (6 per site) and 3 x 3 per site, in the layers only.
+// Limits (perf/RESULTS.md, "The stretched-spring PML"): the form is not
+// symmetric, and the lattice's hexagonal angles have negative stiffness, so
+// a stretch need not keep it positive; a box with layers on all faces grows
+// after some 1000 steps (isotropic) or at once (Igel). With the outer 1/s_a
+// at the arms too it is symmetric but reflects 1-12 %: that is not a PML
+// (d_a (1/s_a) sigma is not (1/s_a) d_a sigma). `multiaxial` > 0 damps the
+// other axes too (M-PML, Meza-Fajardo & Papageorgiou 2008).
 //
 // Differences (kept for comparison, perf/RESULTS.md "Absorbing layers"):
 //   rho u'' = sum_a d~_a sigma~_a,  sigma~_a = sum_b C_ab d~_b u,
@@ -56,7 +63,8 @@ struct PmlProfile {
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
   double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
   PmlForm form = PmlForm::Springs;
-  int order = 4; // Differences: their order, 4 or 2 (perf/RESULTS.md, "Absorbing layers")
+  double multiaxial = 0.0; // Springs: the other axes' damping in a layer, over its own
+  int order = 4;           // Differences: their order, 4 or 2 (perf/RESULTS.md, "Absorbing layers")
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^2).
