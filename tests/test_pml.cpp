@@ -9,9 +9,11 @@
 // reference run (what a perfect mirror would send back).
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
+#include "dlm/lattice/springs.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/source.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -354,4 +356,40 @@ TEST_CASE("the PML lets the interior energy decay, layers on every face", "[.][p
 TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pml-stability]") {
   const char *env = std::getenv("DLM_PML_STEPS");
   check_pml_stability(env ? std::atoi(env) : 2000, 20, 5, true);
+}
+
+// Why a stretch need not keep the layer positive: the lattice's energy is a
+// sum over sites of a quadratic form in the site's 12 arm differences,
+// Q = sum_springs c g g^T (36 x 36), and with the hexagonal angles' negative
+// stiffness that form is indefinite, even for an isotropic medium. Only the
+// sum over all sites is positive (the certificate); stretching some arms'
+// parts upsets that balance. Hidden: prints the extreme eigenvalues.
+TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-form]") {
+  const double a = 5.0;
+  const SpringSet set(a);
+  for (const Medium &med : {isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
+                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20)}) {
+    const Coefficients c = StiffnessInversion(a).solve(med);
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(36, 36);
+    for (const Spring &sp : set.springs()) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(36);
+      for (int l = 1; l < sp.sites; ++l) {
+        int arm = -1;
+        for (int n = 0; n < kNearestCount; ++n)
+          if (nearest_offsets()[n] == sp.site[l])
+            arm = n;
+        REQUIRE(arm >= 0);
+        for (int comp = 0; comp < 3; ++comp)
+          g[3 * arm + comp] = sp.s[l][comp];
+      }
+      Q += c[sp.group] * g * g.transpose();
+    }
+    const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q).eigenvalues();
+    int negative = 0;
+    for (int k = 0; k < 36; ++k)
+      negative += ev[k] < -1e-9 * ev[35];
+    std::printf("%s: per-site form eigenvalues %.3e .. %.3e, %d negative of 36\n",
+                med.label.c_str(), ev[0], ev[35], negative);
+    CHECK(ev[0] < 0);
+  }
 }
