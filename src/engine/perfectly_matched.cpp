@@ -19,7 +19,35 @@ double PmlProfile::damping_for(double R, double v, int T, double a) {
 
 namespace {
 constexpr int kVoigt[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
+
+// What the stretching of one axis does at one place: psi <- b psi + c q.
+struct Stretch {
+  float b = 1, c = 0;
+  bool on() const { return c != 0; }
+};
+
+// Depth into axis ax's layer of a point at coordinate x (0 outside, 1 at the
+// outer edge and beyond), on a grid of n points along it.
+double layer_depth(const PmlProfile &p, int ax, int n, double x) {
+  const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
+  if (tl > 0 && x < tl)
+    return std::min(1.0, (tl - x) / tl);
+  if (th > 0 && x > n - 1 - th)
+    return std::min(1.0, (x - (n - 1 - th)) / th);
+  return 0.0;
 }
+
+// The CFS recursive convolution at squared damping depth f2 (d = d0 f2) and
+// depth F for the shift: 1/s = 1 - d / (d + alpha + i omega).
+Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
+  Stretch s;
+  const double d = p.d0 * f2, al = p.alpha_max * (1 - F + p.alpha_floor * F);
+  const double b = std::exp(-(d + al) * dt);
+  s.b = float(b);
+  s.c = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
+  return s;
+}
+} // namespace
 
 template <class Scalar>
 void PerfectlyMatchedLayer<Scalar>::build_differences(const SiteMedium &med, double dt,
@@ -41,16 +69,8 @@ void PerfectlyMatchedLayer<Scalar>::build_differences(const SiteMedium &med, dou
     w_near_ = 1;
     w_far_ = 0;
   }
-  // Depth fraction into each axis's layer (0 outside), and whether the site
-  // is within two index points of a layer (the margin the differences reach).
-  auto depth = [&](int ax, int c) {
-    const int lo = p.thickness[2 * ax], hi = p.thickness[2 * ax + 1];
-    if (lo > 0 && c < lo)
-      return double(lo - c) / lo;
-    if (hi > 0 && c > n[ax] - 1 - hi)
-      return double(c - (n[ax] - 1 - hi)) / hi;
-    return 0.0;
-  };
+  // Whether the site is within two index points of a layer (the margin the
+  // differences reach).
   auto near = [&](int ax, int c) {
     const int lo = p.thickness[2 * ax], hi = p.thickness[2 * ax + 1];
     return (lo > 0 && c < lo + 2) || (hi > 0 && c > n[ax] - 3 - hi);
@@ -65,14 +85,13 @@ void PerfectlyMatchedLayer<Scalar>::build_differences(const SiteMedium &med, dou
         s.parity = FccLayout::parity(i, j);
         bool in = false, ring = false;
         for (int ax = 0; ax < 3; ++ax) {
-          const double x = depth(ax, c[ax]);
+          const double x = layer_depth(p, ax, n[ax], c[ax]);
           ring = ring || near(ax, c[ax]);
           if (x > 0) {
             in = true;
-            const double d = p.d0 * x * x, al = p.alpha_max * (1 - x + p.alpha_floor * x);
-            const double b = std::exp(-(d + al) * dt);
-            s.b[ax] = float(b);
-            s.c[ax] = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
+            const Stretch st = cfs_stretch(p, x * x, x, dt);
+            s.b[ax] = st.b;
+            s.c[ax] = st.c;
           }
         }
         s.stretched = in;
@@ -223,12 +242,6 @@ constexpr int kArmDirs = 6;
 constexpr int kArmDir[kArmDirs][3] = {{1, 1, 0},  {1, -1, 0}, {1, 0, 1},
                                       {1, 0, -1}, {0, 1, 1},  {0, 1, -1}};
 
-// What the stretching of one axis does at one place: psi <- b psi + c q.
-struct Stretch {
-  float b = 1, c = 0;
-  bool on() const { return c != 0; }
-};
-
 } // namespace
 
 template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
@@ -308,18 +321,12 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     return c;
   }
   // The 19 sites of the stencil about a position (0: itself, 1 + stencil_index):
-  // every point a pass reads is one of them.
+  // every point a pass reads is one of them. Per position, once: their padded
+  // slots (-1 outside the grid) and, for positions with springs, their ids.
   static constexpr int kPoints = 1 + kStencilCount;
-  void ids_about(const int c[3], int id[kPoints]) const {
-    id[0] = id_at(c, kZero);
-    for (int s = 0; s < kStencilCount; ++s)
-      id[1 + s] = id_at(c, stencil_offsets()[s].data());
-  }
-  void slots_about(const int c[3], int sl[kPoints]) const {
-    sl[0] = slot_at(c, kZero);
-    for (int s = 0; s < kStencilCount; ++s)
-      sl[1 + s] = slot_at(c, stencil_offsets()[s].data());
-  }
+  std::vector<int> near_slot, near_id;
+  const int *slots_about(int r) const { return &near_slot[std::size_t(r) * kPoints]; }
+  const int *ids_about(int r) const { return &near_id[std::size_t(r) * kPoints]; }
   static constexpr int kZero[3] = {0, 0, 0};
   static int point(const int d[3]) {
     const int s = site_index(Offset{d[0], d[1], d[2]});
@@ -369,35 +376,18 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   n[0] = L.nx;
   n[1] = L.ny;
   n[2] = L.nz;
-  // Depth into a layer (0 outside, 1 at the outer edge and beyond) of a
-  // point at coordinate x along an axis.
-  auto depth = [&](int ax, double x) {
-    const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
-    if (tl > 0 && x < tl)
-      return std::min(1.0, (tl - x) / tl);
-    if (th > 0 && x > n[ax] - 1 - th)
-      return std::min(1.0, (x - (n[ax] - 1 - th)) / th);
-    return 0.0;
-  };
   // Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
   // axis also damps the other two, at `multiaxial` of its own damping.
   const double ratio = p.multiaxial;
   auto stretch = [&](int ax, const double x[3]) {
-    Stretch s;
-    double F = depth(ax, x[ax]), f2 = F * F;
+    double F = layer_depth(p, ax, n[ax], x[ax]), f2 = F * F;
     for (int b = 0; b < 3; ++b)
       if (b != ax && ratio > 0) {
-        const double g = depth(b, x[b]);
+        const double g = layer_depth(p, b, n[b], x[b]);
         f2 += ratio * g * g;
         F = std::max(F, g);
       }
-    if (F > 0) {
-      const double d = p.d0 * f2, al = p.alpha_max * (1 - F + p.alpha_floor * F);
-      const double b = std::exp(-(d + al) * dt);
-      s.b = float(b);
-      s.c = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
-    }
-    return s;
+    return F > 0 ? cfs_stretch(p, f2, F, dt) : Stretch{};
   };
   // Distance in sites from a layer (0 inside one), along the layered axes.
   auto band = [&](const int c[3]) {
@@ -450,6 +440,15 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   for (int r = 0; r < n_corrected; ++r)
     if (pos[r].slot >= 0)
       corrected.push_back(r);
+  near_slot.resize(std::size_t(n_arms) * kPoints);
+  near_id.resize(std::size_t(n_springs) * kPoints);
+  for (int r = 0; r < n_arms; ++r)
+    for (int k = 0; k < kPoints; ++k) {
+      const int *d = k == 0 ? kZero : stencil_offsets()[k - 1].data();
+      near_slot[std::size_t(r) * kPoints + k] = slot_at(pos[r].c, d);
+      if (r < n_springs)
+        near_id[std::size_t(r) * kPoints + k] = id_at(pos[r].c, d);
+    }
 
   // Arms: axes and X sites.
   for (int d = 0; d < kArmDirs; ++d) {
@@ -621,8 +620,7 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
   // 1. Arms: Delta, the split D_p, D_q, their memory and E = sum_a psi_a.
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_arms; ++r) {
-    int sl[kPoints];
-    slots_about(pos[r].c, sl);
+    const int *sl = slots_about(r);
     double v[kPoints][3];
     for (int k = 0; k < kPoints; ++k)
       for (int comp = 0; comp < 3; ++comp)
@@ -657,8 +655,7 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
   // 2. Springs: y = c delta~, z = c (delta~ - delta).
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_springs; ++r) {
-    int id[kPoints];
-    ids_about(pos[r].c, id);
+    const int *id = ids_about(r);
     for (int k = 0; k < ns; ++k) {
       const double c = cw[std::size_t(r) * ns + k];
       if (c == 0)
@@ -683,8 +680,7 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
   // 3. Arm cotangents Y = sum c delta~ sign s_l, Z likewise with z.
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_cotangents; ++r) {
-    int id[kPoints];
-    ids_about(pos[r].c, id);
+    const int *id = ids_about(r);
     for (int d = 0; d < kArmDirs; ++d) {
       double Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
       for (const ArmUse &U : uses[d]) {
@@ -710,8 +706,7 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
 #pragma omp parallel for schedule(static)
   for (int t = 0; t < nc; ++t) {
     const Position &q = pos[corrected[t]];
-    int id[kPoints];
-    ids_about(q.c, id);
+    const int *id = ids_about(corrected[t]);
     double f[3] = {0, 0, 0};
     auto cot = [&](const std::vector<double> &V, int o, int d, double w, double *out) {
       if (o < 0 || o >= n_cotangents)
