@@ -9,6 +9,7 @@
 // reference run (what a perfect mirror would send back).
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
+#include "dlm/lattice/positive_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/source.hpp"
@@ -360,44 +361,6 @@ TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pm
   check_pml_stability(env ? std::atoi(env) : 2000, 20, 5, true);
 }
 
-// The lattice's energy as a sum over sites of a quadratic form in the
-// site's 12 arm differences g (arm n, component c at 3 n + c: u(x + r_n) -
-// u(x)): E = 1/2 sum_x g(x)^T Q g(x), Q = sum_springs c s s^T (36 x 36),
-// each spring counted at its owner.
-static Eigen::MatrixXd per_site_form(const SpringSet &set, const Coefficients &c) {
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(36, 36);
-  for (const Spring &sp : set.springs()) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(36);
-    for (int l = 1; l < sp.sites; ++l) {
-      int arm = -1;
-      for (int n = 0; n < kNearestCount; ++n)
-        if (nearest_offsets()[n] == sp.site[l])
-          arm = n;
-      REQUIRE(arm >= 0);
-      for (int comp = 0; comp < 3; ++comp)
-        g[3 * arm + comp] = sp.s[l][comp];
-    }
-    Q += c[sp.group] * g * g.transpose();
-  }
-  return Q;
-}
-
-// The plane-wave symbol of a per-site form X: the energy per site of
-// u = u0 exp(i k.x) is 1/2 u0^* Phi(k) u0, Phi = sum_nm conj(z_n) z_m X_nm,
-// z_n = exp(i k.r_n) - 1 (k in radians per index step).
-static Eigen::Matrix3cd form_symbol(const Eigen::MatrixXd &X, const Vec3 &k) {
-  std::array<std::complex<double>, kNearestCount> z;
-  for (int n = 0; n < kNearestCount; ++n) {
-    const Offset &r = nearest_offsets()[n];
-    z[n] = std::exp(std::complex<double>(0, k[0] * r[0] + k[1] * r[1] + k[2] * r[2])) - 1.0;
-  }
-  Eigen::Matrix3cd P = Eigen::Matrix3cd::Zero();
-  for (int n = 0; n < kNearestCount; ++n)
-    for (int m = 0; m < kNearestCount; ++m)
-      P += std::conj(z[n]) * z[m] * X.block<3, 3>(3 * n, 3 * m).cast<std::complex<double>>();
-  return P;
-}
-
 static const std::vector<Medium> &local_form_media() {
   static const std::vector<Medium> media{
       isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
@@ -441,98 +404,33 @@ TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-for
   }
 }
 
-// Is there a positive per-site form with the same lattice? Q' = Q + N with N
-// a null form (symbol zero at every k, so sum_x g^T N g = 0 for every field
-// of compact support) and Q' positive semidefinite: a small semidefinite
-// feasibility problem, solved here by alternating projections between the
-// cone {X >= tau lambda_max(Q) I} and the affine set Q + null forms. The null
-// forms are found numerically: the kernel of the map N -> Phi_N(k) at more
-// random k than the symbol has frequencies. Hidden: prints, per medium and
-// tau, how far the two sets stay apart (0: a positive form exists) and the
-// smallest eigenvalue reached. DLM_SOS_ITER sets the iterations (4000).
+// A positive per-site form for the lattice (lattice/positive_form.hpp): for
+// each medium, Q' = Q + N with N a null form (its symbol is zero at k where
+// none was sampled) and Q' positive definite, its smallest eigenvalue at
+// least 1e-3 of Q's largest. Hidden: prints how far the projections got for
+// tau = 0, 1e-3 and 1e-2. DLM_SOS_ITER sets the most iterations (4000).
 TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[.][pml-local-sos]") {
   const double a = 5.0;
   const SpringSet set(a);
-  const int P = 36 * 37 / 2;
-  std::vector<std::pair<int, int>> pairs;
-  for (int i = 0; i < 36; ++i)
-    for (int j = i; j < 36; ++j)
-      pairs.emplace_back(i, j);
-  // Orthonormal (Frobenius) coordinates of a symmetric matrix.
-  auto to_matrix = [&](const Eigen::VectorXd &p) {
-    Eigen::MatrixXd X(36, 36);
-    for (int q = 0; q < P; ++q) {
-      const auto [i, j] = pairs[q];
-      X(i, j) = X(j, i) = i == j ? p[q] : p[q] / std::sqrt(2.0);
-    }
-    return X;
-  };
-  auto to_coords = [&](const Eigen::MatrixXd &X) {
-    Eigen::VectorXd p(P);
-    for (int q = 0; q < P; ++q) {
-      const auto [i, j] = pairs[q];
-      p[q] = i == j ? X(i, i) : std::sqrt(2.0) * X(i, j);
-    }
-    return p;
-  };
-  std::mt19937 gen(11);
-  std::uniform_real_distribution<double> ud(-M_PI, M_PI);
-  const int samples = 160;
-  std::vector<Vec3> ks;
-  for (int t = 0; t < samples; ++t)
-    ks.emplace_back(ud(gen), ud(gen), ud(gen));
-  Eigen::MatrixXd A(9 * samples, P);
-  for (int q = 0; q < P; ++q) {
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(P);
-    e[q] = 1;
-    const Eigen::MatrixXd E = to_matrix(e);
-    for (int t = 0; t < samples; ++t) {
-      const Eigen::Matrix3cd S = form_symbol(E, ks[t]);
-      int r = 9 * t;
-      for (int i = 0; i < 3; ++i)
-        for (int j = i; j < 3; ++j) {
-          A(r++, q) = S(i, j).real();
-          if (i != j)
-            A(r++, q) = S(i, j).imag();
-        }
-    }
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ata(A.transpose() * A);
-  const double top = ata.eigenvalues()[P - 1];
-  int nullity = 0;
-  while (nullity < P && ata.eigenvalues()[nullity] < 1e-12 * top)
-    ++nullity;
-  const Eigen::MatrixXd Z = ata.eigenvectors().leftCols(nullity); // null forms
-  std::printf("null forms: %d of %d (next singular value^2 %.2e of the largest)\n", nullity, P,
-              ata.eigenvalues()[nullity] / top);
-  REQUIRE(nullity > 0);
-  {
-    const Eigen::MatrixXd N = to_matrix(Z.col(0));
-    CHECK(form_symbol(N, Vec3(0.3, -1.1, 2.0)).norm() < 1e-9 * N.norm());
-  }
+  const Eigen::MatrixXd &Z = null_forms();
+  std::printf("null forms: %d of 666\n", int(Z.cols()));
+  REQUIRE(Z.cols() > 0);
   const char *env = std::getenv("DLM_SOS_ITER");
   const int iterations = env ? std::atoi(env) : 4000;
   for (const Medium &med : local_form_media()) {
-    const Coefficients c = StiffnessInversion(a).solve(med);
-    const Eigen::MatrixXd Q = per_site_form(set, c);
-    const Eigen::VectorXd q0 = to_coords(Q);
-    const double scale = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q).eigenvalues()[35];
+    const Eigen::MatrixXd Q = per_site_form(set, StiffnessInversion(a).solve(med));
     for (double tau : {0.0, 1e-3, 1e-2}) {
-      Eigen::VectorXd w = Eigen::VectorXd::Zero(nullity);
-      double gap = 0, lmin = 0;
-      for (int it = 0; it < iterations; ++it) {
-        const Eigen::MatrixXd X = to_matrix(q0 + Z * w);
-        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X);
-        lmin = es.eigenvalues()[0] / scale;
-        const Eigen::VectorXd lam = es.eigenvalues().cwiseMax(tau * scale);
-        const Eigen::MatrixXd Y = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
-        gap = (Y - X).norm() / Q.norm();
-        w = Z.transpose() * (to_coords(Y) - q0);
-      }
-      std::printf("%s: tau %.0e: after %d projections gap %.3e, smallest eigenvalue %.4e of "
+      const PositiveForm P = positive_per_site_form(Q, tau, iterations);
+      std::printf("%s: tau %.0e: %d projections, gap %.3e, smallest eigenvalue %.4e of "
                   "lambda_max(Q)\n",
-                  med.label.c_str(), tau, iterations, gap, lmin);
+                  med.label.c_str(), tau, P.iterations, P.gap, P.smallest);
       std::fflush(stdout);
+      if (tau == 1e-3) {
+        CHECK(P.smallest > 0.9e-3);
+        const Eigen::MatrixXd N = P.form - Q;
+        for (const Vec3 &k : {Vec3(0.3, -1.1, 2.0), Vec3(2.9, 0.05, -0.7), Vec3(1e-3, 2e-3, 0)})
+          CHECK(form_symbol(N, k).norm() < 1e-9 * Q.norm() * std::min(1.0, k.squaredNorm()));
+      }
     }
   }
 }
