@@ -45,7 +45,8 @@ struct Layer {
   double pml_sponge = 0;           // PML: strength of a sponge in the same layer (0: none)
 };
 
-// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2".
+// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2"
+// or "positive=1" (the positive per-site form).
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -65,6 +66,8 @@ Layer layer_from_env() {
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
+    else if (key == "positive")
+      lay.form = x != 0 ? PmlForm::PositiveSprings : PmlForm::Springs;
     else if (key == "mpml")
       lay.multiaxial = x;
     else if (key == "sponge")

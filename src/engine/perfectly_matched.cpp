@@ -2,8 +2,11 @@
 
 #include "dlm/engine/spring_gather.hpp"
 #include "dlm/lattice/heterogeneity.hpp"
+#include "dlm/lattice/positive_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
+
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -279,11 +282,15 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     int owner_point;
     double s[3];
   };
+  // A spring of the lattice (group >= 0: its coefficient group, sites 2 or
+  // 3) or, in the positive form, one eigenvector of the positive per-site
+  // form (group -1: all 12 arms, coefficient c, its eigenvalue).
   struct SpringShape {
     int group, sites;
     int site[3][3];
     int arms;
-    SpringArm a[2];
+    SpringArm a[kNearestCount];
+    double c;
   };
   std::vector<SpringShape> springs;
   // Per arm direction: the springs (k, l) that use it and where their pivot
@@ -489,7 +496,44 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     throw std::logic_error("PML: a spring arm that is not a nearest-neighbour bond");
   };
   const SpringSet set(med.spacing);
+  const bool positive = p.form == PmlForm::PositiveSprings;
+  if (positive) {
+    if (p.free_surface)
+      throw std::invalid_argument("PML form \"positive springs\": not under a free surface (the "
+                                  "surface's cut springs have no positive per-site form yet)");
+    // One form for the layers: every site must hold the same coefficients.
+    const Coefficients c0 = med.coefficients_at(std::size_t(L.index(0, 0, 1)));
+    for (int i = 0; i < L.nx; ++i)
+      for (int j = 0; j < L.ny; ++j)
+        for (int m = 1; m <= L.nz / 2; ++m)
+          if (med.coefficients_at(std::size_t(L.index(i, j, m))) != c0)
+            throw std::invalid_argument("PML form \"positive springs\": a uniform medium only");
+    const PositiveForm P = positive_per_site_form(per_site_form(set, c0));
+    if (!P.positive())
+      throw std::runtime_error("PML form \"positive springs\": no positive per-site form found "
+                               "(smallest eigenvalue " +
+                               std::to_string(P.smallest) + " of the largest)");
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.form);
+    for (int j = 0; j < kArmComponents; ++j) {
+      SpringShape S{};
+      S.group = -1;
+      S.sites = 1 + kNearestCount;
+      S.arms = kNearestCount;
+      S.c = es.eigenvalues()[j];
+      for (int l = 0; l < kNearestCount; ++l) {
+        SpringArm &A = S.a[l];
+        A.dir = dir_of(nearest_offsets()[l], A.sign);
+        for (int a = 0; a < 3; ++a) {
+          A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
+          A.s[a] = es.eigenvectors()(3 * l + a, j);
+        }
+      }
+      springs.push_back(S);
+    }
+  }
   for (const Spring &sp : set.springs()) {
+    if (positive)
+      break;
     SpringShape S{};
     S.group = sp.group;
     S.sites = sp.sites;
@@ -570,6 +614,16 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   for (int r = 0; r < n_springs; ++r)
     for (int k = 0; k < ns; ++k) {
       const SpringShape &S = springs[k];
+      if (S.group < 0) {
+        // All 12 arms: it belongs to the lattice if the pivot or an arm's end
+        // is a grid site.
+        bool touches = slot_at(pos[r].c, kZero) >= 0;
+        for (int l = 0; l < kNearestCount; ++l)
+          touches = touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
+        if (touches)
+          cw[std::size_t(r) * ns + k] = S.c;
+        continue;
+      }
       int slot[3] = {-1, -1, -1};
       bool touches = false, held = true;
       for (int l = 0; l < S.sites; ++l) {
@@ -743,7 +797,7 @@ PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const SiteMedium &med, doub
   for (int f = 0; f < 6; ++f)
     if (p.thickness[f] > 0 && p.periodic[f / 2])
       throw std::invalid_argument("PML on a periodic axis");
-  if (p.form == PmlForm::Springs)
+  if (p.form != PmlForm::Differences)
     springs_ = std::make_unique<StretchedSprings>(med, dt, p);
   else
     build_differences(med, dt, p);

@@ -55,7 +55,11 @@
 
 namespace dlm {
 
-enum class PmlForm { Springs, Differences };
+// PositiveSprings: the Springs form over the eigenvectors of a positive
+// per-site form of the lattice (lattice/positive_form.hpp) instead of its
+// springs, some of which have negative stiffness; uniform media, no free
+// surface (perf/RESULTS.md, "A positive per-site form").
+enum class PmlForm { Springs, Differences, PositiveSprings };
 
 struct PmlProfile {
   std::array<int, 6> thickness{0, 0, 0, 0, 0, 0}; // sites: x-, x+, y-, y+, z-, z+
