@@ -35,18 +35,18 @@ enum class Wave { P, SH, PSV };
 struct Layer {
   bool pml = true;
   int thickness = 12;
-  double R = 1e-3;                 // PML: theoretical reflection of the profile
-  double alpha = 1;                // PML: CFS shift at the inner edge, in units of pi f0
-  double alpha_floor = 0;          // PML: the shift at the outer edge, over the inner one
-  PmlForm form = PmlForm::Springs; // PML: stretched springs or differences
-  double multiaxial = 0.0;         // PML (springs): damping of the other axes, over the own
-  int order = 4;                   // PML (differences): their order
-  double strength = 0;             // sponge: 0 takes the default
-  double pml_sponge = 0;           // PML: strength of a sponge in the same layer (0: none)
+  double R = 1e-3;                         // PML: theoretical reflection of the profile
+  double alpha = 1;                        // PML: CFS shift at the inner edge, in units of pi f0
+  double alpha_floor = 0;                  // PML: the shift at the outer edge, over the inner one
+  PmlForm form = PmlForm::PositiveSprings; // PML: stretched (positive) springs or differences
+  double multiaxial = 0.05;                // PML (springs): damping of the other axes, over the own
+  int order = 4;                           // PML (differences): their order
+  double strength = 0;                     // sponge: 0 takes the default
+  double pml_sponge = 0;                   // PML: strength of a sponge in the same layer (0: none)
 };
 
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2"
-// or "positive=1" (the positive per-site form).
+// or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping).
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -66,7 +66,7 @@ Layer layer_from_env() {
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
-    else if (key == "positive")
+    else if (key == "positive") // 0: the lattice's own springs
       lay.form = x != 0 ? PmlForm::PositiveSprings : PmlForm::Springs;
     else if (key == "mpml")
       lay.multiaxial = x;
@@ -262,7 +262,11 @@ TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
 // interior (outside the layers) must fall away and stay down, in an
 // isotropic, a triclinic (Igel, both Voigt orders) and VTI tilted by 30 and
 // 60 degrees; with `surface`, under a free surface instead of the top layer.
-static void check_pml_stability(int steps, int n, int T, bool surface = false) {
+// With `strict`, the energy in the second half must stay under 1e-6 of the
+// peak (absorbed); otherwise (a short run) the last quarter's must stay under
+// 1e-3 of the peak and under a tenth of the first half's: falling, not
+// growing.
+static void check_pml_stability(int steps, int n, int T, bool surface = false, bool strict = true) {
   const double a = 5.0;
   // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+);
   // DLM_PML_MEDIA, e.g. "0,2": which of the media below.
@@ -333,7 +337,7 @@ static void check_pml_stability(int steps, int n, int T, bool surface = false) {
           }
       return e;
     };
-    double peak = 0, late = 0;
+    double peak = 0, late = 0, first = 0, last = 0;
     for (int s = 1; s <= steps; ++s) {
       eng.step();
       if (s % 200 == 0) {
@@ -343,13 +347,31 @@ static void check_pml_stability(int steps, int n, int T, bool surface = false) {
         peak = std::max(peak, e);
         if (s > steps / 2)
           late = std::max(late, e);
+        else
+          first = std::max(first, e);
+        if (s > 3 * steps / 4)
+          last = std::max(last, e);
       }
     }
-    INFO(med.label << ": interior kinetic energy, peak " << peak << ", largest in the second half "
-                   << late);
+    INFO(med.label << ": interior kinetic energy, peak " << peak << ", largest in the first half "
+                   << first << ", in the second half " << late << ", in the last quarter " << last);
     REQUIRE(peak > 0);
-    CHECK(late < 1e-6 * peak); // absorbed, not growing
+    if (strict) {
+      CHECK(late < 1e-6 * peak); // absorbed, not growing
+    } else {
+      CHECK(last < 1e-3 * peak);
+      CHECK(last < 0.1 * first);
+    }
   }
+}
+
+// The default layer (the positive form, multi-axial 0.05) over 2000 steps in
+// the five media: the interior energy falls, where the lattice's own springs
+// grew (isotropic) or blew up within hundreds of steps (the others). That it
+// keeps falling for 100 000 steps is the hidden test below (it does not yet:
+// perf/RESULTS.md, "A positive per-site form").
+TEST_CASE("the PML's interior energy falls for 2000 steps in five media", "[boundary][pml]") {
+  check_pml_stability(2000, 20, 5, false, false);
 }
 
 // Hidden ([.]): long runs for perf/RESULTS.md ("The stretched-spring PML").
@@ -365,10 +387,11 @@ TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pm
 }
 
 static const std::vector<Medium> &local_form_media() {
-  static const std::vector<Medium> media{
-      isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
-      igel1995(3000, 2000, VoigtOrder::Paper), vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
-      vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)};
+  static const std::vector<Medium> media{isotropic(3000, 1730, 2000),
+                                         igel1995(3000, 2000, VoigtOrder::Standard),
+                                         igel1995(3000, 2000, VoigtOrder::Paper),
+                                         vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
+                                         vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)};
   return media;
 }
 
@@ -410,9 +433,9 @@ TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-for
 // A positive per-site form for the lattice (lattice/positive_form.hpp): for
 // each medium, Q' = Q + N with N a null form (its symbol is zero at k where
 // none was sampled) and Q' positive definite, its smallest eigenvalue at
-// least 1e-3 of Q's largest. Hidden: prints how far the projections got for
-// tau = 0, 1e-3 and 1e-2. DLM_SOS_ITER sets the most iterations (4000).
-TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[.][pml-local-sos]") {
+// least 1e-3 of Q's largest. Prints how far the projections got for tau = 0,
+// 1e-3 and 1e-2. DLM_SOS_ITER sets the most iterations (4000).
+TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[lattice][pml]") {
   const double a = 5.0;
   const SpringSet set(a);
   const Eigen::MatrixXd &Z = null_forms();

@@ -284,13 +284,15 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   };
   // A spring of the lattice (group >= 0: its coefficient group, sites 2 or
   // 3) or, in the positive form, one eigenvector of the positive per-site
-  // form (group -1: all 12 arms, coefficient c, its eigenvalue).
+  // form of medium class `form` (group -1: all 12 arms, coefficient c, its
+  // eigenvalue for the class's unit coefficients).
   struct SpringShape {
     int group, sites;
     int site[3][3];
     int arms;
     SpringArm a[kNearestCount];
     double c;
+    int form; // positive form: its medium class
   };
   std::vector<SpringShape> springs;
   // Per arm direction: the springs (k, l) that use it and where their pivot
@@ -496,46 +498,10 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     throw std::logic_error("PML: a spring arm that is not a nearest-neighbour bond");
   };
   const SpringSet set(med.spacing);
-  const bool positive = p.form == PmlForm::PositiveSprings;
-  if (positive) {
-    if (p.free_surface)
-      throw std::invalid_argument("PML form \"positive springs\": not under a free surface (the "
-                                  "surface's cut springs have no positive per-site form yet)");
-    // One form for the layers: every site must hold the same coefficients.
-    const Coefficients c0 = med.coefficients_at(std::size_t(L.index(0, 0, 1)));
-    for (int i = 0; i < L.nx; ++i)
-      for (int j = 0; j < L.ny; ++j)
-        for (int m = 1; m <= L.nz / 2; ++m)
-          if (med.coefficients_at(std::size_t(L.index(i, j, m))) != c0)
-            throw std::invalid_argument("PML form \"positive springs\": a uniform medium only");
-    const PositiveForm P = positive_per_site_form(per_site_form(set, c0));
-    if (!P.positive())
-      throw std::runtime_error("PML form \"positive springs\": no positive per-site form found "
-                               "(smallest eigenvalue " +
-                               std::to_string(P.smallest) + " of the largest)");
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.form);
-    for (int j = 0; j < kArmComponents; ++j) {
-      SpringShape S{};
-      S.group = -1;
-      S.sites = 1 + kNearestCount;
-      S.arms = kNearestCount;
-      S.c = es.eigenvalues()[j];
-      for (int l = 0; l < kNearestCount; ++l) {
-        SpringArm &A = S.a[l];
-        A.dir = dir_of(nearest_offsets()[l], A.sign);
-        for (int a = 0; a < 3; ++a) {
-          A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
-          A.s[a] = es.eigenvectors()(3 * l + a, j);
-        }
-      }
-      springs.push_back(S);
-    }
-  }
   for (const Spring &sp : set.springs()) {
-    if (positive)
-      break;
     SpringShape S{};
     S.group = sp.group;
+    S.form = -1;
     S.sites = sp.sites;
     S.arms = sp.sites - 1;
     for (int l = 0; l < sp.sites; ++l)
@@ -550,6 +516,73 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       }
     }
     springs.push_back(S);
+  }
+  // The positive form (PositiveSprings): each position with springs takes
+  // the 36 eigenvector springs of its medium's positive per-site form
+  // instead of the lattice's springs, except on and above a free surface,
+  // whose cut and weighted springs keep their own. Media that are scalings
+  // of each other (a scaled representation) share one form, scaled.
+  std::vector<int> form_class(std::size_t(n_springs), -1);
+  std::vector<double> form_scale(std::size_t(n_springs), 0.0);
+  if (p.form == PmlForm::PositiveSprings) {
+    constexpr int kMostForms = 8;
+    std::vector<Coefficients> units;
+    for (int r = 0; r < n_springs; ++r) {
+      if (p.free_surface && pos[r].c[2] <= 0)
+        continue;
+      const int s0 = padded_slot(pos[r].c, kZero);
+      if (s0 < 0)
+        continue; // beyond the halo: none of its springs reaches the grid
+      Coefficients u = med.coefficients_at(std::size_t(s0));
+      double norm = 0;
+      for (double x : u)
+        norm += x * x;
+      norm = std::sqrt(norm);
+      for (double &x : u)
+        x /= norm;
+      int cls = -1;
+      for (int q = 0; q < int(units.size()) && cls < 0; ++q) {
+        double d = 0;
+        for (int g = 0; g < kCoefficientCount; ++g)
+          d = std::max(d, std::abs(u[g] - units[q][g]));
+        if (d < 1e-9)
+          cls = q;
+      }
+      if (cls < 0) {
+        if (int(units.size()) == kMostForms)
+          throw std::invalid_argument(
+              "PML form \"positive springs\": the layers hold more than " +
+              std::to_string(kMostForms) +
+              " media that are not scalings of each other; allowed: at most that many");
+        cls = int(units.size());
+        units.push_back(u);
+        const PositiveForm P = positive_per_site_form(per_site_form(set, u));
+        if (!P.positive())
+          throw std::runtime_error("PML form \"positive springs\": no positive per-site form "
+                                   "found for a medium of the layers (smallest eigenvalue " +
+                                   std::to_string(P.smallest) + " of the largest)");
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.form);
+        for (int j = 0; j < kArmComponents; ++j) {
+          SpringShape S{};
+          S.group = -1;
+          S.form = cls;
+          S.sites = 1 + kNearestCount;
+          S.arms = kNearestCount;
+          S.c = es.eigenvalues()[j];
+          for (int l = 0; l < kNearestCount; ++l) {
+            SpringArm &A = S.a[l];
+            A.dir = dir_of(nearest_offsets()[l], A.sign);
+            for (int a = 0; a < 3; ++a) {
+              A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
+              A.s[a] = es.eigenvectors()(3 * l + a, j);
+            }
+          }
+          springs.push_back(S);
+        }
+      }
+      form_class[std::size_t(r)] = cls;
+      form_scale[std::size_t(r)] = norm;
+    }
   }
   for (int k = 0; k < int(springs.size()); ++k)
     for (int l = 0; l < springs[k].arms; ++l) {
@@ -617,13 +650,17 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       if (S.group < 0) {
         // All 12 arms: it belongs to the lattice if the pivot or an arm's end
         // is a grid site.
+        if (S.form != form_class[std::size_t(r)])
+          continue;
         bool touches = slot_at(pos[r].c, kZero) >= 0;
         for (int l = 0; l < kNearestCount; ++l)
           touches = touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
         if (touches)
-          cw[std::size_t(r) * ns + k] = S.c;
+          cw[std::size_t(r) * ns + k] = form_scale[std::size_t(r)] * S.c;
         continue;
       }
+      if (form_class[std::size_t(r)] >= 0)
+        continue; // the position takes the positive form
       int slot[3] = {-1, -1, -1};
       bool touches = false, held = true;
       for (int l = 0; l < S.sites; ++l) {

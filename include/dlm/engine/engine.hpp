@@ -36,10 +36,11 @@ struct EngineOptions {
   // for now; engine/perfectly_matched.hpp) of form pml_form, with damping
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
   // pml_alpha_floor x pml_alpha at the outer one (Differences: of pml_order),
-  // and the other axes damped at pml_multiaxial of it (Springs).
+  // and the other axes damped at pml_multiaxial of it (the spring forms). The
+  // defaults are the measured ones (perf/RESULTS.md, "A positive per-site form").
   bool pml = false;
-  PmlForm pml_form = PmlForm::Springs;
-  double pml_multiaxial = 0.0;
+  PmlForm pml_form = PmlForm::PositiveSprings;
+  double pml_multiaxial = 0.05;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.0;
   int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform

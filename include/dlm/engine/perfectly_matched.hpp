@@ -57,8 +57,10 @@ namespace dlm {
 
 // PositiveSprings: the Springs form over the eigenvectors of a positive
 // per-site form of the lattice (lattice/positive_form.hpp) instead of its
-// springs, some of which have negative stiffness; uniform media, no free
-// surface (perf/RESULTS.md, "A positive per-site form").
+// springs, some of which have negative stiffness; at most 8 media in the
+// layers that are not scalings of each other; on a free surface the surface
+// plane keeps the lattice's own (weighted) springs (perf/RESULTS.md, "A
+// positive per-site form").
 enum class PmlForm { Springs, Differences, PositiveSprings };
 
 struct PmlProfile {

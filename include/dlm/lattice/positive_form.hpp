@@ -40,9 +40,9 @@ Eigen::MatrixXd to_form(const Eigen::VectorXd &p);
 Eigen::VectorXd form_coordinates(const Eigen::MatrixXd &X);
 
 struct PositiveForm {
-  Eigen::MatrixXd form;     // Q + N
-  double smallest = 0;      // its smallest eigenvalue over lambda_max(Q)
-  double gap = 0;           // distance to the cone over |Q| at the end (0: reached)
+  Eigen::MatrixXd form; // Q + N
+  double smallest = 0;  // its smallest eigenvalue over lambda_max(Q)
+  double gap = 0;       // distance to the cone over |Q| at the end (0: reached)
   int iterations = 0;
   bool positive() const { return smallest > 0; }
 };
