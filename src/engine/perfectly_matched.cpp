@@ -283,9 +283,9 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     double s[3];
   };
   // A spring of the lattice (group >= 0: its coefficient group, sites 2 or
-  // 3) or, in the positive form, one eigenvector of the positive per-site
-  // form of medium class `form` (group -1: all 12 arms, coefficient c, its
-  // eigenvalue for the class's unit coefficients).
+  // 3) or, in the positive form, one eigenvector of medium class `form`'s
+  // positive per-site form (group -1) or null form (-2): all 12 arms,
+  // coefficient c, its eigenvalue for the class's unit coefficients.
   struct SpringShape {
     int group, sites;
     int site[3][3];
@@ -519,18 +519,28 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   }
   // The positive form (PositiveSprings): each position with springs takes
   // the 36 eigenvector springs of its medium's positive per-site form
-  // instead of the lattice's springs, except on and above a free surface,
-  // whose cut and weighted springs keep their own. Media that are scalings
-  // of each other (a scaled representation) share one form, scaled.
+  // Q' = Q + N instead of the lattice's springs. On and above a free surface
+  // the positions keep the lattice's cut and weighted springs and add the
+  // null form N alone (group -2), its arms above the surface seeing u = 0:
+  // the sum of N over all positions of a field extended by zero is zero, so
+  // the forms still add up to the lattice exactly and nothing is left bare.
+  // Media that are scalings of each other (a scaled representation) share
+  // one form, scaled.
   std::vector<int> form_class(std::size_t(n_springs), -1);
   std::vector<double> form_scale(std::size_t(n_springs), 0.0);
+  std::vector<char> surface_row(std::size_t(n_springs), 0);
   if (p.form == PmlForm::PositiveSprings) {
     constexpr int kMostForms = 8;
     std::vector<Coefficients> units;
     for (int r = 0; r < n_springs; ++r) {
-      if (p.free_surface && pos[r].c[2] <= 0)
-        continue;
-      const int s0 = padded_slot(pos[r].c, kZero);
+      // Above a free surface the medium is the one below it.
+      int below[3] = {pos[r].c[0], pos[r].c[1], pos[r].c[2]};
+      if (p.free_surface) {
+        surface_row[std::size_t(r)] = below[2] <= 0;
+        while (below[2] < 0)
+          below[2] += 2;
+      }
+      const int s0 = padded_slot(below, kZero);
       if (s0 < 0)
         continue; // beyond the halo: none of its springs reaches the grid
       Coefficients u = med.coefficients_at(std::size_t(s0));
@@ -561,24 +571,29 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
           throw std::runtime_error("PML form \"positive springs\": no positive per-site form "
                                    "found for a medium of the layers (smallest eigenvalue " +
                                    std::to_string(P.smallest) + " of the largest)");
-        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.form);
-        for (int j = 0; j < kArmComponents; ++j) {
-          SpringShape S{};
-          S.group = -1;
-          S.form = cls;
-          S.sites = 1 + kNearestCount;
-          S.arms = kNearestCount;
-          S.c = es.eigenvalues()[j];
-          for (int l = 0; l < kNearestCount; ++l) {
-            SpringArm &A = S.a[l];
-            A.dir = dir_of(nearest_offsets()[l], A.sign);
-            for (int a = 0; a < 3; ++a) {
-              A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
-              A.s[a] = es.eigenvectors()(3 * l + a, j);
+        auto add_eigensprings = [&](const Eigen::MatrixXd &X, int group) {
+          const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X);
+          for (int j = 0; j < kArmComponents; ++j) {
+            SpringShape S{};
+            S.group = group;
+            S.form = cls;
+            S.sites = 1 + kNearestCount;
+            S.arms = kNearestCount;
+            S.c = es.eigenvalues()[j];
+            for (int l = 0; l < kNearestCount; ++l) {
+              SpringArm &A = S.a[l];
+              A.dir = dir_of(nearest_offsets()[l], A.sign);
+              for (int a = 0; a < 3; ++a) {
+                A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
+                A.s[a] = es.eigenvectors()(3 * l + a, j);
+              }
             }
+            springs.push_back(S);
           }
-          springs.push_back(S);
-        }
+        };
+        add_eigensprings(P.form, -1);
+        if (p.free_surface)
+          add_eigensprings(P.form - per_site_form(set, u), -2);
       }
       form_class[std::size_t(r)] = cls;
       form_scale[std::size_t(r)] = norm;
@@ -650,7 +665,7 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       if (S.group < 0) {
         // All 12 arms: it belongs to the lattice if the pivot or an arm's end
         // is a grid site.
-        if (S.form != form_class[std::size_t(r)])
+        if (S.form != form_class[std::size_t(r)] || (S.group == -2) != bool(surface_row[r]))
           continue;
         bool touches = slot_at(pos[r].c, kZero) >= 0;
         for (int l = 0; l < kNearestCount; ++l)
@@ -659,7 +674,7 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
           cw[std::size_t(r) * ns + k] = form_scale[std::size_t(r)] * S.c;
         continue;
       }
-      if (form_class[std::size_t(r)] >= 0)
+      if (form_class[std::size_t(r)] >= 0 && !surface_row[std::size_t(r)])
         continue; // the position takes the positive form
       int slot[3] = {-1, -1, -1};
       bool touches = false, held = true;

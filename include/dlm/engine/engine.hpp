@@ -41,7 +41,7 @@ struct EngineOptions {
   bool pml = false;
   PmlForm pml_form = PmlForm::PositiveSprings;
   double pml_multiaxial = 0.05;
-  double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.0;
+  double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
   int pml_order = 4;
   bool force_spring_kernel = false;         // use the spring gather even if uniform
   KernelFamily kernel = KernelFamily::Auto; // lattice.kernel (engine/kernel_family.hpp)
