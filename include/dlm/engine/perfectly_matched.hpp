@@ -20,6 +20,8 @@
 // 1/s_a = 1 - d_a / (d_a + alpha_a + i omega) as recursive convolutions: the
 // inner stretch at each arm's midpoint, the outer one at the site. Memory:
 // 2 x 3 per arm (6 per site) and 3 x 3 per site, in the layers only.
+// Over the lattice's own springs (PmlForm::Springs) it grows; over a
+// positive per-site form (PositiveSprings, the default, below) it does not.
 // Limits (perf/RESULTS.md, "The stretched-spring PML"): the form is not
 // symmetric, and the lattice's hexagonal angles have negative stiffness, so
 // a stretch need not keep it positive; a box with layers on all faces grows
