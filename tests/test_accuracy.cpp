@@ -41,7 +41,8 @@ TEST_CASE("point-force seismograms converge to Stokes at second order", "[accura
   CHECK(coarse.misfit / fine.misfit < 6.0);
 }
 
-TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution", "[accuracy][slow]") {
+TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution",
+          "[accuracy][slow]") {
   // The triclinic tensor of the paper on a periodic box, against the exact
   // mode sum of the same box (tests/test_continuum.cpp checks that sum
   // against Stokes). Receivers 110 m (1.5 slowest-qS wavelengths at 20 Hz).

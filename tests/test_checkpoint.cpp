@@ -96,6 +96,34 @@ TEST_CASE("a run stopped at a checkpoint and restarted matches an uninterrupted 
   require_identical(ra.output, rb.output);
 }
 
+// With a PML the layer's memory variables are part of the state: without
+// them in the checkpoint the restarted run's layer would start from rest
+// (the wave is in the layer by step 60) and differ.
+TEST_CASE("a run with a PML restarted from a checkpoint matches an uninterrupted run bit for bit",
+          "[checkpoint][pml]") {
+  std::ostringstream log;
+  const fs::path da = temp_dir("pml_through"), db = temp_dir("pml_stopped");
+  auto scene = [](const fs::path &out, const std::string &extra) {
+    std::string s = small_scene(out, extra);
+    const std::string from = "[boundary]\nthickness = 6\n";
+    s.replace(s.find(from), from.size(), "[boundary]\nthickness = 6\nabsorber = \"pml\"\n");
+    return s;
+  };
+  const RunResult ra = run_scene(parse_scene(scene(da, ""), "through"), log);
+  REQUIRE(ra.steps == 150);
+  CHECK(log.str().find("absorbing layers: PML, 6 sites") != std::string::npos);
+  const Scene sb = parse_scene(scene(db, "checkpoint_every = 60\n"), "stopped");
+  const std::string ckpt = (db / "t.checkpoint.h5").string();
+  CHECK_THROWS_AS(run_scene(sb, log, "", 60), Interrupted);
+  REQUIRE(!read_checkpoint(ckpt).absorber.empty());
+  const RunResult rb = run_scene(sb, log, ckpt);
+  REQUIRE(rb.steps == 150);
+  require_identical(ra.output, rb.output);
+  // A checkpoint with a PML's memory does not continue a run with the sponge.
+  const Scene sc = parse_scene(small_scene(db), "sponge");
+  REQUIRE_THROWS_WITH(run_scene(sc, log, ckpt), Catch::Contains("restart: checkpoint"));
+}
+
 TEST_CASE("a restart after a snapshot re-emits the snapshots taken before the checkpoint",
           "[checkpoint]") {
   std::ostringstream log;

@@ -127,6 +127,95 @@ TEST_CASE("a vertical force in an isotropic medium gives symmetric seismograms",
   CHECK(log.str().find("bytes per particle") != std::string::npos);
 }
 
+// A cube of n points (spacing 10 m; 3 n / 2 even, so that the source sits on
+// a site in every size) with the source at its centre and two
+// receivers 60 m from it along x and along the diagonal (1, 1, 1) / sqrt(3)
+// in x, y; 0.14 s, long enough for the echo of an 8-site layer to come back.
+static std::string echo_scene(const fs::path &out, int n, const std::string &boundary) {
+  const double c = 10.0 * (n / 2);
+  auto at = [&](double dx, double dy, double dz) {
+    return "[" + std::to_string(c + dx) + ", " + std::to_string(c + dy) + ", " +
+           std::to_string(c + dz) + "]";
+  };
+  return "[grid]\nspacing = 10.0\npoints = [" + std::to_string(n) + ", " + std::to_string(n) +
+         ", " + std::to_string(n) + "]\n[time]\nduration = 0.14\n" +
+         "[lattice]\nprecision = \"double\"\n" + kIso +
+         "[[source]]\ntype = \"force\"\nposition = " + at(0, 0, 0) +
+         "\ndirection = [0.0, 0.0, 1.0]\namplitude = 1.0e9\nwavelet = \"ricker\"\nf0 = 15.0\n" +
+         "[boundary]\n" + boundary + "[[receiver]]\nname = \"x\"\nposition = " + at(60, 0, 0) +
+         "\n[[receiver]]\nname = \"d\"\nposition = " + at(40, 40, 40) + "\n[output]\nfolder = \"" +
+         out.string() + "\"\nprefix = \"t\"\n";
+}
+
+static std::vector<double> read_doubles(const std::string &file, const std::string &ds) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t sp = H5Dget_space(d);
+  std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Dclose(d);
+  H5Fclose(f);
+  return v;
+}
+
+// boundary.absorber = "pml" against the sponge over the same 8 sites, both
+// against the same receivers in a box too large for any echo to return
+// within the window (the reference): the PML's misfit is the smaller.
+TEST_CASE("a scene's PML leaves less echo than the sponge over the same sites", "[run][pml]") {
+  std::ostringstream log;
+  auto misfit_of = [&](const std::string &boundary, double &peak) {
+    const fs::path out = temp_dir("echo"), ref = temp_dir("echo_ref");
+    const RunResult r = run_scene(parse_scene(echo_scene(out, 32, boundary), "echo"), log);
+    const RunResult q =
+        run_scene(parse_scene(echo_scene(ref, 84, "thickness = 8\n"), "reference"), log);
+    const auto u = read_doubles(r.output, "/receivers/displacement");
+    const auto v = read_doubles(q.output, "/receivers/displacement");
+    REQUIRE(u.size() == v.size());
+    double num = 0, den = 0;
+    peak = 0;
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      num += (u[i] - v[i]) * (u[i] - v[i]);
+      den += v[i] * v[i];
+      peak = std::max(peak, std::abs(v[i]));
+    }
+    return std::sqrt(num / den);
+  };
+  double peak = 0;
+  const double sponge = misfit_of("thickness = 8\n", peak);
+  const double pml = misfit_of("thickness = 8\nabsorber = \"pml\"\n", peak);
+  INFO("relative L2 misfit against the large box: sponge " << sponge << ", PML " << pml);
+  REQUIRE(peak > 0);
+  CHECK(log.str().find("absorbing layers: PML, 8 sites on x- x+ y- y+ z- z+") != std::string::npos);
+  // Measured: sponge 0.077, PML 0.0030.
+  CHECK(pml < 0.25 * sponge);
+  CHECK(pml < 0.01);
+}
+
+// The PML's positive form takes at most 8 media that are not scalings of
+// each other: with more in the layers the run falls back to the sponge over
+// the same sites, and says so (and why).
+TEST_CASE("a PML over more media than it handles falls back to the sponge and says so",
+          "[run][pml]") {
+  const fs::path out = temp_dir("fallback");
+  std::string media = kIso;
+  for (int q = 0; q < 10; ++q)
+    media += "[[medium]]\nregion = \"layer\"\nz_top = " + std::to_string(40.0 * q) +
+             "\nz_bottom = " + std::to_string(40.0 * (q + 1)) +
+             "\ntype = \"isotropic\"\nvp = 3000.0\nvs = " + std::to_string(1500.0 + 30 * q) +
+             "\nrho = 2400.0\n";
+  std::ostringstream log;
+  const RunResult r = run_scene(
+      parse_scene(base_scene(out, media, "") + "", "fallback", {"boundary.absorber=\"pml\""}), log);
+  INFO(log.str());
+  REQUIRE(fs::exists(r.output));
+  CHECK(log.str().find("absorbing layers: sponge (strength 15), 8 sites") != std::string::npos);
+  CHECK(log.str().find("instead of the PML asked for") != std::string::npos);
+  CHECK(log.str().find("more than 8 media") != std::string::npos);
+}
+
 TEST_CASE("a time step above the certified limit is refused", "[run]") {
   const fs::path out = temp_dir("dt");
   std::ostringstream log;

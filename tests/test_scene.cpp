@@ -411,6 +411,24 @@ TEST_CASE("absorbing layers thicker than the grid", "[scene]") {
       Contains("boundary.absorbing: \"z-\" with boundary.free_surface = true"));
 }
 
+TEST_CASE("boundary.absorber picks the layers and their defaults", "[scene]") {
+  CHECK(parse(kBase).absorbing.absorber == Absorber::Sponge);
+  const Scene pml = parse(edit("thickness = 5", "absorber = \"pml\""));
+  CHECK(pml.absorbing.absorber == Absorber::Pml);
+  CHECK(pml.absorbing.thickness == kDefaultPmlThickness);
+  CHECK(pml.absorbing.reflection == kDefaultPmlReflection);
+  CHECK(AbsorbingSpec{}.thickness == kDefaultAbsorbingThickness);
+  CHECK(parse(edit("thickness = 5", "absorber = \"pml\"\nthickness = 8\nreflection = 1e-4"))
+            .absorbing.reflection == 1e-4);
+  REQUIRE_THROWS_WITH(parse(edit("thickness = 5", "absorber = \"cpml\"")),
+                      Contains("boundary.absorber: \"cpml\" is not allowed") &&
+                          Contains("\"pml\""));
+  REQUIRE_THROWS_WITH(parse(edit("thickness = 5", "thickness = 5\nreflection = 0.01")),
+                      Contains("boundary.reflection: with boundary.absorber = \"sponge\""));
+  REQUIRE_THROWS_WITH(parse(edit("thickness = 5", "absorber = \"pml\"\nreflection = 0.5")),
+                      Contains("boundary.reflection: 0.5; allowed: 0 < reflection <= 0.1"));
+}
+
 TEST_CASE("snapshot times outside [0, duration]", "[scene]") {
   REQUIRE_THROWS_WITH(parse(kBase + "[snapshots]\ntimes = [0.05, 0.5]\n"),
                       Contains("snapshots.times[1]: 0.5 s; allowed: in [0, 0.1]"));

@@ -295,12 +295,14 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     int form; // positive form: its medium class
   };
   std::vector<SpringShape> springs;
-  // Per arm direction: the springs (k, l) that use it and where their pivot
-  // is from the arm owner.
-  struct ArmUse {
-    int spring, arm, pivot[3], sign, pivot_point;
+  // A position's 12 arms (slot l: towards nearest_offsets()[l]) as stored:
+  // by their owner (the position itself, sign +1, or the far end, -1) and
+  // direction. slot_of[d][sign > 0] is the slot of arm direction d.
+  struct ArmSlot {
+    int owner_point, dir, sign;
   };
-  std::vector<ArmUse> uses[kArmDirs];
+  ArmSlot slot[kNearestCount];
+  int slot_of[kArmDirs][2];
   // Per axis: the (arm direction, owner offset from the receiving site,
   // weight) of u_t in D_a.
   struct AxisTerm {
@@ -314,11 +316,21 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   // difference Delta and the stretched part E = sum_a psi_a, 3 each.
   std::vector<Stretch> arm_stretch;
   std::vector<Scalar> arm_psi;
-  std::vector<double> delta, extra;
-  // Per position with springs: coefficient x weight, then y = c delta~, z = c (delta~ - delta).
-  std::vector<double> cw, y, z;
+  std::vector<Scalar> delta, extra; // in the run's scalar, like the state
+  // Per position with springs, the sum of its springs as one quadratic form
+  // over its 36 arm-difference components: mostly a scale times one of a few
+  // shared 36 x 36 matrices (form_of >= 0; a dense product, the layer's main
+  // cost), else its own list of springs (form_of = -1: own_*, a CSR).
+  static constexpr int kMostShared = 64;
+  std::vector<Scalar> shared;
+  std::vector<int> form_of;
+  std::vector<Scalar> form_scale_of;
+  std::vector<int> own_ptr, own_spring;
+  std::vector<double> own_c;
+  // Per position with springs, per step: W = Q delta~ and Zw = Q (delta~ - delta), 36 each.
+  std::vector<Scalar> W, Zw;
   // Per position with cotangents: Y, Z per arm direction.
-  std::vector<double> Y, Z;
+  std::vector<Scalar> Y, Z;
   // Per corrected site: the outer stretch per axis and its memory; dt^2 / m.
   std::vector<Stretch> site_stretch;
   std::vector<Scalar> site_psi;
@@ -410,7 +422,12 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     }
     return b;
   };
-  constexpr int kArmBand = 6, kSpringBand = 5, kCotangentBand = 4, kCorrectedBand = 3;
+  // How far from a layer (band 0) each pass reaches: a site's stretched axes
+  // read Y at arm owners up to 2 away, which read W at pivots up to 3 away,
+  // which read arm differences up to 4 away (their X sites: 6). The extra
+  // parts (E, Zw, Z) are zero beyond bands 1, 2 and 3, and so is f~ - f
+  // beyond band 3. Nothing beyond is computed.
+  constexpr int kArmBand = 4, kSpringBand = 3, kCotangentBand = 3, kCorrectedBand = 3;
   for (int a = 0; a < 3; ++a) {
     lo[a] = periodic[a] ? 0 : -kMargin;
     ext[a] = periodic[a] ? n[a] : n[a] + 2 * kMargin;
@@ -560,7 +577,7 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       }
       if (cls < 0) {
         if (int(units.size()) == kMostForms)
-          throw std::invalid_argument(
+          throw PmlUnavailable(
               "PML form \"positive springs\": the layers hold more than " +
               std::to_string(kMostForms) +
               " media that are not scalings of each other; allowed: at most that many");
@@ -568,9 +585,9 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
         units.push_back(u);
         const PositiveForm P = positive_per_site_form(per_site_form(set, u));
         if (!P.positive())
-          throw std::runtime_error("PML form \"positive springs\": no positive per-site form "
-                                   "found for a medium of the layers (smallest eigenvalue " +
-                                   std::to_string(P.smallest) + " of the largest)");
+          throw PmlUnavailable("PML form \"positive springs\": no positive per-site form "
+                               "found for a medium of the layers (smallest eigenvalue " +
+                               std::to_string(P.smallest) + " of the largest)");
         auto add_eigensprings = [&](const Eigen::MatrixXd &X, int group) {
           const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X);
           for (int j = 0; j < kArmComponents; ++j) {
@@ -599,12 +616,14 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       form_scale[std::size_t(r)] = norm;
     }
   }
-  for (int k = 0; k < int(springs.size()); ++k)
-    for (int l = 0; l < springs[k].arms; ++l) {
-      const SpringArm &A = springs[k].a[l];
-      ArmUse u{k, l, {-A.owner[0], -A.owner[1], -A.owner[2]}, A.sign, 0};
-      uses[A.dir].push_back(u);
-    }
+  for (int l = 0; l < kNearestCount; ++l) {
+    const Offset &r = nearest_offsets()[l];
+    ArmSlot &S = slot[l];
+    S.dir = dir_of(r, S.sign);
+    const int owner[3] = {S.sign > 0 ? 0 : r[0], S.sign > 0 ? 0 : r[1], S.sign > 0 ? 0 : r[2]};
+    S.owner_point = point(owner);
+    slot_of[S.dir][S.sign > 0] = l;
+  }
   for (int d = 0; d < kArmDirs; ++d)
     for (int w = 0; w < 2; ++w) {
       const int a = w == 0 ? arm[d].p : arm[d].q;
@@ -624,8 +643,6 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     arm[d].back = point(back);
     for (int m = 0; m < 8; ++m)
       arm[d].xp[m] = point(arm[d].x[m]);
-    for (ArmUse &U : uses[d])
-      U.pivot_point = point(U.pivot);
   }
   for (SpringShape &S : springs)
     for (int l = 0; l < S.arms; ++l)
@@ -646,20 +663,25 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
         arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] = stretch(a, mid);
       }
   arm_psi.assign(std::size_t(n_arms) * kArmDirs * 2 * 3, Scalar(0));
-  delta.assign(std::size_t(n_arms) * kArmDirs * 3, 0.0);
-  extra.assign(std::size_t(n_arms) * kArmDirs * 3, 0.0);
+  delta.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
+  extra.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
 
   // Spring coefficients (the heterogeneity rule) and free-surface weights,
-  // for the springs the lattice has: those with a site in the grid.
+  // for the springs the lattice has: those with a site in the grid; one
+  // position's row at a time.
   const int ns = int(springs.size());
-  cw.assign(std::size_t(n_springs) * ns, 0.0);
   std::vector<std::uint8_t> present;
   if (p.free_surface) {
     present.resize(L.padded_size());
     for (std::size_t s = 0; s < present.size(); ++s)
       present[s] = surface_code(L, s);
   }
-  for (int r = 0; r < n_springs; ++r)
+  std::vector<double> cw(springs.size());
+  auto coefficient_row = [&](int r) {
+    std::fill(cw.begin(), cw.end(), 0.0);
+    bool eigen_touches = slot_at(pos[r].c, kZero) >= 0;
+    for (int l = 0; l < kNearestCount; ++l)
+      eigen_touches = eigen_touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
     for (int k = 0; k < ns; ++k) {
       const SpringShape &S = springs[k];
       if (S.group < 0) {
@@ -667,40 +689,95 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
         // is a grid site.
         if (S.form != form_class[std::size_t(r)] || (S.group == -2) != bool(surface_row[r]))
           continue;
-        bool touches = slot_at(pos[r].c, kZero) >= 0;
-        for (int l = 0; l < kNearestCount; ++l)
-          touches = touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
-        if (touches)
-          cw[std::size_t(r) * ns + k] = form_scale[std::size_t(r)] * S.c;
+        if (eigen_touches)
+          cw[k] = form_scale[std::size_t(r)] * S.c;
         continue;
       }
       if (form_class[std::size_t(r)] >= 0 && !surface_row[std::size_t(r)])
         continue; // the position takes the positive form
-      int slot[3] = {-1, -1, -1};
+      int sl[3] = {-1, -1, -1};
       bool touches = false, held = true;
       for (int l = 0; l < S.sites; ++l) {
         touches = touches || slot_at(pos[r].c, S.site[l]) >= 0;
-        slot[l] = padded_slot(pos[r].c, S.site[l]);
-        held = held && slot[l] >= 0;
+        sl[l] = padded_slot(pos[r].c, S.site[l]);
+        held = held && sl[l] >= 0;
       }
       if (!touches)
         continue;
       if (!held)
         throw std::logic_error("PML: a spring of the grid reaches past the halo");
-      const Coefficients c0 = med.coefficients_at(std::size_t(slot[0]));
+      const Coefficients c0 = med.coefficients_at(std::size_t(sl[0]));
       double c = c0[S.group];
       if (S.sites == 2)
-        c = bond_coefficient<double>(c0[S.group],
-                                     med.coefficients_at(std::size_t(slot[1]))[S.group]);
+        c = bond_coefficient<double>(c0[S.group], med.coefficients_at(std::size_t(sl[1]))[S.group]);
       if (p.free_surface)
-        c *= spring_weight<double>(present.data(), S.sites, S.group, slot[0], slot[1],
-                                   S.sites == 3 ? slot[2] : slot[0]);
-      cw[std::size_t(r) * ns + k] = c;
+        c *= spring_weight<double>(present.data(), S.sites, S.group, sl[0], sl[1],
+                                   S.sites == 3 ? sl[2] : sl[0]);
+      cw[k] = c;
     }
-  y.assign(cw.size(), 0.0);
-  z.assign(cw.size(), 0.0);
-  Y.assign(std::size_t(n_cotangents) * kArmDirs * 3, 0.0);
-  Z.assign(Y.size(), 0.0);
+  };
+  // Rows that are scalings of one another share a matrix, up to kMostShared;
+  // the rest keep their springs.
+  std::vector<std::vector<double>> shared_rows;
+  form_of.assign(std::size_t(n_springs), -1);
+  form_scale_of.assign(std::size_t(n_springs), Scalar(0));
+  own_ptr.assign(1, 0);
+  std::vector<double> unit(springs.size());
+  for (int r = 0; r < n_springs; ++r) {
+    coefficient_row(r);
+    double big = 0;
+    for (double c : cw)
+      big = std::max(big, std::abs(c));
+    if (big > 0) {
+      for (int k = 0; k < ns; ++k)
+        unit[k] = cw[k] / big;
+      int q = -1;
+      for (int m = 0; m < int(shared_rows.size()) && q < 0; ++m) {
+        double d = 0;
+        for (int k = 0; k < ns && d < 1e-12; ++k)
+          d = std::max(d, std::abs(unit[k] - shared_rows[m][k]));
+        if (d < 1e-12)
+          q = m;
+      }
+      if (q < 0 && int(shared_rows.size()) < kMostShared) {
+        q = int(shared_rows.size());
+        shared_rows.push_back(unit);
+      }
+      if (q >= 0) {
+        form_of[r] = q;
+        form_scale_of[r] = Scalar(big);
+      } else {
+        for (int k = 0; k < ns; ++k)
+          if (cw[k] != 0) {
+            own_spring.push_back(k);
+            own_c.push_back(cw[k]);
+          }
+      }
+    }
+    own_ptr.push_back(int(own_spring.size()));
+  }
+  // The shared matrices: sum over springs of c s s^T in slot coordinates.
+  shared.assign(shared_rows.size() * kArmComponents * kArmComponents, Scalar(0));
+  for (std::size_t m = 0; m < shared_rows.size(); ++m) {
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(kArmComponents, kArmComponents);
+    for (int k = 0; k < ns; ++k) {
+      if (shared_rows[m][k] == 0)
+        continue;
+      Eigen::VectorXd v = Eigen::VectorXd::Zero(kArmComponents);
+      const SpringShape &S = springs[k];
+      for (int l = 0; l < S.arms; ++l)
+        for (int a = 0; a < 3; ++a)
+          v[3 * slot_of[S.a[l].dir][S.a[l].sign > 0] + a] += S.a[l].s[a];
+      Q += shared_rows[m][k] * v * v.transpose();
+    }
+    for (int i = 0; i < kArmComponents; ++i)
+      for (int j = 0; j < kArmComponents; ++j)
+        shared[(m * kArmComponents + i) * kArmComponents + j] = Scalar(Q(i, j));
+  }
+  W.assign(std::size_t(n_springs) * kArmComponents, Scalar(0));
+  Zw.assign(W.size(), Scalar(0));
+  Y.assign(std::size_t(n_cotangents) * kArmDirs * 3, Scalar(0));
+  Z.assign(Y.size(), Scalar(0));
 
   site_stretch.resize(corrected.size() * 3);
   site_psi.assign(corrected.size() * 9, Scalar(0));
@@ -722,7 +799,6 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
 
 template <class Scalar>
 void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], Scalar *next[3]) {
-  const int ns = int(springs.size());
   // 1. Arms: Delta, the split D_p, D_q, their memory and E = sum_a psi_a.
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_arms; ++r) {
@@ -753,56 +829,95 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
             e += double(psi);
           }
         }
-        delta[3 * rd + comp] = D;
-        extra[3 * rd + comp] = e;
+        delta[3 * rd + comp] = Scalar(D);
+        extra[3 * rd + comp] = Scalar(e);
       }
     }
   }
-  // 2. Springs: y = c delta~, z = c (delta~ - delta).
+  // 2. Positions: W = Q delta~, Zw = Q (delta~ - delta) over the 36 arm
+  // components (zero where no arm is stretched).
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_springs; ++r) {
     const int *id = ids_about(r);
-    for (int k = 0; k < ns; ++k) {
-      const double c = cw[std::size_t(r) * ns + k];
-      if (c == 0)
-        continue;
-      const SpringShape &S = springs[k];
+    Scalar G[kArmComponents], E[kArmComponents];
+    bool stretched = false;
+    for (int l = 0; l < kNearestCount; ++l) {
+      const int o = id[slot[l].owner_point];
+      const std::size_t rd = std::size_t(o) * kArmDirs + slot[l].dir;
+      for (int comp = 0; comp < 3; ++comp) {
+        const double d = o < 0 ? 0.0 : delta[3 * rd + comp], e = o < 0 ? 0.0 : extra[3 * rd + comp];
+        G[3 * l + comp] = Scalar(slot[l].sign * (d + e));
+        E[3 * l + comp] = Scalar(slot[l].sign * e);
+        stretched = stretched || e != 0;
+      }
+    }
+    Scalar *w = &W[std::size_t(r) * kArmComponents], *z = &Zw[std::size_t(r) * kArmComponents];
+    const int q = form_of[r];
+    if (q >= 0) {
+      const Scalar *Q = &shared[std::size_t(q) * kArmComponents * kArmComponents];
+      const Scalar c = form_scale_of[r];
+      // Q is symmetric: column j times G[j], a loop the compiler vectorises.
+      Scalar acc[kArmComponents] = {}, zacc[kArmComponents] = {};
+      for (int j = 0; j < kArmComponents; ++j) {
+        const Scalar *col = Q + j * kArmComponents;
+        const Scalar g = G[j];
+        for (int i = 0; i < kArmComponents; ++i)
+          acc[i] += col[i] * g;
+      }
+      if (stretched)
+        for (int j = 0; j < kArmComponents; ++j) {
+          const Scalar *col = Q + j * kArmComponents;
+          const Scalar e = E[j];
+          for (int i = 0; i < kArmComponents; ++i)
+            zacc[i] += col[i] * e;
+        }
+      for (int i = 0; i < kArmComponents; ++i) {
+        w[i] = c * acc[i];
+        z[i] = c * zacc[i];
+      }
+      continue;
+    }
+    std::fill(w, w + kArmComponents, Scalar(0));
+    std::fill(z, z + kArmComponents, Scalar(0));
+    for (int t = own_ptr[r]; t < own_ptr[r + 1]; ++t) {
+      const SpringShape &S = springs[own_spring[t]];
       double dl = 0, ex = 0;
       for (int l = 0; l < S.arms; ++l) {
-        const SpringArm &A = S.a[l];
-        const int o = id[A.owner_point];
-        if (o < 0)
-          continue; // an arm wholly in the wall
-        const std::size_t rd = std::size_t(o) * kArmDirs + A.dir;
+        const int j = 3 * slot_of[S.a[l].dir][S.a[l].sign > 0];
         for (int comp = 0; comp < 3; ++comp) {
-          dl += A.sign * A.s[comp] * delta[3 * rd + comp];
-          ex += A.sign * A.s[comp] * extra[3 * rd + comp];
+          dl += S.a[l].s[comp] * double(G[j + comp]);
+          ex += S.a[l].s[comp] * double(E[j + comp]);
         }
       }
-      y[std::size_t(r) * ns + k] = c * (dl + ex);
-      z[std::size_t(r) * ns + k] = c * ex;
+      const double c = own_c[t];
+      for (int l = 0; l < S.arms; ++l) {
+        const int j = 3 * slot_of[S.a[l].dir][S.a[l].sign > 0];
+        for (int comp = 0; comp < 3; ++comp) {
+          w[j + comp] += Scalar(c * dl * S.a[l].s[comp]);
+          z[j + comp] += Scalar(c * ex * S.a[l].s[comp]);
+        }
+      }
     }
   }
-  // 3. Arm cotangents Y = sum c delta~ sign s_l, Z likewise with z.
+  // 3. Arm cotangents: Y = the arm's part of W at its two ends (signed), Z of Zw.
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_cotangents; ++r) {
     const int *id = ids_about(r);
     for (int d = 0; d < kArmDirs; ++d) {
       double Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
-      for (const ArmUse &U : uses[d]) {
-        const int o = id[U.pivot_point];
+      for (int w = 0; w < 2; ++w) {
+        const int l = slot_of[d][w], o = id[w ? 0 : arm[d].end];
         if (o < 0 || o >= n_springs)
           continue;
-        const double yy = y[std::size_t(o) * ns + U.spring], zz = z[std::size_t(o) * ns + U.spring];
-        const double *s = springs[U.spring].a[U.arm].s;
+        const double sg = w ? 1.0 : -1.0;
         for (int comp = 0; comp < 3; ++comp) {
-          Yd[comp] += U.sign * yy * s[comp];
-          Zd[comp] += U.sign * zz * s[comp];
+          Yd[comp] += sg * double(W[std::size_t(o) * kArmComponents + 3 * l + comp]);
+          Zd[comp] += sg * double(Zw[std::size_t(o) * kArmComponents + 3 * l + comp]);
         }
       }
       for (int comp = 0; comp < 3; ++comp) {
-        Y[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Yd[comp];
-        Z[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Zd[comp];
+        Y[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Scalar(Yd[comp]);
+        Z[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Scalar(Zd[comp]);
       }
     }
   }
@@ -814,7 +929,7 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
     const Position &q = pos[corrected[t]];
     const int *id = ids_about(corrected[t]);
     double f[3] = {0, 0, 0};
-    auto cot = [&](const std::vector<double> &V, int o, int d, double w, double *out) {
+    auto cot = [&](const std::vector<Scalar> &V, int o, int d, double w, double *out) {
       if (o < 0 || o >= n_cotangents)
         return;
       for (int comp = 0; comp < 3; ++comp)
@@ -862,6 +977,25 @@ template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::layer_sites()
 }
 template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::region_sites() const {
   return springs_ ? springs_->pos.size() : region_.size();
+}
+
+template <class Scalar> std::vector<Scalar> PerfectlyMatchedLayer<Scalar>::memory() const {
+  const std::vector<Scalar> &a = springs_ ? springs_->arm_psi : phi_;
+  const std::vector<Scalar> &b = springs_ ? springs_->site_psi : psi_;
+  std::vector<Scalar> m(a);
+  m.insert(m.end(), b.begin(), b.end());
+  return m;
+}
+
+template <class Scalar>
+void PerfectlyMatchedLayer<Scalar>::set_memory(const std::vector<Scalar> &m) {
+  std::vector<Scalar> &a = springs_ ? springs_->arm_psi : phi_;
+  std::vector<Scalar> &b = springs_ ? springs_->site_psi : psi_;
+  if (m.size() != a.size() + b.size())
+    throw std::invalid_argument("PML memory: " + std::to_string(m.size()) +
+                                " values; this layer holds " + std::to_string(a.size() + b.size()));
+  std::copy(m.begin(), m.begin() + std::ptrdiff_t(a.size()), a.begin());
+  std::copy(m.begin() + std::ptrdiff_t(a.size()), m.end(), b.begin());
 }
 
 template <class Scalar>

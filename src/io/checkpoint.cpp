@@ -162,6 +162,9 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
     if (c.rec_rows > 0 && c.rec_cols > 0)
       dataset(f, "receivers", scalar, {hsize_t(c.rec_rows), hsize_t(c.rec_cols)}, c.recorded.data(),
               partial);
+    if (!c.absorber.empty())
+      dataset(f, "absorber", scalar, {hsize_t(c.absorber.size() / c.scalar_bytes)},
+              c.absorber.data(), partial);
     const hid_t gn = ok(H5Gcreate2(f, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                         "H5Gcreate2", partial);
     for (std::size_t q = 0; q < c.snapshots.size(); ++q) {
@@ -248,6 +251,8 @@ Checkpoint read_checkpoint(const std::string &path) {
       c.rec_rows = (long long)d[0];
       c.rec_cols = (long long)d[1];
     }
+    if (H5Lexists(f, "absorber", H5P_DEFAULT) > 0)
+      c.absorber = r.data(f, "absorber", scalar);
     for (int q = 0;; ++q) {
       const std::string g = "snapshots/" + std::to_string(q);
       if (H5Lexists(f, "snapshots", H5P_DEFAULT) <= 0 || H5Lexists(f, g.c_str(), H5P_DEFAULT) <= 0)

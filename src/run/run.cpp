@@ -99,6 +99,9 @@ std::string scene_key(const Scene &scene, const SceneMedium &sm, double dt, long
                   scalar_bytes, to_string(sm.sites.rep), fmt::join(g.points, ","), g.spacing,
                   fmt::join(g.origin, ","), fmt::join(g.periodic, ","), dt, nsteps, sm.dt_max,
                   sm.vp_max, sm.summary, scene.free_surface);
+  k += fmt::format("absorber={},{:.17g};",
+                   scene.absorbing.absorber == Absorber::Pml ? "pml" : "sponge",
+                   scene.absorbing.reflection);
   k += fmt::format("absorbing={},{:.17g},{};", scene.absorbing.thickness, scene.absorbing.strength,
                    fmt::join(scene.absorbing.faces, ","));
   for (std::size_t q = 0; q < scene.sources.size(); ++q) {
@@ -168,6 +171,29 @@ std::string eta(double s) {
                    : fmt::format("{}m{:02d}s", t / 60, t % 60);
 }
 
+// What the layers are, in a line; when the PML fell back to the sponge, why
+// (engine/perfectly_matched.hpp, PmlUnavailable).
+template <class E> std::string absorber_line(const Scene &scene, const E &eng) {
+  const AbsorbingSpec &A = scene.absorbing;
+  static const char *names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  std::vector<std::string> faces;
+  for (int f = 0; f < 6; ++f)
+    if (A.faces[f] && !scene.grid.periodic[f / 2])
+      faces.push_back(names[f]);
+  if (faces.empty() || A.thickness == 0)
+    return "absorbing layers: none\n";
+  const double strength = A.strength > 0 ? A.strength : kDefaultAbsorbingStrength;
+  const std::string where = fmt::format("{} sites on {}", A.thickness, fmt::join(faces, " "));
+  if (std::string(eng.absorber()) == "PML")
+    return fmt::format("absorbing layers: PML, {} (theoretical reflection {:g})\n", where,
+                       A.reflection);
+  if (!eng.absorber_note().empty())
+    return fmt::format("absorbing layers: sponge (strength {:g}), {}, instead of the PML asked "
+                       "for: {}; expect larger echoes (README, \"Boundaries\")\n",
+                       strength, where, eng.absorber_note());
+  return fmt::format("absorbing layers: sponge (strength {:g}), {}\n", strength, where);
+}
+
 template <class Scalar>
 RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::ostream &log,
                    const std::string &restart, long stop_after_step, const AccuracyPlan &plan,
@@ -204,6 +230,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                      to_string(eng.kernel_family()), sm.sites.bytes_per_particle(sizeof(Scalar)),
                      Lg.sites(), nsteps, dt, Space::name(),
                      sizeof(Scalar) == 4 ? "float" : "double");
+  log << absorber_line(scene, eng);
   if (sub) {
     const auto &d = sub->decomposition;
     log << fmt::format("decomposed over {} ranks as [{}, {}, {}]: rank 0 holds [{}, {}, {}] of "
@@ -612,6 +639,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const auto *b = reinterpret_cast<const unsigned char *>(rec.data());
       c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
     }
+    {
+      const std::vector<Scalar> m = eng.absorber_memory(); // one process only
+      const auto *b = reinterpret_cast<const unsigned char *>(m.data());
+      c.absorber.assign(b, b + m.size() * sizeof(Scalar));
+    }
     if (!parallel_out) {
       c.snapshots = taken;
       if (root)
@@ -659,6 +691,13 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       try {
         c = read_checkpoint(restart);
         check_checkpoint(c, restart, key, Lg, nsteps, 3 * rw.size(), samples, sizeof(Scalar));
+        const std::size_t held = eng.absorber_memory().size() * sizeof(Scalar);
+        if (c.absorber.size() != held)
+          throw InputError(fmt::format(
+              "restart: checkpoint '{}' holds {} values of a PML's memory and this run's layers "
+              "({}) hold {}; allowed: a checkpoint of the same scene with the same layers (a PML "
+              "runs in one process, on a host build)",
+              restart, c.absorber.size() / sizeof(Scalar), eng.absorber(), held / sizeof(Scalar)));
       } catch (const InputError &e) {
         error = e.what();
       }
@@ -690,6 +729,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
           std::memcpy(&h(3 * row++, 0), c.recorded.data() + 3 * r * samples * sizeof(Scalar),
                       3 * samples * sizeof(Scalar));
       eng.set_recorded(h);
+    }
+    if (!c.absorber.empty()) {
+      std::vector<Scalar> m(c.absorber.size() / sizeof(Scalar));
+      std::memcpy(m.data(), c.absorber.data(), c.absorber.size());
+      eng.set_absorber_memory(m);
     }
     std::vector<double> head{double(c.step), c.blowup_reference, double(c.snap_index)};
     head = {broadcast_double(head[0], 0), broadcast_double(head[1], 0),
@@ -854,6 +898,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 template <class Scalar>
 OperatorLimit scene_operator_limit(const Scene &scene, const SceneMedium &sm) {
   EngineOptions opt = scene_engine_options(scene, sm.vp_max, sm.dt_max);
+  opt.pml = false;              // the lattice's operator: the layers do not set its limit
   opt.subdomain = sm.subdomain; // then collective
   Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(sm.sites, opt);
   return operator_limit(eng, 60, 1,
@@ -870,9 +915,23 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
     opt.absorbing[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
   const double strength =
       scene.absorbing.strength > 0 ? scene.absorbing.strength : kDefaultAbsorbingStrength;
-  if (scene.absorbing.thickness > 0)
-    opt.absorbing_eta_max =
-        absorbing_eta_max(strength, scene.absorbing.thickness, vp_max, scene.grid.spacing);
+  if (scene.absorbing.thickness == 0)
+    return opt;
+  const double a = scene.grid.spacing;
+  const double eta = absorbing_eta_max(strength, scene.absorbing.thickness, vp_max, a);
+  if (scene.absorbing.absorber == Absorber::Sponge) {
+    opt.absorbing_eta_max = eta;
+    return opt;
+  }
+  // The CFS shift follows the lowest source frequency (pi f0); a wavelet
+  // from a file counts as 10 points per wavelength of the fastest wave.
+  double f0 = INFINITY;
+  for (const auto &src : scene.sources)
+    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
+  if (!std::isfinite(f0))
+    f0 = vp_max / (10 * a);
+  opt.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
+  opt.pml_fallback_eta_max = eta;
   return opt;
 }
 

@@ -655,7 +655,11 @@ void read_boundary(const Tab &root, Scene &s) {
   const auto *bt = root.table("boundary");
   if (bt) {
     const Tab t(*bt, "boundary");
-    t.allow({"free_surface", "absorbing", "thickness", "strength"});
+    t.allow({"free_surface", "absorber", "absorbing", "thickness", "strength", "reflection"});
+    const std::string kind = t.choice("absorber", {"sponge", "pml"}, "sponge");
+    a.absorber = kind == "pml" ? Absorber::Pml : Absorber::Sponge;
+    if (a.absorber == Absorber::Pml)
+      a.thickness = kDefaultPmlThickness;
     s.free_surface = t.boolean("free_surface").value_or(false);
     if (s.free_surface && s.grid.periodic[2])
       throw InputError("boundary.free_surface: true with grid.periodic z = true; allowed: a "
@@ -686,6 +690,17 @@ void read_boundary(const Tab &root, Scene &s) {
         throw InputError("boundary.strength: " + num(*st) +
                          "; allowed: finite and >= 0 (0: the engine's default)");
       a.strength = *st;
+    }
+    if (auto r = t.number("reflection")) {
+      if (a.absorber != Absorber::Pml)
+        throw InputError("boundary.reflection: with boundary.absorber = \"sponge\"; allowed: "
+                         "only with \"pml\" (the sponge's is boundary.strength)");
+      if (!(*r > 0 && *r <= 0.1))
+        throw InputError("boundary.reflection: " + num(*r) +
+                         "; allowed: 0 < reflection <= 0.1 (the PML profile's theoretical "
+                         "reflection; default " +
+                         num(kDefaultPmlReflection) + ")");
+      a.reflection = *r;
     }
   }
   for (int i = 0; i < 3; ++i) {

@@ -19,9 +19,11 @@
 #include <Kokkos_Core.hpp>
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace dlm {
@@ -43,6 +45,15 @@ struct EngineOptions {
   double pml_multiaxial = 0.05;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
   int pml_order = 4;
+  // > 0: where the PML cannot run (PmlUnavailable: this build's space, more
+  // than one rank, a medium without a positive form) the layers are the
+  // sponge at this eta_max instead, and absorber_note() says why. 0: throw.
+  double pml_fallback_eta_max = 0.0;
+  // The PML a scene asks for (boundary.absorber = "pml"): on every face with
+  // a layer, a profile of theoretical reflection R over `thickness` sites at
+  // the fastest speed v_max, and the CFS shift pi f0 at the inner edge (f0:
+  // the source's dominant frequency). The rest are the defaults above.
+  void use_pml(int thickness, double R, double v_max, double spacing, double f0);
   bool force_spring_kernel = false;         // use the spring gather even if uniform
   KernelFamily kernel = KernelFamily::Auto; // lattice.kernel (engine/kernel_family.hpp)
   // One box of a grid decomposed over MPI ranks (parallel/decomposition.hpp):
@@ -67,6 +78,13 @@ public:
   bool uses_stencil() const { return use_stencil_; }
   // The family the kernels run: host or portable (auto resolved).
   KernelFamily kernel_family() const { return opt_.kernel; }
+  // The layers this engine runs: "PML", "sponge" or "none", and, when it fell
+  // back from a PML to the sponge, why (else empty).
+  const char *absorber() const;
+  const std::string &absorber_note() const { return absorber_note_; }
+  // The PML's memory variables (empty without one), for checkpoints.
+  std::vector<Scalar> absorber_memory() const;
+  void set_absorber_memory(const std::vector<Scalar> &m);
   // Sets the step counter (restart from a checkpoint: time() = n dt).
   void set_step(long n) { step_ = n; }
   double time() const { return step_ * opt_.dt; }
@@ -184,6 +202,7 @@ private:
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
   std::vector<double> damping_host_;
   std::shared_ptr<PerfectlyMatchedLayer<Scalar>> pml_;
+  std::string absorber_note_;
   std::vector<SourceDev> sources_;
   int nrec_ = 0;
   Kokkos::View<int *, Mem> rec_ptr_, rec_site_;
@@ -198,5 +217,12 @@ private:
 #define DLM_EXTERN_ENGINE(T, S) extern template class Engine<T, S>;
 DLM_FOR_EACH_BACKEND(DLM_EXTERN_ENGINE)
 #undef DLM_EXTERN_ENGINE
+
+inline void EngineOptions::use_pml(int thickness, double R, double v_max, double spacing,
+                                   double f0) {
+  pml = true;
+  pml_d0 = PmlProfile::damping_for(R, v_max, thickness, spacing);
+  pml_alpha = M_PI * f0;
+}
 
 } // namespace dlm

@@ -656,32 +656,64 @@ void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {
   }
 }
 
+template <class Scalar, class Space> const char *Engine<Scalar, Space>::absorber() const {
+  if (pml_)
+    return "PML";
+  for (int f = 0; f < 6; ++f)
+    if (opt_.absorbing[f] > 0 && opt_.absorbing_eta_max > 0)
+      return "sponge";
+  return "none";
+}
+
+template <class Scalar, class Space>
+std::vector<Scalar> Engine<Scalar, Space>::absorber_memory() const {
+  return pml_ ? pml_->memory() : std::vector<Scalar>{};
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::set_absorber_memory(const std::vector<Scalar> &m) {
+  if (!pml_) {
+    if (!m.empty())
+      throw std::invalid_argument("Engine::set_absorber_memory: this engine has no PML");
+    return;
+  }
+  pml_->set_memory(m);
+}
+
 template <class Scalar, class Space>
 void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   const std::size_t n = L_.padded_size();
   bool any = false;
   for (int f = 0; f < 6; ++f)
     any = any || opt_.absorbing[f] > 0;
-  if (any && opt_.pml && opt_.subdomain)
-    throw std::invalid_argument("boundary.absorber: \"pml\" on more than one rank; allowed there: "
-                                "\"sponge\" (the PML runs in one process only in this version)");
   if (any && opt_.pml) {
-    if constexpr (!kHostSpace<Space>) {
-      throw std::invalid_argument(std::string("boundary.absorber: \"pml\" on ") + Space::name() +
-                                  "; allowed there: \"sponge\" (the PML runs on host spaces "
-                                  "only in this version)");
-    } else {
-      PmlProfile prof;
-      prof.thickness = opt_.absorbing;
-      prof.d0 = opt_.pml_d0;
-      prof.alpha_max = opt_.pml_alpha;
-      prof.alpha_floor = opt_.pml_alpha_floor;
-      prof.form = opt_.pml_form;
-      prof.multiaxial = opt_.pml_multiaxial;
-      prof.order = opt_.pml_order;
-      prof.periodic = opt_.periodic;
-      prof.free_surface = opt_.free_surface;
-      pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(med, opt_.dt, prof);
+    try {
+      if (opt_.subdomain)
+        throw PmlUnavailable("the PML runs in one process only in this version");
+      if constexpr (!kHostSpace<Space>) {
+        throw PmlUnavailable(std::string("the PML runs on host spaces only in this version, "
+                                         "and this build's is ") +
+                             Space::name());
+      } else {
+        PmlProfile prof;
+        prof.thickness = opt_.absorbing;
+        prof.d0 = opt_.pml_d0;
+        prof.alpha_max = opt_.pml_alpha;
+        prof.alpha_floor = opt_.pml_alpha_floor;
+        prof.form = opt_.pml_form;
+        prof.multiaxial = opt_.pml_multiaxial;
+        prof.order = opt_.pml_order;
+        prof.periodic = opt_.periodic;
+        prof.free_surface = opt_.free_surface;
+        pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(med, opt_.dt, prof);
+      }
+    } catch (const PmlUnavailable &e) {
+      if (!(opt_.pml_fallback_eta_max > 0))
+        throw std::invalid_argument(std::string("boundary.absorber: \"pml\" is not available: ") +
+                                    e.what() + "; allowed there: \"sponge\"");
+      absorber_note_ = e.what();
+      opt_.pml = false;
+      opt_.absorbing_eta_max = opt_.pml_fallback_eta_max;
     }
   }
   // With a PML as well, the sponge damps what the PML's stretching leaves bare

@@ -53,9 +53,17 @@
 
 #include <array>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 namespace dlm {
+
+// Why a PML cannot be built here (this build's space, more than one rank, a
+// medium of the layers without a positive form): the engine then falls back
+// to the sponge when asked to (EngineOptions::pml_fallback_eta_max).
+struct PmlUnavailable : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 // PositiveSprings: the Springs form over the eigenvectors of a positive
 // per-site form of the lattice (lattice/positive_form.hpp) instead of its
@@ -92,6 +100,10 @@ public:
   std::size_t layer_sites() const;
   // Sites whose auxiliary variables or scratch the layer keeps.
   std::size_t region_sites() const;
+  // The memory variables (recursive convolutions), all of them, in a fixed
+  // order: what a checkpoint keeps to continue bit for bit.
+  std::vector<Scalar> memory() const;
+  void set_memory(const std::vector<Scalar> &m); // std::invalid_argument if the size differs
 
 private:
   struct StretchedSprings; // the Springs form (perfectly_matched.cpp)

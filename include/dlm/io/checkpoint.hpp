@@ -30,6 +30,7 @@ struct SnapshotRecord {
 // padded_size, snap_index, blowup_reference, scene_key, scene):
 //   /state/ux uy uz px py pz  [padded_size] in the engine's scalar
 //   /receivers                [3 nr][samples] in the engine's scalar (if any)
+//   /absorber                 the PML's memory variables in the engine's scalar (if any)
 //   /snapshots/<q>            one dataset per SnapshotRecord, with attributes
 struct Checkpoint {
   long step = 0;
@@ -44,6 +45,7 @@ struct Checkpoint {
   std::array<std::vector<unsigned char>, 6> state;
   long long rec_rows = 0, rec_cols = 0;
   std::vector<unsigned char> recorded; // rec_rows * rec_cols * scalar_bytes
+  std::vector<unsigned char> absorber; // the PML's memory (one process only), raw bytes
   std::vector<SnapshotRecord> snapshots;
 };
 

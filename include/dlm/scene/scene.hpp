@@ -83,8 +83,10 @@ struct SourceSpec {
 struct AbsorbingSpec {
   // faces in the order x-, x+, y-, y+, z- (top), z+ (bottom)
   std::array<bool, 6> faces{true, true, true, true, true, true};
-  int thickness = kDefaultAbsorbingThickness; // sites
-  double strength = 0.0;                      // 0: default; dimensionless eta_max * L / v_max
+  Absorber absorber = Absorber::Sponge;
+  int thickness = kDefaultAbsorbingThickness; // sites (the PML's default: kDefaultPmlThickness)
+  double strength = 0.0; // the sponge's (and the PML's fallback): 0 default; eta_max * L / v_max
+  double reflection = kDefaultPmlReflection; // the PML's profile
 };
 
 struct ReceiverSpec {
