@@ -6,6 +6,12 @@
 //     against the exact continuum mode sum of the same box (fixed geometry).
 //   dlm_accuracy [--f0 20] [--spacings 10,5,2.5] [--igel-spacings LIST]
 //                [--media isotropic,igel] [--csv FILE]
+// With --absorbers (e.g. sponge:30,sponge:60,pml:12), instead: the
+// isotropic series in float with the domain sized as a user would (the
+// receivers' box plus --margin sites, default 4, then the layers, whose
+// echoes count), once per absorber and spacing, interleaved so that each
+// spacing's runs share one stretch of the machine; --csv takes
+// absorber,thickness,ppw,spacing_m,points,steps,wall_s,per_step_s,misfit.
 #include "dlm/verify/verify.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -19,12 +25,58 @@
 
 using namespace dlm;
 
+// The Stokes series with the domain sized as a user would, per absorber.
+static int user_sized_series(const std::vector<double> &spacings, double f0,
+                             const std::string &list, int margin, const std::string &csv) {
+  struct Layer {
+    std::string name;
+    int thickness;
+  };
+  std::vector<Layer> layers;
+  std::stringstream ss(list);
+  for (std::string tok; std::getline(ss, tok, ',');) {
+    const auto colon = tok.find(':');
+    if (colon == std::string::npos ||
+        (tok.substr(0, colon) != "sponge" && tok.substr(0, colon) != "pml")) {
+      std::fprintf(stderr, "dlm_accuracy: --absorbers: \"%s\"; allowed: sponge:T or pml:T\n",
+                   tok.c_str());
+      return 2;
+    }
+    layers.push_back({tok.substr(0, colon), std::stoi(tok.substr(colon + 1))});
+  }
+  std::ofstream out;
+  if (!csv.empty()) {
+    out.open(csv);
+    out << "absorber,thickness,ppw,spacing_m,points,steps,wall_s,per_step_s,misfit\n";
+  }
+  for (double a : spacings)
+    for (const Layer &l : layers) {
+      StokesCase c;
+      c.spacing = a;
+      c.ppw = c.vs / (f0 * a);
+      c.margin = margin;
+      c.absorbing = l.thickness;
+      c.pml = l.name == "pml";
+      const StokesResult r = stokes_misfit<float, Kokkos::DefaultExecutionSpace>(c);
+      std::printf("%-6s %2d sites  ppw %5.1f a %.2f m n %d steps %ld wall %.2f s (%.4f s/step) "
+                  "misfit %.4f\n",
+                  l.name.c_str(), l.thickness, c.ppw, a, r.points, r.steps, r.wall_s, r.per_step_s,
+                  r.misfit);
+      std::fflush(stdout);
+      if (out)
+        out << l.name << "," << l.thickness << "," << c.ppw << "," << a << "," << r.points << ","
+            << r.steps << "," << r.wall_s << "," << r.per_step_s << "," << r.misfit << "\n";
+    }
+  return 0;
+}
+
 int main(int argc, char **argv) {
   setenv("OMP_PROC_BIND", "false", 0);
   Kokkos::ScopeGuard guard(argc, argv);
   std::vector<double> spacings{10, 5, 2.5}, igel_spacings;
   double f0 = 20.0;
-  std::string csv, media = "isotropic,igel";
+  std::string csv, media = "isotropic,igel", absorbers;
+  int margin = 4;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--spacings") {
@@ -45,8 +97,14 @@ int main(int argc, char **argv) {
       media = argv[++i];
     } else if (a == "--csv") {
       csv = argv[++i];
+    } else if (a == "--absorbers") {
+      absorbers = argv[++i];
+    } else if (a == "--margin") {
+      margin = std::stoi(argv[++i]);
     }
   }
+  if (!absorbers.empty())
+    return user_sized_series(spacings, f0, absorbers, margin, csv);
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);

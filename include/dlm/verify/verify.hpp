@@ -72,6 +72,15 @@ struct StokesCase {
   double offset_wavelengths = 1.5; // receiver distance in S wavelengths
   double dt_fraction = 0.5;
   int absorbing = 20;
+  // The layers: the sponge at `strength`, or the scene's PML
+  // (boundary.absorber = "pml": EngineOptions::use_pml, R = kDefaultPmlReflection).
+  bool pml = false;
+  double strength = kDefaultAbsorbingStrength;
+  // The domain: margin < 0, so large that no echo reaches a receiver within
+  // the window (the misfit is the lattice's alone); margin >= 0, as a user
+  // sizes it: the receivers' box plus `margin` sites, then the layers (their
+  // echoes count).
+  int margin = -1;
 };
 
 struct StokesResult {
@@ -95,7 +104,8 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   // Half-width: far enough that nothing reflected from the boundary reaches a
   // receiver before t_end (source -> layer -> receiver at vp), so the misfit
   // measures the lattice and not the absorbing layer.
-  int half = int(std::ceil(0.5 * (c.vp * t_end + R) / a)) + c.absorbing + 2;
+  int half = c.margin >= 0 ? int(std::ceil(R / a)) + c.margin + c.absorbing
+                           : int(std::ceil(0.5 * (c.vp * t_end + R) / a)) + c.absorbing + 2;
   half += half % 2; // the source (half, half, half) must be a site: 3 half even
   const int n = 2 * half + 2;
   const Medium med = isotropic(c.vp, c.vs, c.rho);
@@ -108,7 +118,10 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   EngineOptions opt;
   opt.dt = res.dt;
   opt.absorbing = {c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, c.absorbing, c.vp, a);
+  if (c.pml)
+    opt.use_pml(c.absorbing, kDefaultPmlReflection, c.vp, a, f0);
+  else
+    opt.absorbing_eta_max = absorbing_eta_max(c.strength, c.absorbing, c.vp, a);
   Engine<Scalar, Space> eng(uniform_site_medium(med, a, {n, n, n}), opt);
   const std::array<int, 3> s0{half, half, half};
   const double F = 1e10;
