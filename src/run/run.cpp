@@ -957,11 +957,41 @@ Representation expected_representation(const Scene &scene) {
 
 double estimated_bytes(const Scene &scene) { return estimated_bytes(scene, scene.grid.points); }
 
+// The PML's memory (engine/perfectly_matched.cpp, StretchedSprings): per
+// position within 4 sites of a layer (3 beyond a rigid face too) about 1.1 KB
+// in float and 1.85 KB in double (arm memory and differences, the dense
+// form's products, cotangents, neighbour tables), and an int per point of the
+// extended box. With several ranks the run falls back to the sponge: then
+// this over-counts.
+double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
+  const AbsorbingSpec &A = scene.absorbing;
+  if (A.absorber != Absorber::Pml || A.thickness == 0)
+    return 0;
+  constexpr int kMargin = 3, kReach = 4;
+  double all = 1, core = 1;
+  bool any = false;
+  for (int ax = 0; ax < 3; ++ax) {
+    const bool lo = A.faces[2 * ax] && !scene.grid.periodic[ax],
+               hi = A.faces[2 * ax + 1] && !scene.grid.periodic[ax];
+    any = any || lo || hi;
+    const int n = points[ax], ext = scene.grid.periodic[ax] ? n : n + 2 * kMargin;
+    all *= ext;
+    const int cut_lo = lo ? A.thickness + kReach : -kMargin,
+              cut_hi = hi ? A.thickness + kReach : -kMargin;
+    core *= std::max(0, std::min(ext, n - cut_lo - cut_hi));
+  }
+  if (!any)
+    return 0;
+  const double per_position = scene.precision == "double" ? 1850.0 : 1100.0;
+  return 0.5 * (all - core) * per_position + 4.0 * all;
+}
+
 double estimated_bytes(const Scene &scene, const std::array<int, 3> &points) {
   const FccLayout L(points[0], points[1], points[2]);
   const Representation rep = expected_representation(scene);
   const int scalar = scene.precision == "double" ? 8 : 4;
-  return double(L.padded_size()) * (device_bytes_per_slot(rep, scalar) + host_bytes_per_slot(rep));
+  return double(L.padded_size()) * (device_bytes_per_slot(rep, scalar) + host_bytes_per_slot(rep)) +
+         pml_bytes(scene, points);
 }
 
 RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,
