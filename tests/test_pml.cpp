@@ -11,7 +11,9 @@
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/positive_form.hpp"
 #include "dlm/lattice/springs.hpp"
+#include "dlm/medium/scene_medium.hpp"
 #include "dlm/scene/absorbing.hpp"
+#include "dlm/scene/scene.hpp"
 #include "dlm/scene/source.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -282,12 +284,123 @@ TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
 // peak (absorbed); otherwise (a short run) the last quarter's must stay under
 // 1e-2 of the peak and under the second quarter's: falling, not growing.
 // `media` picks from the five below (all if empty; DLM_PML_MEDIA overrides).
+// One medium of the stability runs: its sites (n^3 points, a = 5 m), its
+// fastest speed and the certified dt_max.
+struct StabilityMedium {
+  std::string label;
+  SiteMedium sites;
+  double vmax, dt_max;
+};
+
+// The interior energy's peak, its largest values in the second quarter, the
+// second half and the last quarter of the run.
+struct InteriorEnergy {
+  double peak = 0, second = 0, late = 0, last = 0;
+};
+
+// With `sponge`, the layers are the sponge (strength 15) instead of the PML.
+static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, int n, int T,
+                                         bool surface, bool sponge = false) {
+  const double a = M.sites.spacing;
+  // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+).
+  const char *faces = std::getenv("DLM_PML_FACES");
+  EngineOptions opt;
+  opt.dt = 0.5 * M.dt_max;
+  opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
+  if (faces)
+    for (int f = 0; f < 6; ++f)
+      if (faces[f] == '0') {
+        opt.absorbing[f] = 0;
+        opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
+      }
+  opt.free_surface = surface;
+  opt.pml = true;
+  const Layer lay = layer_from_env();
+  opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a);
+  opt.pml_alpha = lay.alpha * M_PI * M.vmax / (10 * a); // f0 at 10 points per wavelength
+  opt.pml_alpha_floor = lay.alpha_floor;
+  opt.pml_form = lay.form;
+  opt.pml_multiaxial = lay.multiaxial;
+  opt.pml_order = lay.order;
+  if (sponge) {
+    opt.pml = false;
+    opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
+  }
+  Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
+  const FccLayout &L = eng.layout();
+  auto hx = Kokkos::create_mirror_view(eng.state().ux);
+  auto hp = Kokkos::create_mirror_view(eng.state().px);
+  std::mt19937 gen(3);
+  std::normal_distribution<double> nd;
+  // Smooth random field in the interior, at rest.
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int m = 1; m <= n / 2; ++m) {
+        const int k = FccLayout::k_of(i, j, m);
+        const double r2 =
+            std::pow(i - n / 2.0, 2) + std::pow(j - n / 2.0, 2) + std::pow(k - n / 2.0, 2);
+        hx(L.index(i, j, m)) = hp(L.index(i, j, m)) = std::exp(-r2 / 8.0) * (1 + 0.1 * nd(gen));
+      }
+  Kokkos::deep_copy(eng.state().ux, hx);
+  Kokkos::deep_copy(eng.state().px, hp);
+  auto interior_energy = [&] {
+    // Kinetic energy of the sites outside the layers, from u - u(t - dt).
+    auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
+    auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().px);
+    auto uy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
+    auto py = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().py);
+    auto uz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
+    auto pz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().pz);
+    double e = 0;
+    for (int i = T; i < n - T; ++i)
+      for (int j = T; j < n - T; ++j)
+        for (int m = 1; m <= n / 2; ++m) {
+          const int k = FccLayout::k_of(i, j, m);
+          if (k < (surface ? 0 : T) || k >= n - T)
+            continue;
+          const int s = L.index(i, j, m);
+          e += std::pow(u(s) - p(s), 2) + std::pow(uy(s) - py(s), 2) + std::pow(uz(s) - pz(s), 2);
+        }
+    return e;
+  };
+  double peak = 0, late = 0, second = 0, last = 0;
+  for (int s = 1; s <= steps; ++s) {
+    eng.step();
+    if (s % 200 == 0) {
+      const double e = interior_energy();
+      if (std::getenv("DLM_PML_TRACE"))
+        std::printf("%s step %d interior energy %.4e\n", M.label.c_str(), s, e);
+      peak = std::max(peak, e);
+      if (s > steps / 2)
+        late = std::max(late, e);
+      else if (s > steps / 4)
+        second = std::max(second, e);
+      if (s > 3 * steps / 4)
+        last = std::max(last, e);
+    }
+  }
+  return {peak, second, late, last};
+}
+
+static void check_pml_stability_of(const StabilityMedium &M, int steps, int n, int T, bool surface,
+                                   bool strict) {
+  const InteriorEnergy e = interior_energy_of(M, steps, n, T, surface);
+  INFO(M.label << ": interior kinetic energy, peak " << e.peak << ", largest in the second quarter "
+               << e.second << ", in the second half " << e.late << ", in the last quarter "
+               << e.last);
+  REQUIRE(e.peak > 0);
+  if (strict) {
+    CHECK(e.late < 1e-6 * e.peak); // absorbed, not growing
+  } else {
+    CHECK(e.last < 1e-2 * e.peak);
+    CHECK(e.last < e.second);
+  }
+}
+
 static void check_pml_stability(int steps, int n, int T, bool surface = false, bool strict = true,
                                 const std::string &media = "") {
   const double a = 5.0;
-  // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+);
   // DLM_PML_MEDIA, e.g. "0,2": which of the media below.
-  const char *faces = std::getenv("DLM_PML_FACES");
   const char *env_media = std::getenv("DLM_PML_MEDIA");
   const char *only = env_media ? env_media : (media.empty() ? nullptr : media.c_str());
   int index = -1;
@@ -299,89 +412,25 @@ static void check_pml_stability(int steps, int n, int T, bool surface = false, b
     if (only && std::string(only).find(std::to_string(index)) == std::string::npos)
       continue;
     const StiffnessInversion inv(a);
-    EngineOptions opt;
-    opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-    opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
-    if (faces)
-      for (int f = 0; f < 6; ++f)
-        if (faces[f] == '0') {
-          opt.absorbing[f] = 0;
-          opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
-        }
-    opt.free_surface = surface;
-    opt.pml = true;
     const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
-    const Layer lay = layer_from_env();
-    opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a);
-    opt.pml_alpha = lay.alpha * M_PI * vmax / (10 * a); // f0 at 10 points per wavelength
-    opt.pml_alpha_floor = lay.alpha_floor;
-    opt.pml_form = lay.form;
-    opt.pml_multiaxial = lay.multiaxial;
-    opt.pml_order = lay.order;
-    Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, a, {n, n, n}), opt);
-    const FccLayout &L = eng.layout();
-    auto hx = Kokkos::create_mirror_view(eng.state().ux);
-    auto hp = Kokkos::create_mirror_view(eng.state().px);
-    std::mt19937 gen(3);
-    std::normal_distribution<double> nd;
-    // Smooth random field in the interior, at rest.
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        for (int m = 1; m <= n / 2; ++m) {
-          const int k = FccLayout::k_of(i, j, m);
-          const double r2 =
-              std::pow(i - n / 2.0, 2) + std::pow(j - n / 2.0, 2) + std::pow(k - n / 2.0, 2);
-          hx(L.index(i, j, m)) = hp(L.index(i, j, m)) = std::exp(-r2 / 8.0) * (1 + 0.1 * nd(gen));
-        }
-    Kokkos::deep_copy(eng.state().ux, hx);
-    Kokkos::deep_copy(eng.state().px, hp);
-    auto interior_energy = [&] {
-      // Kinetic energy of the sites outside the layers, from u - u(t - dt).
-      auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
-      auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().px);
-      auto uy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
-      auto py = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().py);
-      auto uz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
-      auto pz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().pz);
-      double e = 0;
-      for (int i = T; i < n - T; ++i)
-        for (int j = T; j < n - T; ++j)
-          for (int m = 1; m <= n / 2; ++m) {
-            const int k = FccLayout::k_of(i, j, m);
-            if (k < (surface ? 0 : T) || k >= n - T)
-              continue;
-            const int s = L.index(i, j, m);
-            e += std::pow(u(s) - p(s), 2) + std::pow(uy(s) - py(s), 2) + std::pow(uz(s) - pz(s), 2);
-          }
-      return e;
-    };
-    double peak = 0, late = 0, second = 0, last = 0;
-    for (int s = 1; s <= steps; ++s) {
-      eng.step();
-      if (s % 200 == 0) {
-        const double e = interior_energy();
-        if (std::getenv("DLM_PML_TRACE"))
-          std::printf("%s step %d interior energy %.4e\n", med.label.c_str(), s, e);
-        peak = std::max(peak, e);
-        if (s > steps / 2)
-          late = std::max(late, e);
-        else if (s > steps / 4)
-          second = std::max(second, e);
-        if (s > 3 * steps / 4)
-          last = std::max(last, e);
-      }
-    }
-    INFO(med.label << ": interior kinetic energy, peak " << peak
-                   << ", largest in the second quarter " << second << ", in the second half "
-                   << late << ", in the last quarter " << last);
-    REQUIRE(peak > 0);
-    if (strict) {
-      CHECK(late < 1e-6 * peak); // absorbed, not growing
-    } else {
-      CHECK(last < 1e-2 * peak);
-      CHECK(last < second);
-    }
+    check_pml_stability_of({med.label, uniform_site_medium(med, a, {n, n, n}), vmax,
+                            certify(med, inv, inv.solve(med)).dt_max},
+                           steps, n, T, surface, strict);
   }
+}
+
+// The thrust-fold model (scale mode over Igel in the paper order, vp 2100 to
+// 6000 m/s: a scaled medium, so one positive form scaled) on n^3 points.
+static StabilityMedium thrust_fold_medium(int n) {
+  const std::string text =
+      "[grid]\nspacing = 5.0\npoints = [" + std::to_string(n) + ", " + std::to_string(n) + ", " +
+      std::to_string(n) +
+      "]\n[time]\nduration = 1.0\n[model]\ngenerate = \"thrust_fold\"\nmode = \"scale\"\n"
+      "base = { type = \"igel1995\", vp = 3000.0, rho = 2000.0, order = \"paper\" }\n"
+      "[[source]]\nposition = [50.0, 50.0, 50.0]\nf0 = 10.0\n[boundary]\nthickness = 0\n";
+  const Scene scene = parse_scene(text, "thrust fold");
+  SceneMedium sm = build_scene_medium(scene, std::nullopt);
+  return {"thrust fold (scaled Igel, paper order)", std::move(sm.sites), sm.vp_max, sm.dt_max};
 }
 
 // The default layer (the positive form, multi-axial 0.05) over 2000 steps in
@@ -410,6 +459,52 @@ TEST_CASE("the PML lets the interior energy decay, layers on every face", "[.][p
 TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pml-stability]") {
   const char *env = std::getenv("DLM_PML_STEPS");
   check_pml_stability(env ? std::atoi(env) : 2000, 20, 5, true);
+}
+
+// The thrust-fold model: its layers hold the medium at many scales, where
+// the PML's positive form is not exact and the layer grew (1e247 in 2000
+// steps), so the engine refuses it there (PmlUnavailable) and, asked to,
+// falls back to the sponge, which absorbs: the interior energy falls.
+TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which absorbs",
+          "[boundary][pml]") {
+  const StabilityMedium M = thrust_fold_medium(20);
+  EngineOptions opt;
+  opt.dt = 0.5 * M.dt_max;
+  opt.absorbing = {5, 5, 5, 5, 5, 5};
+  opt.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
+  REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(M.sites, opt)),
+                    std::invalid_argument);
+  opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
+  Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
+  CHECK(std::string(eng.absorber()) == "sponge");
+  CHECK(eng.absorber_note().find("one uniform medium") != std::string::npos);
+}
+
+// A uniform layer around a heterogeneous interior (a stiffer box in an
+// isotropic medium, 2 sites from the layers' region): the PML runs, and the
+// interior energy does not grow and stays below the sponge's (both keep a
+// few tenths of the peak over 2000 steps: waves that the box holds, not the
+// layers; the uniform medium without the box falls to 1 %).
+TEST_CASE("the PML around a heterogeneous interior absorbs as the sponge does", "[boundary][pml]") {
+  const int n = 24;
+  const std::string text =
+      "[grid]\nspacing = 5.0\npoints = [24, 24, 24]\n[time]\nduration = 1.0\n"
+      "[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\nrho = 2000.0\n"
+      "[[medium]]\nregion = \"box\"\nmin = [45.0, 45.0, 45.0]\nmax = [70.0, 70.0, 70.0]\n"
+      "type = \"isotropic\"\nvp = 3300.0\nvs = 1800.0\nrho = 2200.0\n"
+      "[lattice]\nrepresentation = \"full\"\n"
+      "[[source]]\nposition = [60.0, 60.0, 60.0]\nf0 = 10.0\n[boundary]\nthickness = 0\n";
+  const Scene scene = parse_scene(text, "inclusion");
+  SceneMedium sm = build_scene_medium(scene, std::nullopt);
+  const StabilityMedium M{"a stiffer box in isotropic", std::move(sm.sites), sm.vp_max, sm.dt_max};
+  const InteriorEnergy pml = interior_energy_of(M, 2000, n, 5, false),
+                       sponge = interior_energy_of(M, 2000, n, 5, false, true);
+  INFO("interior kinetic energy: PML peak " << pml.peak << ", second quarter " << pml.second
+                                            << ", last quarter " << pml.last
+                                            << "; sponge last quarter " << sponge.last);
+  REQUIRE(pml.peak > 0);
+  CHECK(pml.last < pml.second);
+  CHECK(pml.last < 1.5 * sponge.last);
 }
 
 static const std::vector<Medium> &local_form_media() {

@@ -194,9 +194,9 @@ TEST_CASE("a scene's PML leaves less echo than the sponge over the same sites", 
   CHECK(pml < 0.01);
 }
 
-// The PML's positive form takes at most 8 media that are not scalings of
-// each other: with more in the layers the run falls back to the sponge over
-// the same sites, and says so (and why).
+// The PML's positive form is exact only over one uniform medium: with
+// several in the layers the run falls back to the sponge over the same
+// sites, and says so (and why).
 TEST_CASE("a PML over more media than it handles falls back to the sponge and says so",
           "[run][pml]") {
   const fs::path out = temp_dir("fallback");
@@ -213,7 +213,7 @@ TEST_CASE("a PML over more media than it handles falls back to the sponge and sa
   REQUIRE(fs::exists(r.output));
   CHECK(log.str().find("absorbing layers: sponge (strength 15), 8 sites") != std::string::npos);
   CHECK(log.str().find("instead of the PML asked for") != std::string::npos);
-  CHECK(log.str().find("more than 8 media") != std::string::npos);
+  CHECK(log.str().find("needs one uniform medium in its layers") != std::string::npos);
 }
 
 TEST_CASE("a time step above the certified limit is refused", "[run]") {

@@ -547,8 +547,8 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   std::vector<double> form_scale(std::size_t(n_springs), 0.0);
   std::vector<char> surface_row(std::size_t(n_springs), 0);
   if (p.form == PmlForm::PositiveSprings) {
-    constexpr int kMostForms = 8;
     std::vector<Coefficients> units;
+    double form_scale_first = 0;
     for (int r = 0; r < n_springs; ++r) {
       // Above a free surface the medium is the one below it.
       int below[3] = {pos[r].c[0], pos[r].c[1], pos[r].c[2]};
@@ -575,12 +575,22 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
         if (d < 1e-9)
           cls = q;
       }
+      // One medium, the same everywhere the layer reaches: the null form N
+      // adds nothing only summed with one weight over all sites, so a
+      // varying medium leaves sum_x (c_x - c) N(g_x) over, indefinite. The
+      // thrust-fold model's layers grew so (1e247 in 2000 steps), and no
+      // shared N covers even a 2x range of scales for the anisotropic media
+      // (perf/RESULTS.md, "A positive per-site form").
+      if (cls < 0 && !units.empty())
+        throw PmlUnavailable(
+            "the PML needs one uniform medium in its layers and the 3 sites inside them, and "
+            "these hold more than one medium (its positive form is exact only there)");
+      if (cls == 0 && std::abs(norm - form_scale_first) > 1e-9 * form_scale_first)
+        throw PmlUnavailable("the PML needs one uniform medium in its layers and the 3 sites "
+                             "inside them, and these hold one medium at more than one scale (its "
+                             "positive form is exact only where the medium is uniform)");
       if (cls < 0) {
-        if (int(units.size()) == kMostForms)
-          throw PmlUnavailable(
-              "PML form \"positive springs\": the layers hold more than " +
-              std::to_string(kMostForms) +
-              " media that are not scalings of each other; allowed: at most that many");
+        form_scale_first = norm;
         cls = int(units.size());
         units.push_back(u);
         const PositiveForm P = positive_per_site_form(per_site_form(set, u));
