@@ -541,8 +541,7 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   // null form N alone (group -2), its arms above the surface seeing u = 0:
   // the sum of N over all positions of a field extended by zero is zero, so
   // the forms still add up to the lattice exactly and nothing is left bare.
-  // Media that are scalings of each other (a scaled representation) share
-  // one form, scaled.
+  // One medium only, checked below.
   std::vector<int> form_class(std::size_t(n_springs), -1);
   std::vector<double> form_scale(std::size_t(n_springs), 0.0);
   std::vector<char> surface_row(std::size_t(n_springs), 0);

@@ -67,8 +67,9 @@ struct PmlUnavailable : std::invalid_argument {
 
 // PositiveSprings: the Springs form over the eigenvectors of a positive
 // per-site form of the lattice (lattice/positive_form.hpp) instead of its
-// springs, some of which have negative stiffness; at most 8 media in the
-// layers that are not scalings of each other; on a free surface the surface
+// springs, some of which have negative stiffness; one uniform medium in the
+// layers and the 3 sites inside them (else PmlUnavailable: the null form
+// cancels only summed with one weight); on a free surface the surface
 // plane keeps the lattice's own (weighted) springs (perf/RESULTS.md, "A
 // positive per-site form").
 enum class PmlForm { Springs, Differences, PositiveSprings };
