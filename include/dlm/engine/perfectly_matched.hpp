@@ -4,12 +4,11 @@
 // layers the pass adds the difference between a complex-stretched operator
 // and the plain one. Two forms (PmlForm):
 //
-// Springs (the default): the lattice's own springs, stretched. Every spring's
-// stretch is a sum over its arms (nearest-neighbour bonds from its pivot) of
-// s_l . (u_l - u_0), and each arm's difference is split exactly into one part
-// per axis it spans: for an arm r = s_p e_p + s_q e_q, through the two
-// non-sites A = s_p e_p and B = s_q e_q (each the mean of its 6 face
-// neighbours),
+// Springs: the lattice's own springs, stretched (PositiveSprings, the default, the same over a
+// positive form). Every spring's stretch is a sum over its arms (nearest-neighbour bonds from its
+// pivot) of s_l . (u_l - u_0), and each arm's difference is split exactly into one part per axis it
+// spans: for an arm r = s_p e_p + s_q e_q, through the two non-sites A = s_p e_p and B = s_q e_q
+// (each the mean of its 6 face neighbours),
 //   D_p = (Delta + X) / 2,  D_q = (Delta - X) / 2,  X = u_A - u_B,
 // so that D_p + D_q = Delta whatever X is: with no stretching the layer is
 // the lattice itself, and nothing is left bare. At long waves D_a = r_a d_a u.
@@ -79,7 +78,7 @@ struct PmlProfile {
   double d0 = 0;                                  // damping at the outer edge (1/s)
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
   double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
-  PmlForm form = PmlForm::Springs;
+  PmlForm form = PmlForm::PositiveSprings;
   double multiaxial = 0.0; // Springs: the other axes' damping in a layer, over its own
   int order = 4;           // Differences: their order, 4 or 2 (perf/RESULTS.md, "Absorbing layers")
   std::array<bool, 3> periodic{false, false, false};
