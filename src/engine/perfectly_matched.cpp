@@ -311,6 +311,13 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     int owner_point;
   };
   std::vector<AxisTerm> axis_terms[3];
+  // The same terms merged by (arm direction, owner): one read of Y serves
+  // every axis it enters (w[a]: its weight in D_a).
+  struct ArmTerm {
+    int dir, owner_point;
+    double w[3];
+  };
+  std::vector<ArmTerm> arm_terms;
 
   // Per position with arms: stretches [dir][p or q], memory, and per step the
   // difference Delta and the stretched part E = sum_a psi_a, 3 each.
@@ -659,6 +666,16 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   for (auto &terms : axis_terms)
     for (AxisTerm &T : terms)
       T.owner_point = point(T.owner);
+  for (int a = 0; a < 3; ++a)
+    for (const AxisTerm &T : axis_terms[a]) {
+      auto same = [&](const ArmTerm &U) {
+        return U.dir == T.dir && U.owner_point == T.owner_point;
+      };
+      auto it = std::find_if(arm_terms.begin(), arm_terms.end(), same);
+      if (it == arm_terms.end())
+        it = arm_terms.insert(arm_terms.end(), ArmTerm{T.dir, T.owner_point, {0, 0, 0}});
+      it->w[a] += T.w;
+    }
 
   // Arm stretches at the arm midpoints.
   arm_stretch.resize(std::size_t(n_arms) * kArmDirs * 2);
@@ -948,17 +965,26 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
       cot(Z, id[arm[d].back], d, -1.0, f);
       cot(Z, id[0], d, 1.0, f);
     }
-    for (int a = 0; a < 3; ++a) {
-      const Stretch &st = site_stretch[3 * t + a];
-      if (!st.on())
-        continue;
-      double g[3] = {0, 0, 0};
-      for (const AxisTerm &T : axis_terms[a])
-        cot(Y, id[T.owner_point], T.dir, T.w, g);
-      for (int comp = 0; comp < 3; ++comp) {
-        Scalar &psi = site_psi[9 * std::size_t(t) + 3 * a + comp];
-        psi = Scalar(st.b * double(psi) + st.c * g[comp]);
-        f[comp] -= double(psi);
+    const Stretch *st = &site_stretch[3 * t];
+    if (st[0].on() || st[1].on() || st[2].on()) {
+      double g[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      for (const ArmTerm &T : arm_terms) {
+        const int o = id[T.owner_point];
+        if (o < 0 || o >= n_cotangents)
+          continue;
+        const Scalar *y = &Y[(std::size_t(o) * kArmDirs + T.dir) * 3];
+        for (int a = 0; a < 3; ++a)
+          for (int comp = 0; comp < 3; ++comp)
+            g[a][comp] += T.w[a] * double(y[comp]);
+      }
+      for (int a = 0; a < 3; ++a) {
+        if (!st[a].on())
+          continue;
+        for (int comp = 0; comp < 3; ++comp) {
+          Scalar &psi = site_psi[9 * std::size_t(t) + 3 * a + comp];
+          psi = Scalar(st[a].b * double(psi) + st[a].c * g[a][comp]);
+          f[comp] -= double(psi);
+        }
       }
     }
     for (int comp = 0; comp < 3; ++comp)
