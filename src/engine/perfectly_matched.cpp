@@ -322,6 +322,7 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   // Per position with arms: stretches [dir][p or q], memory, and per step the
   // difference Delta and the stretched part E = sum_a psi_a, 3 each.
   std::vector<Stretch> arm_stretch;
+  std::vector<char> arms_stretched; // per position: any of its arms
   std::vector<Scalar> arm_psi;
   std::vector<Scalar> delta, extra; // in the run's scalar, like the state
   // Per position with springs, the sum of its springs as one quadratic form
@@ -689,6 +690,10 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
         arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] = stretch(a, mid);
       }
   arm_psi.assign(std::size_t(n_arms) * kArmDirs * 2 * 3, Scalar(0));
+  arms_stretched.assign(std::size_t(n_arms), 0);
+  for (std::size_t x = 0; x < arm_stretch.size(); ++x)
+    if (arm_stretch[x].on())
+      arms_stretched[x / (2 * kArmDirs)] = 1;
   delta.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
   extra.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
 
@@ -829,6 +834,19 @@ void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], 
 #pragma omp parallel for schedule(static)
   for (int r = 0; r < n_arms; ++r) {
     const int *sl = slots_about(r);
+    if (!arms_stretched[r]) {
+      // Plain differences only (E stays 0): the position and its 6 arm ends.
+      double v0[3];
+      for (int comp = 0; comp < 3; ++comp)
+        v0[comp] = sl[0] < 0 ? 0.0 : double(u[comp][sl[0]]);
+      for (int d = 0; d < kArmDirs; ++d) {
+        const int e = sl[arm[d].end];
+        const std::size_t rd = std::size_t(r) * kArmDirs + d;
+        for (int comp = 0; comp < 3; ++comp)
+          delta[3 * rd + comp] = Scalar((e < 0 ? 0.0 : double(u[comp][e])) - v0[comp]);
+      }
+      continue;
+    }
     double v[kPoints][3];
     for (int k = 0; k < kPoints; ++k)
       for (int comp = 0; comp < 3; ++comp)
