@@ -93,6 +93,26 @@ void write_model(const fs::path &file, const std::vector<hsize_t> &dims, double 
   H5Fclose(f);
 }
 
+// The stored size (bytes) of a float dataset, and its values read as double.
+std::vector<double> read_doubles(const std::string &file, const std::string &ds,
+                                 std::size_t *stored_bytes) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t t = H5Dget_type(d);
+  REQUIRE(H5Tget_class(t) == H5T_FLOAT);
+  *stored_bytes = H5Tget_size(t);
+  const hid_t sp = H5Dget_space(d);
+  std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Dclose(d);
+  H5Fclose(f);
+  return v;
+}
+
 } // namespace
 
 TEST_CASE("a vertical force in an isotropic medium gives symmetric seismograms", "[run]") {
@@ -147,20 +167,6 @@ static std::string echo_scene(const fs::path &out, int n, const std::string &bou
          out.string() + "\"\nprefix = \"t\"\n";
 }
 
-static std::vector<double> read_doubles(const std::string &file, const std::string &ds) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE(f >= 0);
-  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
-  REQUIRE(d >= 0);
-  const hid_t sp = H5Dget_space(d);
-  std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(sp);
-  H5Dclose(d);
-  H5Fclose(f);
-  return v;
-}
-
 // boundary.absorber = "pml" against the sponge over the same 8 sites, both
 // against the same receivers in a box too large for any echo to return
 // within the window (the reference): the PML's misfit is the smaller.
@@ -171,8 +177,9 @@ TEST_CASE("a scene's PML leaves less echo than the sponge over the same sites", 
     const RunResult r = run_scene(parse_scene(echo_scene(out, 32, boundary), "echo"), log);
     const RunResult q =
         run_scene(parse_scene(echo_scene(ref, 84, "thickness = 8\n"), "reference"), log);
-    const auto u = read_doubles(r.output, "/receivers/displacement");
-    const auto v = read_doubles(q.output, "/receivers/displacement");
+    std::size_t bytes = 0;
+    const auto u = read_doubles(r.output, "/receivers/displacement", &bytes);
+    const auto v = read_doubles(q.output, "/receivers/displacement", &bytes);
     REQUIRE(u.size() == v.size());
     double num = 0, den = 0;
     peak = 0;
@@ -311,26 +318,6 @@ TEST_CASE("lattice.kernel = portable runs the scene as the host kernels do", "[r
 }
 
 namespace {
-
-// The stored size (bytes) of a float dataset, and its values read as double.
-std::vector<double> read_doubles(const std::string &file, const std::string &ds,
-                                 std::size_t *stored_bytes) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  REQUIRE(f >= 0);
-  const hid_t d = H5Dopen2(f, ds.c_str(), H5P_DEFAULT);
-  REQUIRE(d >= 0);
-  const hid_t t = H5Dget_type(d);
-  REQUIRE(H5Tget_class(t) == H5T_FLOAT);
-  *stored_bytes = H5Tget_size(t);
-  const hid_t sp = H5Dget_space(d);
-  std::vector<double> v(std::size_t(H5Sget_simple_extent_npoints(sp)));
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(sp);
-  H5Tclose(t);
-  H5Dclose(d);
-  H5Fclose(f);
-  return v;
-}
 
 std::string read_text(const fs::path &p) {
   std::ifstream in(p);
