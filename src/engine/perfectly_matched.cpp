@@ -278,8 +278,6 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   // The springs, as arms.
   struct SpringArm {
     int dir, sign; // arm direction, +1 if the pivot owns it, -1 reversed
-    int owner[3];  // the arm owner relative to the pivot
-    int owner_point;
     double s[3];
   };
   // A spring of the lattice (group >= 0: its coefficient group, sites 2 or
@@ -303,16 +301,9 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   };
   ArmSlot slot[kNearestCount];
   int slot_of[kArmDirs][2];
-  // Per axis: the (arm direction, owner offset from the receiving site,
-  // weight) of u_t in D_a.
-  struct AxisTerm {
-    int dir, owner[3];
-    double w;
-    int owner_point;
-  };
-  std::vector<AxisTerm> axis_terms[3];
-  // The same terms merged by (arm direction, owner): one read of Y serves
-  // every axis it enters (w[a]: its weight in D_a).
+  // Per (arm direction, owner offset from the receiving site): the weight
+  // w[a] of u_t in D_a, each axis's terms merged so that one read of Y
+  // serves every axis it enters.
   struct ArmTerm {
     int dir, owner_point;
     double w[3];
@@ -535,10 +526,8 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     for (int l = 1; l < sp.sites; ++l) {
       SpringArm &A = S.a[l - 1];
       A.dir = dir_of(sp.site[l], A.sign);
-      for (int a = 0; a < 3; ++a) {
-        A.owner[a] = A.sign > 0 ? 0 : sp.site[l][a];
+      for (int a = 0; a < 3; ++a)
         A.s[a] = sp.s[l][a];
-      }
     }
     springs.push_back(S);
   }
@@ -617,10 +606,8 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
             for (int l = 0; l < kNearestCount; ++l) {
               SpringArm &A = S.a[l];
               A.dir = dir_of(nearest_offsets()[l], A.sign);
-              for (int a = 0; a < 3; ++a) {
-                A.owner[a] = A.sign > 0 ? 0 : nearest_offsets()[l][a];
+              for (int a = 0; a < 3; ++a)
                 A.s[a] = es.eigenvectors()(3 * l + a, j);
-              }
             }
             springs.push_back(S);
           }
@@ -641,17 +628,21 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     S.owner_point = point(owner);
     slot_of[S.dir][S.sign > 0] = l;
   }
+  struct AxisTerm {
+    int dir, owner[3];
+    double w;
+  };
+  std::vector<AxisTerm> axis_terms[3];
   for (int d = 0; d < kArmDirs; ++d)
     for (int w = 0; w < 2; ++w) {
       const int a = w == 0 ? arm[d].p : arm[d].q;
       const double sgn = w == 0 ? 1.0 : -1.0;
-      axis_terms[a].push_back({d, {-kArmDir[d][0], -kArmDir[d][1], -kArmDir[d][2]}, 0.5, 0});
-      axis_terms[a].push_back({d, {0, 0, 0}, -0.5, 0});
+      axis_terms[a].push_back({d, {-kArmDir[d][0], -kArmDir[d][1], -kArmDir[d][2]}, 0.5});
+      axis_terms[a].push_back({d, {0, 0, 0}, -0.5});
       for (int m = 0; m < 8; ++m)
         axis_terms[a].push_back({d,
                                  {-arm[d].x[m][0], -arm[d].x[m][1], -arm[d].x[m][2]},
-                                 sgn * (m < 4 ? 1.0 : -1.0) / 12,
-                                 0});
+                                 sgn * (m < 4 ? 1.0 : -1.0) / 12});
     }
 
   for (int d = 0; d < kArmDirs; ++d) {
@@ -661,20 +652,13 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
     for (int m = 0; m < 8; ++m)
       arm[d].xp[m] = point(arm[d].x[m]);
   }
-  for (SpringShape &S : springs)
-    for (int l = 0; l < S.arms; ++l)
-      S.a[l].owner_point = point(S.a[l].owner);
-  for (auto &terms : axis_terms)
-    for (AxisTerm &T : terms)
-      T.owner_point = point(T.owner);
   for (int a = 0; a < 3; ++a)
     for (const AxisTerm &T : axis_terms[a]) {
-      auto same = [&](const ArmTerm &U) {
-        return U.dir == T.dir && U.owner_point == T.owner_point;
-      };
+      const int owner = point(T.owner);
+      auto same = [&](const ArmTerm &U) { return U.dir == T.dir && U.owner_point == owner; };
       auto it = std::find_if(arm_terms.begin(), arm_terms.end(), same);
       if (it == arm_terms.end())
-        it = arm_terms.insert(arm_terms.end(), ArmTerm{T.dir, T.owner_point, {0, 0, 0}});
+        it = arm_terms.insert(arm_terms.end(), ArmTerm{T.dir, owner, {0, 0, 0}});
       it->w[a] += T.w;
     }
 
