@@ -204,9 +204,11 @@ TEST_CASE("absorbing layer strength scan", "[.][boundary-scan]") {
 #if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
 namespace {
 
-// A small closed scene: absorbing layers on all faces, a point force between
-// sites, 4 receivers; returns the seismograms [3 * receiver + c][sample].
-template <class Space> std::vector<float> seismograms(const SiteMedium &med, double dt) {
+// A small closed scene: absorbing layers on all faces (the sponge, or the
+// PML's kernels), a point force between sites, 4 receivers; returns the
+// seismograms [3 * receiver + c][sample].
+template <class Space>
+std::vector<float> seismograms(const SiteMedium &med, double dt, bool pml = false) {
   const double a = med.spacing;
   const std::array<int, 3> n{med.layout.nx, med.layout.ny, med.layout.nz};
   const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
@@ -214,7 +216,10 @@ template <class Space> std::vector<float> seismograms(const SiteMedium &med, dou
   opt.dt = dt;
   opt.absorbing = {4, 4, 4, 4, 4, 4};
   opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
+  if (pml)
+    opt.use_pml(4, 1e-3, 3000.0, a, 20.0);
   Engine<float, Space> eng(med, opt);
+  REQUIRE(eng.absorber() == std::string(pml ? "PML" : "sponge"));
   std::vector<SiteForce> forces;
   const std::array<double, 3> dir{0.6, -0.48, 0.64}; // unit
   for (const auto &sw : spread_weights({11.3 * a, 12.6 * a, 11.8 * a}, a, n))
@@ -279,6 +284,25 @@ TEST_CASE("Serial and OpenMP give the same seismograms", "[boundary]") {
     if (std::getenv("DLM_VERBOSE"))
       std::printf("%s: max |serial - openmp| = %g, max |serial| = %g\n", to_string(med->rep), diff,
                   peak);
+  }
+  SECTION("the PML's passes too") {
+    const auto serial = seismograms<Kokkos::Serial>(uniform, dt, true);
+    const auto openmp = seismograms<Kokkos::OpenMP>(uniform, dt, true);
+    const auto sponge = seismograms<Kokkos::OpenMP>(uniform, dt, false);
+    REQUIRE(serial.size() == openmp.size());
+    double peak = 0, diff = 0, apart = 0;
+    for (std::size_t q = 0; q < serial.size(); ++q) {
+      peak = std::max(peak, double(std::abs(serial[q])));
+      diff = std::max(diff, double(std::abs(serial[q] - openmp[q])));
+      apart = std::max(apart, double(std::abs(openmp[q] - sponge[q])));
+    }
+    INFO("PML: max |serial - openmp| = " << diff << ", max |serial| = " << peak
+                                         << ", max |PML - sponge| = " << apart);
+    CHECK(std::isfinite(peak));
+    CHECK(peak > 0);
+    CHECK(diff <= 4 * FLT_EPSILON * peak);
+    // The layers' echoes reach the receivers: the PML's passes did run.
+    CHECK(apart > 1e-3 * peak);
   }
 }
 #endif

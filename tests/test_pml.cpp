@@ -40,14 +40,13 @@ struct Layer {
   double R = 1e-3;                         // PML: theoretical reflection of the profile
   double alpha = 1;                        // PML: CFS shift at the inner edge, in units of pi f0
   double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
-  PmlForm form = PmlForm::PositiveSprings; // PML: stretched (positive) springs or differences
+  PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
   double multiaxial = 0.05;                // PML (springs): damping of the other axes, over the own
-  int order = 4;                           // PML (differences): their order
   double strength = 0;                     // sponge: 0 takes the default
   double pml_sponge = 0;                   // PML: strength of a sponge in the same layer (0: none)
 };
 
-// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,order=2,sponge=2"
+// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
 // or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping).
 Layer layer_from_env() {
   Layer lay;
@@ -61,10 +60,7 @@ Layer layer_from_env() {
       lay.alpha = x;
     else if (key == "floor")
       lay.alpha_floor = x;
-    else if (key == "order") {
-      lay.order = int(x);
-      lay.form = PmlForm::Differences;
-    } else if (key == "R")
+    else if (key == "R")
       lay.R = x;
     else if (key == "T")
       lay.thickness = int(x);
@@ -113,7 +109,6 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a);
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
-      opt.pml_order = lay.order;
       opt.pml_form = lay.form;
       opt.pml_multiaxial = lay.multiaxial;
       if (lay.pml_sponge > 0)
@@ -207,12 +202,11 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
         Layer lay = layer_from_env();
         lay.pml = pml;
         const auto r = reflection(iso, w, ppw, lay, angles);
-        std::printf("%-4s ppw %4.0f %-6s T=%d alpha %.2f floor %.2f order %d:",
+        std::printf("%-4s ppw %4.0f %-6s T=%d alpha %.2f floor %.2f:",
                     w == Wave::P    ? "P"
                     : w == Wave::SH ? "SH"
                                     : "PSV",
-                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.alpha, lay.alpha_floor,
-                    lay.order);
+                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.alpha, lay.alpha_floor);
         for (std::size_t k = 0; k < r.R.size(); ++k)
           std::printf("  %2.0f: %.4f", r.angle[k], r.R[k]);
         std::printf("\n");
@@ -321,7 +315,6 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   opt.pml_alpha_floor = lay.alpha_floor;
   opt.pml_form = lay.form;
   opt.pml_multiaxial = lay.multiaxial;
-  opt.pml_order = lay.order;
   if (sponge) {
     opt.pml = false;
     opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);

@@ -7,6 +7,7 @@
 #   cli.log                  the command-line checks ctest runs (kill -9, signal)
 #   bench_*.log, bench.csv   dlm_bench, uniform and scaled media, 128^3 and 256^3
 #   paper.log, paper/        the paper example at its full size (320^3)
+#   pml.log, pml/            the PML example at 100^3 (the PML's passes on the GPU)
 #   gpu_table.csv, gpu_table.md   MLUPS, % of copy bandwidth, wall time
 #   steps.csv                each step's exit status and wall time
 #
@@ -122,6 +123,13 @@ mkdir -p "$paper"
 step paper 150 paper.log "$BIN/dlm" run "$PACK/src/inputs/paper_example.toml" \
   --set "grid.points=[320,320,320]" --set "source.0.position=[800.0,800.0,800.0]" \
   --set "snapshots.through=[800.0,800.0,800.0]" --set "output.folder=\"$paper\""
+
+# The PML's passes on the GPU: the PML example at 100^3 (its log says
+# "absorbing layers: PML" and the rate; a fallback would say "sponge").
+pml=$OUT/pml
+mkdir -p "$pml"
+step pml_box 60 pml.log "$BIN/dlm" run "$PACK/src/inputs/pml_box.toml" \
+  --set "grid.extent=[495.0,495.0,495.0]" --set "output.folder=\"$pml\""
 
 [[ $DRY_RUN == 1 ]] && exit 0
 

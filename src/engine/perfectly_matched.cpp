@@ -21,8 +21,6 @@ double PmlProfile::damping_for(double R, double v, int T, double a) {
 }
 
 namespace {
-constexpr int kVoigt[3][3] = {{0, 5, 4}, {5, 1, 3}, {4, 3, 2}};
-
 // What the stretching of one axis does at one place: psi <- b psi + c q.
 struct Stretch {
   float b = 1, c = 0;
@@ -52,202 +50,15 @@ Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
 }
 } // namespace
 
-template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::build_differences(const SiteMedium &med, double dt,
-                                                      const PmlProfile &p) {
-  const FccLayout &L = med.layout;
-  L_ = L;
-  region_of_.assign(L.padded_size(), -1);
-  inv_8a_ = 1.0 / (8.0 * med.spacing);
-  const double spacing = med.spacing;
-  // The stiffness a site's coefficients give (linear in them).
-  const StiffnessInversion inv(med.spacing);
-  auto C = [&](int s) { return inv.reconstruct(med.coefficients_at(std::size_t(s))); };
-  auto mass = [&](int s) { return med.mass_at(std::size_t(s)); };
-  const int n[3] = {L.nx, L.ny, L.nz};
-  if (p.order != 2 && p.order != 4)
-    throw std::invalid_argument("PML difference order " + std::to_string(p.order) +
-                                "; allowed: 2 or 4");
-  if (p.order == 2) {
-    w_near_ = 1;
-    w_far_ = 0;
-  }
-  // Whether the site is within two index points of a layer (the margin the
-  // differences reach).
-  auto near = [&](int ax, int c) {
-    const int lo = p.thickness[2 * ax], hi = p.thickness[2 * ax + 1];
-    return (lo > 0 && c < lo + 2) || (hi > 0 && c > n[ax] - 3 - hi);
-  };
-  std::vector<Site> margin;
-  for (int i = 0; i < L.nx; ++i)
-    for (int j = 0; j < L.ny; ++j)
-      for (int m = 1; m <= L.nz / 2; ++m) {
-        const int c[3] = {i, j, FccLayout::k_of(i, j, m)};
-        Site s{};
-        s.slot = L.index(i, j, m);
-        s.parity = FccLayout::parity(i, j);
-        bool in = false, ring = false;
-        for (int ax = 0; ax < 3; ++ax) {
-          const double x = layer_depth(p, ax, n[ax], c[ax]);
-          ring = ring || near(ax, c[ax]);
-          if (x > 0) {
-            in = true;
-            const Stretch st = cfs_stretch(p, x * x, x, dt);
-            s.b[ax] = st.b;
-            s.c[ax] = st.c;
-          }
-        }
-        s.stretched = in;
-        if (in)
-          region_.push_back(s);
-        else if (ring)
-          margin.push_back(s);
-      }
-  for (std::size_t r = 0; r < region_.size(); ++r)
-    layer_.push_back(int(r));
-  region_.insert(region_.end(), margin.begin(), margin.end());
-  for (std::size_t r = 0; r < region_.size(); ++r)
-    region_of_[region_[r].slot] = int(r);
-  // Halo slots of periodic axes take their image's region id.
-  for (int i = -2; i < L.nx + 2; ++i)
-    for (int j = -2; j < L.ny + 2; ++j)
-      for (int m = 0; m < L.nzh; ++m) {
-        const int c[3] = {i, j, FccLayout::k_of(i, j, m)};
-        bool inside = true, wraps = true;
-        for (int ax = 0; ax < 3; ++ax)
-          if (c[ax] < 0 || c[ax] >= n[ax]) {
-            inside = false;
-            wraps = wraps && p.periodic[ax];
-          }
-        if (!inside && wraps)
-          region_of_[L.index(i, j, m)] = region_of_[halo_source(L, p.periodic, i, j, m)];
-      }
-  C_.resize(81 * region_.size());
-  for (std::size_t r = 0; r < region_.size(); ++r) {
-    const Mat6 c6 = C(region_[r].slot);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j)
-            C_[81 * r + 27 * a + 9 * b + 3 * i + j] = c6(kVoigt[i][a], kVoigt[j][b]);
-  }
-  // The differences give a force density; a site holds the volume 2 a^3
-  // (one site per two cubic cells).
-  const double volume = 2 * spacing * spacing * spacing;
-  for (int l : layer_)
-    inv_m_dt2_.push_back(dt * dt * volume / mass(region_[l].slot));
-  phi_.assign(9 * layer_.size(), Scalar(0));
-  psi_.assign(9 * layer_.size(), Scalar(0));
-  sig_.assign(9 * region_.size(), 0.0);
-  dsig_.assign(9 * region_.size(), 0.0);
-  // The 4 nearest neighbours on each side of each axis: +-1 along the axis,
-  // +-1 along one of the other two.
-  for (int par = 0; par < 2; ++par)
-    for (int ax = 0; ax < 3; ++ax)
-      for (int side = 0; side < 2; ++side) {
-        int q = 0;
-        for (int other = 0; other < 3; ++other) {
-          if (other == ax)
-            continue;
-          for (int sgn = -1; sgn <= 1; sgn += 2) {
-            int d[3] = {0, 0, 0};
-            d[ax] = side ? 1 : -1;
-            d[other] = sgn;
-            nb_off_[par][ax][side][q++] = L.offset(d[0], d[1], d[2], par);
-          }
-        }
-        int d[3] = {0, 0, 0};
-        d[ax] = side ? 2 : -2;
-        nb2_off_[par][ax][side] = L.offset(d[0], d[1], d[2], par);
-      }
-}
-
-template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::apply_differences(const Scalar *ux, const Scalar *uy,
-                                                      const Scalar *uz, Scalar *px, Scalar *py,
-                                                      Scalar *pz) {
-  const Scalar *u[3] = {ux, uy, uz};
-  const int nreg = int(region_.size()), nlay = int(layer_.size());
-  // Pass A: gradients, phi, sigma~ and sum_b C_ab phi_b on the region.
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < nreg; ++r) {
-    const Site &s = region_[r];
-    double G[3][3], phi[3][3] = {};
-    for (int b = 0; b < 3; ++b)
-      for (int j = 0; j < 3; ++j) {
-        double sum = 0;
-        for (int q = 0; q < 4; ++q)
-          sum += double(u[j][s.slot + nb_off_[s.parity][b][1][q]]) -
-                 double(u[j][s.slot + nb_off_[s.parity][b][0][q]]);
-        const double far = double(u[j][s.slot + nb2_off_[s.parity][b][1]]) -
-                           double(u[j][s.slot + nb2_off_[s.parity][b][0]]);
-        G[b][j] = (w_near_ * sum + w_far_ * far) * inv_8a_; // 4th: 4/3 sum/(8a) - 1/3 far/(4a)
-      }
-    if (r < nlay)
-      for (int b = 0; b < 3; ++b)
-        for (int j = 0; j < 3; ++j) {
-          Scalar &f = phi_[9 * r + 3 * b + j];
-          f = Scalar(s.b[b] * double(f) + s.c[b] * G[b][j]);
-          phi[b][j] = double(f);
-        }
-    const double *C = &C_[81 * std::size_t(r)];
-    for (int a = 0; a < 3; ++a)
-      for (int i = 0; i < 3; ++i) {
-        double sg = 0, ds = 0;
-        for (int b = 0; b < 3; ++b)
-          for (int j = 0; j < 3; ++j) {
-            const double c = C[27 * a + 9 * b + 3 * i + j];
-            sg += c * (G[b][j] + phi[b][j]);
-            ds += c * phi[b][j];
-          }
-        sig_[9 * r + 3 * a + i] = sg;
-        dsig_[9 * r + 3 * a + i] = ds;
-      }
-  }
-  // Pass B: psi and the force difference on the layer sites.
-  Scalar *p[3] = {px, py, pz};
-#pragma omp parallel for schedule(static)
-  for (int l = 0; l < nlay; ++l) {
-    const Site &s = region_[layer_[l]];
-    double df[3] = {0, 0, 0};
-    for (int a = 0; a < 3; ++a) {
-      double Ds[3] = {0, 0, 0}, Dd[3] = {0, 0, 0};
-      for (int side = 0; side < 2; ++side)
-        for (int q = 0; q < 5; ++q) {
-          const int off = q < 4 ? nb_off_[s.parity][a][side][q] : nb2_off_[s.parity][a][side];
-          const int rr = region_of_[s.slot + off];
-          if (rr < 0)
-            continue;
-          const double sg = (side ? 1.0 : -1.0) * (q < 4 ? w_near_ : w_far_);
-          for (int i = 0; i < 3; ++i) {
-            Ds[i] += sg * sig_[9 * rr + 3 * a + i];
-            Dd[i] += sg * dsig_[9 * rr + 3 * a + i];
-          }
-        }
-      for (int i = 0; i < 3; ++i) {
-        Scalar &ps = psi_[9 * l + 3 * a + i];
-        ps = Scalar(s.b[a] * double(ps) + s.c[a] * Ds[i] * inv_8a_);
-        df[i] += Dd[i] * inv_8a_ + double(ps);
-      }
-    }
-    for (int i = 0; i < 3; ++i)
-      p[i][s.slot] += Scalar(inv_m_dt2_[l] * df[i]);
-  }
-}
-
 // ---------------------------------------------------------------------------
 // The Springs form.
 namespace {
 
-// The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
-// a site are these, reversed, held by the site at the other end.
-constexpr int kArmDirs = 6;
+// The 6 arm directions (perfectly_matched.hpp, kArmDirs).
 constexpr int kArmDir[kArmDirs][3] = {{1, 1, 0},  {1, -1, 0}, {1, 0, 1},
                                       {1, 0, -1}, {0, 1, 1},  {0, 1, -1}};
 
-} // namespace
-
-template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
+template <class Scalar> struct LayerBuilder {
   FccLayout L;
   std::array<bool, 3> periodic{};
   int n[3] = {0, 0, 0};
@@ -310,12 +121,9 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   };
   std::vector<ArmTerm> arm_terms;
 
-  // Per position with arms: stretches [dir][p or q], memory, and per step the
-  // difference Delta and the stretched part E = sum_a psi_a, 3 each.
+  // Per position with arms: stretches [dir][p or q].
   std::vector<Stretch> arm_stretch;
   std::vector<char> arms_stretched; // per position: any of its arms
-  std::vector<Scalar> arm_psi;
-  std::vector<Scalar> delta, extra; // in the run's scalar, like the state
   // Per position with springs, the sum of its springs as one quadratic form
   // over its 36 arm-difference components: mostly a scale times one of a few
   // shared 36 x 36 matrices (form_of >= 0; a dense product, the layer's main
@@ -326,13 +134,8 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   std::vector<Scalar> form_scale_of;
   std::vector<int> own_ptr, own_spring;
   std::vector<double> own_c;
-  // Per position with springs, per step: W = Q delta~ and Zw = Q (delta~ - delta), 36 each.
-  std::vector<Scalar> W, Zw;
-  // Per position with cotangents: Y, Z per arm direction.
-  std::vector<Scalar> Y, Z;
-  // Per corrected site: the outer stretch per axis and its memory; dt^2 / m.
+  // Per corrected site: the outer stretch per axis; dt^2 / m.
   std::vector<Stretch> site_stretch;
-  std::vector<Scalar> site_psi;
   std::vector<double> dt2_over_m;
 
   int wrap(int a, int c) const {
@@ -343,10 +146,8 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
   // The 19 sites of the stencil about a position (0: itself, 1 + stencil_index):
   // every point a pass reads is one of them. Per position, once: their padded
   // slots (-1 outside the grid) and, for positions with springs, their ids.
-  static constexpr int kPoints = 1 + kStencilCount;
+  static constexpr int kPoints = kPmlPoints;
   std::vector<int> near_slot, near_id;
-  const int *slots_about(int r) const { return &near_slot[std::size_t(r) * kPoints]; }
-  const int *ids_about(int r) const { return &near_id[std::size_t(r) * kPoints]; }
   static constexpr int kZero[3] = {0, 0, 0};
   static int point(const int d[3]) {
     const int s = site_index(Offset{d[0], d[1], d[2]});
@@ -385,13 +186,12 @@ template <class Scalar> struct PerfectlyMatchedLayer<Scalar>::StretchedSprings {
     return L.index(c[0], c[1], FccLayout::m_of(c[2]));
   }
 
-  StretchedSprings(const SiteMedium &med, double dt, const PmlProfile &p);
-  void apply(const Scalar *u[3], Scalar *next[3]);
+  LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p);
+  PmlTables<Scalar> tables();
 };
 
 template <class Scalar>
-PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedium &med, double dt,
-                                                                  const PmlProfile &p)
+LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p)
     : L(med.layout), periodic(p.periodic) {
   n[0] = L.nx;
   n[1] = L.ny;
@@ -673,13 +473,10 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
           mid[b] = pos[r].c[b] + 0.5 * kArmDir[d][b];
         arm_stretch[(std::size_t(r) * kArmDirs + d) * 2 + w] = stretch(a, mid);
       }
-  arm_psi.assign(std::size_t(n_arms) * kArmDirs * 2 * 3, Scalar(0));
   arms_stretched.assign(std::size_t(n_arms), 0);
   for (std::size_t x = 0; x < arm_stretch.size(); ++x)
     if (arm_stretch[x].on())
       arms_stretched[x / (2 * kArmDirs)] = 1;
-  delta.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
-  extra.assign(std::size_t(n_arms) * kArmDirs * 3, Scalar(0));
 
   // Spring coefficients (the heterogeneity rule) and free-surface weights,
   // for the springs the lattice has: those with a site in the grid; one
@@ -789,13 +586,8 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
       for (int j = 0; j < kArmComponents; ++j)
         shared[(m * kArmComponents + i) * kArmComponents + j] = Scalar(Q(i, j));
   }
-  W.assign(std::size_t(n_springs) * kArmComponents, Scalar(0));
-  Zw.assign(W.size(), Scalar(0));
-  Y.assign(std::size_t(n_cotangents) * kArmDirs * 3, Scalar(0));
-  Z.assign(Y.size(), Scalar(0));
 
   site_stretch.resize(corrected.size() * 3);
-  site_psi.assign(corrected.size() * 9, Scalar(0));
   for (std::size_t t = 0; t < corrected.size(); ++t) {
     const Position &q = pos[corrected[t]];
     bool in = false;
@@ -812,242 +604,79 @@ PerfectlyMatchedLayer<Scalar>::StretchedSprings::StretchedSprings(const SiteMedi
   }
 }
 
-template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::StretchedSprings::apply(const Scalar *u[3], Scalar *next[3]) {
-  // 1. Arms: Delta, the split D_p, D_q, their memory and E = sum_a psi_a.
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < n_arms; ++r) {
-    const int *sl = slots_about(r);
-    if (!arms_stretched[r]) {
-      // Plain differences only (E stays 0): the position and its 6 arm ends.
-      double v0[3];
-      for (int comp = 0; comp < 3; ++comp)
-        v0[comp] = sl[0] < 0 ? 0.0 : double(u[comp][sl[0]]);
-      for (int d = 0; d < kArmDirs; ++d) {
-        const int e = sl[arm[d].end];
-        const std::size_t rd = std::size_t(r) * kArmDirs + d;
-        for (int comp = 0; comp < 3; ++comp)
-          delta[3 * rd + comp] = Scalar((e < 0 ? 0.0 : double(u[comp][e])) - v0[comp]);
-      }
-      continue;
-    }
-    double v[kPoints][3];
-    for (int k = 0; k < kPoints; ++k)
-      for (int comp = 0; comp < 3; ++comp)
-        v[k][comp] = sl[k] < 0 ? 0.0 : double(u[comp][sl[k]]);
-    for (int d = 0; d < kArmDirs; ++d) {
-      const ArmShape &A = arm[d];
-      const std::size_t rd = std::size_t(r) * kArmDirs + d;
-      const bool on = arm_stretch[2 * rd].on() || arm_stretch[2 * rd + 1].on();
-      for (int comp = 0; comp < 3; ++comp) {
-        const double D = v[A.end][comp] - v[0][comp];
-        double e = 0;
-        if (on) {
-          double X = 0;
-          for (int m = 0; m < 8; ++m)
-            X += (m < 4 ? 1.0 : -1.0) * v[A.xp[m]][comp];
-          X /= 6;
-          const double Dw[2] = {0.5 * (D + X), 0.5 * (D - X)};
-          for (int w = 0; w < 2; ++w) {
-            const Stretch &st = arm_stretch[2 * rd + w];
-            if (!st.on())
-              continue;
-            Scalar &psi = arm_psi[(2 * rd + w) * 3 + comp];
-            psi = Scalar(st.b * double(psi) + st.c * Dw[w]);
-            e += double(psi);
-          }
-        }
-        delta[3 * rd + comp] = Scalar(D);
-        extra[3 * rd + comp] = Scalar(e);
-      }
-    }
+template <class Scalar> PmlTables<Scalar> LayerBuilder<Scalar>::tables() {
+  PmlTables<Scalar> t;
+  PmlGeometry &g = t.geometry;
+  for (int d = 0; d < kArmDirs; ++d) {
+    g.end[d] = arm[d].end;
+    g.back[d] = arm[d].back;
+    for (int m = 0; m < 8; ++m)
+      g.xp[d][m] = arm[d].xp[m];
+    g.slot_of[d][0] = slot_of[d][0];
+    g.slot_of[d][1] = slot_of[d][1];
   }
-  // 2. Positions: W = Q delta~, Zw = Q (delta~ - delta) over the 36 arm
-  // components (zero where no arm is stretched).
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < n_springs; ++r) {
-    const int *id = ids_about(r);
-    Scalar G[kArmComponents], E[kArmComponents];
-    bool stretched = false;
-    for (int l = 0; l < kNearestCount; ++l) {
-      const int o = id[slot[l].owner_point];
-      const std::size_t rd = std::size_t(o) * kArmDirs + slot[l].dir;
-      for (int comp = 0; comp < 3; ++comp) {
-        const double d = o < 0 ? 0.0 : delta[3 * rd + comp], e = o < 0 ? 0.0 : extra[3 * rd + comp];
-        G[3 * l + comp] = Scalar(slot[l].sign * (d + e));
-        E[3 * l + comp] = Scalar(slot[l].sign * e);
-        stretched = stretched || e != 0;
-      }
-    }
-    Scalar *w = &W[std::size_t(r) * kArmComponents], *z = &Zw[std::size_t(r) * kArmComponents];
-    const int q = form_of[r];
-    if (q >= 0) {
-      const Scalar *Q = &shared[std::size_t(q) * kArmComponents * kArmComponents];
-      const Scalar c = form_scale_of[r];
-      // Q is symmetric: column j times G[j], a loop the compiler vectorises.
-      Scalar acc[kArmComponents] = {}, zacc[kArmComponents] = {};
-      for (int j = 0; j < kArmComponents; ++j) {
-        const Scalar *col = Q + j * kArmComponents;
-        const Scalar g = G[j];
-        for (int i = 0; i < kArmComponents; ++i)
-          acc[i] += col[i] * g;
-      }
-      if (stretched)
-        for (int j = 0; j < kArmComponents; ++j) {
-          const Scalar *col = Q + j * kArmComponents;
-          const Scalar e = E[j];
-          for (int i = 0; i < kArmComponents; ++i)
-            zacc[i] += col[i] * e;
-        }
-      for (int i = 0; i < kArmComponents; ++i) {
-        w[i] = c * acc[i];
-        z[i] = c * zacc[i];
-      }
-      continue;
-    }
-    std::fill(w, w + kArmComponents, Scalar(0));
-    std::fill(z, z + kArmComponents, Scalar(0));
-    for (int t = own_ptr[r]; t < own_ptr[r + 1]; ++t) {
-      const SpringShape &S = springs[own_spring[t]];
-      double dl = 0, ex = 0;
+  for (int l = 0; l < kNearestCount; ++l) {
+    g.owner_point[l] = slot[l].owner_point;
+    g.dir[l] = slot[l].dir;
+    g.sign[l] = slot[l].sign;
+  }
+  t.n_arms = n_arms;
+  t.n_springs = n_springs;
+  t.n_cotangents = n_cotangents;
+  t.layer_sites = n_layer;
+  t.region_sites = pos.size();
+  t.near_slot = std::move(near_slot);
+  t.near_id = std::move(near_id);
+  t.arms_stretched = std::move(arms_stretched);
+  for (const Stretch &st : arm_stretch) {
+    t.arm_b.push_back(st.b);
+    t.arm_c.push_back(st.c);
+  }
+  t.shared = std::move(shared);
+  t.form_of = std::move(form_of);
+  t.form_scale_of = std::move(form_scale_of);
+  t.own_ptr = std::move(own_ptr);
+  t.own_c = std::move(own_c);
+  // The own springs' shapes, as slots (only those some row uses).
+  std::vector<int> packed(springs.size(), -1);
+  for (int k : own_spring) {
+    if (packed[std::size_t(k)] < 0) {
+      packed[std::size_t(k)] = int(t.springs.size());
+      const SpringShape &S = springs[std::size_t(k)];
+      PmlSpring P{};
+      P.arms = S.arms;
       for (int l = 0; l < S.arms; ++l) {
-        const int j = 3 * slot_of[S.a[l].dir][S.a[l].sign > 0];
-        for (int comp = 0; comp < 3; ++comp) {
-          dl += S.a[l].s[comp] * double(G[j + comp]);
-          ex += S.a[l].s[comp] * double(E[j + comp]);
-        }
-      }
-      const double c = own_c[t];
-      for (int l = 0; l < S.arms; ++l) {
-        const int j = 3 * slot_of[S.a[l].dir][S.a[l].sign > 0];
-        for (int comp = 0; comp < 3; ++comp) {
-          w[j + comp] += Scalar(c * dl * S.a[l].s[comp]);
-          z[j + comp] += Scalar(c * ex * S.a[l].s[comp]);
-        }
-      }
-    }
-  }
-  // 3. Arm cotangents: Y = the arm's part of W at its two ends (signed), Z of Zw.
-#pragma omp parallel for schedule(static)
-  for (int r = 0; r < n_cotangents; ++r) {
-    const int *id = ids_about(r);
-    for (int d = 0; d < kArmDirs; ++d) {
-      double Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
-      for (int w = 0; w < 2; ++w) {
-        const int l = slot_of[d][w], o = id[w ? 0 : arm[d].end];
-        if (o < 0 || o >= n_springs)
-          continue;
-        const double sg = w ? 1.0 : -1.0;
-        for (int comp = 0; comp < 3; ++comp) {
-          Yd[comp] += sg * double(W[std::size_t(o) * kArmComponents + 3 * l + comp]);
-          Zd[comp] += sg * double(Zw[std::size_t(o) * kArmComponents + 3 * l + comp]);
-        }
-      }
-      for (int comp = 0; comp < 3; ++comp) {
-        Y[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Scalar(Yd[comp]);
-        Z[(std::size_t(r) * kArmDirs + d) * 3 + comp] = Scalar(Zd[comp]);
-      }
-    }
-  }
-  // 4. Sites: f~ - f = -sum_arms Z dDelta/du_t - sum_a psi_a[g_a], with
-  // g_a = sum_arms Y dD_a/du_t on the axes stretched at the site.
-  const int nc = int(corrected.size());
-#pragma omp parallel for schedule(static)
-  for (int t = 0; t < nc; ++t) {
-    const Position &q = pos[corrected[t]];
-    const int *id = ids_about(corrected[t]);
-    double f[3] = {0, 0, 0};
-    auto cot = [&](const std::vector<Scalar> &V, int o, int d, double w, double *out) {
-      if (o < 0 || o >= n_cotangents)
-        return;
-      for (int comp = 0; comp < 3; ++comp)
-        out[comp] += w * V[(std::size_t(o) * kArmDirs + d) * 3 + comp];
-    };
-    for (int d = 0; d < kArmDirs; ++d) {
-      cot(Z, id[arm[d].back], d, -1.0, f);
-      cot(Z, id[0], d, 1.0, f);
-    }
-    const Stretch *st = &site_stretch[3 * t];
-    if (st[0].on() || st[1].on() || st[2].on()) {
-      double g[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-      for (const ArmTerm &T : arm_terms) {
-        const int o = id[T.owner_point];
-        if (o < 0 || o >= n_cotangents)
-          continue;
-        const Scalar *y = &Y[(std::size_t(o) * kArmDirs + T.dir) * 3];
+        P.j[l] = 3 * slot_of[S.a[l].dir][S.a[l].sign > 0];
         for (int a = 0; a < 3; ++a)
-          for (int comp = 0; comp < 3; ++comp)
-            g[a][comp] += T.w[a] * double(y[comp]);
+          P.s[l][a] = S.a[l].s[a];
       }
-      for (int a = 0; a < 3; ++a) {
-        if (!st[a].on())
-          continue;
-        for (int comp = 0; comp < 3; ++comp) {
-          Scalar &psi = site_psi[9 * std::size_t(t) + 3 * a + comp];
-          psi = Scalar(st[a].b * double(psi) + st[a].c * g[a][comp]);
-          f[comp] -= double(psi);
-        }
-      }
+      t.springs.push_back(P);
     }
-    for (int comp = 0; comp < 3; ++comp)
-      next[comp][q.slot] += Scalar(dt2_over_m[t] * f[comp]);
+    t.own_spring.push_back(packed[std::size_t(k)]);
   }
+  for (const ArmTerm &T : arm_terms)
+    t.arm_terms.push_back({T.dir, T.owner_point, {T.w[0], T.w[1], T.w[2]}});
+  t.corrected = corrected;
+  for (int r : corrected)
+    t.corrected_slot.push_back(pos[std::size_t(r)].slot);
+  for (const Stretch &st : site_stretch) {
+    t.site_b.push_back(st.b);
+    t.site_c.push_back(st.c);
+  }
+  t.dt2_over_m = std::move(dt2_over_m);
+  return t;
 }
+} // namespace
 
 template <class Scalar>
-PerfectlyMatchedLayer<Scalar>::PerfectlyMatchedLayer(const SiteMedium &med, double dt,
-                                                     const PmlProfile &p)
-    : L_(med.layout) {
+PmlTables<Scalar> build_pml(const SiteMedium &med, double dt, const PmlProfile &p) {
   for (int f = 0; f < 6; ++f)
     if (p.thickness[f] > 0 && p.periodic[f / 2])
       throw std::invalid_argument("PML on a periodic axis");
-  if (p.form != PmlForm::Differences)
-    springs_ = std::make_unique<StretchedSprings>(med, dt, p);
-  else
-    build_differences(med, dt, p);
+  return LayerBuilder<Scalar>(med, dt, p).tables();
 }
 
-template <class Scalar> PerfectlyMatchedLayer<Scalar>::~PerfectlyMatchedLayer() = default;
-
-template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::layer_sites() const {
-  return springs_ ? springs_->n_layer : layer_.size();
-}
-template <class Scalar> std::size_t PerfectlyMatchedLayer<Scalar>::region_sites() const {
-  return springs_ ? springs_->pos.size() : region_.size();
-}
-
-template <class Scalar> std::vector<Scalar> PerfectlyMatchedLayer<Scalar>::memory() const {
-  const std::vector<Scalar> &a = springs_ ? springs_->arm_psi : phi_;
-  const std::vector<Scalar> &b = springs_ ? springs_->site_psi : psi_;
-  std::vector<Scalar> m(a);
-  m.insert(m.end(), b.begin(), b.end());
-  return m;
-}
-
-template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::set_memory(const std::vector<Scalar> &m) {
-  std::vector<Scalar> &a = springs_ ? springs_->arm_psi : phi_;
-  std::vector<Scalar> &b = springs_ ? springs_->site_psi : psi_;
-  if (m.size() != a.size() + b.size())
-    throw std::invalid_argument("PML memory: " + std::to_string(m.size()) +
-                                " values; this layer holds " + std::to_string(a.size() + b.size()));
-  std::copy(m.begin(), m.begin() + std::ptrdiff_t(a.size()), a.begin());
-  std::copy(m.begin() + std::ptrdiff_t(a.size()), m.end(), b.begin());
-}
-
-template <class Scalar>
-void PerfectlyMatchedLayer<Scalar>::apply(const Scalar *ux, const Scalar *uy, const Scalar *uz,
-                                          Scalar *px, Scalar *py, Scalar *pz) {
-  if (!springs_) {
-    apply_differences(ux, uy, uz, px, py, pz);
-    return;
-  }
-  const Scalar *u[3] = {ux, uy, uz};
-  Scalar *next[3] = {px, py, pz};
-  springs_->apply(u, next);
-}
-
-template class PerfectlyMatchedLayer<float>;
-template class PerfectlyMatchedLayer<double>;
+template PmlTables<float> build_pml(const SiteMedium &, double, const PmlProfile &);
+template PmlTables<double> build_pml(const SiteMedium &, double, const PmlProfile &);
 
 } // namespace dlm

@@ -10,6 +10,7 @@
 #include "dlm/engine/backends.hpp"
 #include "dlm/engine/launch.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
+#include "dlm/engine/pml_passes.hpp"
 #include "dlm/engine/state.hpp"
 #include "dlm/medium/site_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
@@ -34,19 +35,18 @@ struct EngineOptions {
   bool free_surface = false;                      // truncated lattice at the top (k < 0)
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
   double absorbing_eta_max = 0.0;                 // sponge: 1/s at the outer edge
-  // The layers' kind: the sponge (damping eta) or a C-PML (host spaces only
+  // The layers' kind: the sponge (damping eta) or a C-PML (one process only
   // for now; engine/perfectly_matched.hpp) of form pml_form, with damping
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
-  // pml_alpha_floor x pml_alpha at the outer one (Differences: of pml_order),
-  // and the other axes damped at pml_multiaxial of it (the spring forms). The
-  // defaults are the measured ones (perf/RESULTS.md, "A positive per-site form").
+  // pml_alpha_floor x pml_alpha at the outer one, and the other axes damped
+  // at pml_multiaxial of it. The defaults are the measured ones
+  // (perf/RESULTS.md, "A positive per-site form").
   bool pml = false;
   PmlForm pml_form = PmlForm::PositiveSprings;
   double pml_multiaxial = 0.05;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
-  int pml_order = 4;
-  // > 0: where the PML cannot run (PmlUnavailable: this build's space, more
-  // than one rank, a medium without a positive form) the layers are the
+  // > 0: where the PML cannot run (PmlUnavailable: more than one rank, a
+  // medium that varies in the layers) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.
   double pml_fallback_eta_max = 0.0;
   // The PML a scene asks for (boundary.absorber = "pml"): on every face with
@@ -201,7 +201,7 @@ private:
   Kokkos::View<double *, Mem> mass_dev_;
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
   std::vector<double> damping_host_;
-  std::shared_ptr<PerfectlyMatchedLayer<Scalar>> pml_;
+  std::shared_ptr<PmlPasses<Scalar, Space>> pml_;
   std::string absorber_note_;
   std::vector<SourceDev> sources_;
   int nrec_ = 0;

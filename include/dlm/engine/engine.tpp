@@ -168,9 +168,9 @@ void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
     run_kernel(Pass::Step);
   }
   if (pml_) {
-    Space().fence();
-    pml_->apply(state_.ux.data(), state_.uy.data(), state_.uz.data(), state_.px.data(),
-                state_.py.data(), state_.pz.data());
+    const Field u[3] = {state_.ux, state_.uy, state_.uz};
+    const Field next[3] = {state_.px, state_.py, state_.pz};
+    pml_->apply(u, next);
   }
   for (std::size_t s = 0; s < sources_.size() && s < amplitudes.size(); ++s)
     inject(sources_[s], Scalar(amplitudes[s]));
@@ -690,23 +690,16 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     try {
       if (opt_.subdomain)
         throw PmlUnavailable("the PML runs in one process only in this version");
-      if constexpr (!kHostSpace<Space>) {
-        throw PmlUnavailable(std::string("the PML runs on host spaces only in this version, "
-                                         "and this build's is ") +
-                             Space::name());
-      } else {
-        PmlProfile prof;
-        prof.thickness = opt_.absorbing;
-        prof.d0 = opt_.pml_d0;
-        prof.alpha_max = opt_.pml_alpha;
-        prof.alpha_floor = opt_.pml_alpha_floor;
-        prof.form = opt_.pml_form;
-        prof.multiaxial = opt_.pml_multiaxial;
-        prof.order = opt_.pml_order;
-        prof.periodic = opt_.periodic;
-        prof.free_surface = opt_.free_surface;
-        pml_ = std::make_shared<PerfectlyMatchedLayer<Scalar>>(med, opt_.dt, prof);
-      }
+      PmlProfile prof;
+      prof.thickness = opt_.absorbing;
+      prof.d0 = opt_.pml_d0;
+      prof.alpha_max = opt_.pml_alpha;
+      prof.alpha_floor = opt_.pml_alpha_floor;
+      prof.form = opt_.pml_form;
+      prof.multiaxial = opt_.pml_multiaxial;
+      prof.periodic = opt_.periodic;
+      prof.free_surface = opt_.free_surface;
+      pml_ = std::make_shared<PmlPasses<Scalar, Space>>(build_pml<Scalar>(med, opt_.dt, prof));
     } catch (const PmlUnavailable &e) {
       if (!(opt_.pml_fallback_eta_max > 0))
         throw std::invalid_argument(std::string("boundary.absorber: \"pml\" is not available: ") +

@@ -29,29 +29,17 @@
 // (d_a (1/s_a) sigma is not (1/s_a) d_a sigma). `multiaxial` > 0 damps the
 // other axes too (M-PML, Meza-Fajardo & Papageorgiou 2008).
 //
-// Differences (kept for comparison, perf/RESULTS.md "Absorbing layers"):
-//   rho u'' = sum_a d~_a sigma~_a,  sigma~_a = sum_b C_ab d~_b u,
-//   d~_a q = d_a q + psi_a,  psi_a^n = b_a psi_a^(n-1) + c_a (d_a q)^n,
-// (Komatitsch & Martin 2007, the second-order form; CFS stretching
-// 1/s_a = 1 - d_a / (d_a + alpha_a + i omega)), which is
-//   f~ - f = sum_a d_a (sum_b C_ab phi_b) + sum_a psi_a[d_a sigma~_a],
-// phi_b = psi_b[d_b u]. The derivatives d_a are fourth-order central
-// differences: 4/3 of the one over the nearest neighbours with a = +-1 (8 of
-// the 12) less 1/3 of the one over the second neighbours at a = +-2. (The
-// second-order one alone is 13 % soft at 10 points per wavelength, and the
-// layer's echo grew with it.)
-// Auxiliary variables (phi, psi) live on the layer sites only. It leaves the
-// lattice's K - D C D unstretched, which grows (RESULTS, "Why the C-PML grows").
-//
-// Host memory only for now (Serial, OpenMP).
+// This file builds the layer's tables once, on the host, in double; the
+// passes that read them each step are Kokkos kernels for every backend
+// (engine/pml_passes.hpp).
 #pragma once
 
 #include "dlm/lattice/fcc_layout.hpp"
+#include "dlm/lattice/lattice.hpp"
 #include "dlm/linalg.hpp"
 #include "dlm/medium/site_medium.hpp"
 
 #include <array>
-#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -71,7 +59,7 @@ struct PmlUnavailable : std::invalid_argument {
 // cancels only summed with one weight); on a free surface the surface
 // plane keeps the lattice's own (weighted) springs (perf/RESULTS.md, "A
 // positive per-site form").
-enum class PmlForm { Springs, Differences, PositiveSprings };
+enum class PmlForm { Springs, PositiveSprings };
 
 struct PmlProfile {
   std::array<int, 6> thickness{0, 0, 0, 0, 0, 0}; // sites: x-, x+, y-, y+, z-, z+
@@ -79,61 +67,74 @@ struct PmlProfile {
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
   double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
   PmlForm form = PmlForm::PositiveSprings;
-  double multiaxial = 0.0; // Springs: the other axes' damping in a layer, over its own
-  int order = 4;           // Differences: their order, 4 or 2 (perf/RESULTS.md, "Absorbing layers")
+  double multiaxial = 0.0; // the other axes' damping in a layer, over its own
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^2).
   static double damping_for(double R, double v, int T, double a);
 };
 
-template <class Scalar> class PerfectlyMatchedLayer {
-public:
-  // The medium's springs and masses come from med (its layout is L).
-  PerfectlyMatchedLayer(const SiteMedium &med, double dt, const PmlProfile &p);
-  ~PerfectlyMatchedLayer();
+// The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
+// a site are these, reversed, held by the site at the other end.
+inline constexpr int kArmDirs = 6;
+// The 19 points about a position a pass reads: itself, then stencil_offsets().
+inline constexpr int kPmlPoints = 1 + kStencilCount;
 
-  // Adds dt^2 (f~ - f)/m to next (u(t+dt) written by the interior kernel) at
-  // the layer sites and advances the memory variables; u is u(t), halo filled.
-  void apply(const Scalar *ux, const Scalar *uy, const Scalar *uz, Scalar *px, Scalar *py,
-             Scalar *pz);
-  std::size_t layer_sites() const;
-  // Sites whose auxiliary variables or scratch the layer keeps.
-  std::size_t region_sites() const;
-  // The memory variables (recursive convolutions), all of them, in a fixed
-  // order: what a checkpoint keeps to continue bit for bit.
-  std::vector<Scalar> memory() const;
-  void set_memory(const std::vector<Scalar> &m); // std::invalid_argument if the size differs
-
-private:
-  struct StretchedSprings; // the Springs form (perfectly_matched.cpp)
-  std::unique_ptr<StretchedSprings> springs_;
-  void build_differences(const SiteMedium &med, double dt, const PmlProfile &p);
-  void apply_differences(const Scalar *ux, const Scalar *uy, const Scalar *uz, Scalar *px,
-                         Scalar *py, Scalar *pz);
-  struct Site {
-    int slot;   // padded index
-    int parity; // row parity
-    float b[3]; // per axis: psi <- b psi + c dq (b = 1, c = 0: not stretched)
-    float c[3];
-    bool stretched; // any axis
-  };
-  FccLayout L_;
-  std::vector<Site> region_;   // layer sites first, then the margin ring
-  std::vector<int> layer_;     // region ids of the layer sites
-  std::vector<int> region_of_; // padded slot -> region id or -1
-  std::vector<double> C_;      // per region site: the 3x3 blocks C_ab (81)
-  std::vector<double> inv_m_dt2_;
-  // Memory: phi (3 axes x 3 components) and psi (3 x 3) per layer site.
-  std::vector<Scalar> phi_, psi_;
-  // Scratch per region site: sigma~_a (9) and sum_b C_ab phi_b (9).
-  std::vector<double> sig_, dsig_;
-  double inv_8a_ = 0;
-  // Difference weights in units of 1/(8a): per nearest-neighbour pair, and
-  // for the second-neighbour pair (fourth order: 4/3 and -2/3; second: 1, 0).
-  double w_near_ = 4.0 / 3, w_far_ = -2.0 / 3;
-  int nb_off_[2][3][2][4]; // [parity][axis][side][4 neighbours]: offsets
-  int nb2_off_[2][3][2];   // [parity][axis][side]: the second neighbour
+// The fixed geometry of the passes, as indices into the 19 points about a
+// position (small enough to travel by value into a kernel).
+struct PmlGeometry {
+  int end[kArmDirs];              // an arm's far end
+  int back[kArmDirs];             // the owner of the arm that ends at the position
+  int xp[kArmDirs][8];            // the X sites of the split: 4 counted +1/6, then 4 -1/6
+  int owner_point[kNearestCount]; // slot l (towards nearest_offsets()[l]): its arm's owner
+  int dir[kNearestCount], sign[kNearestCount];
+  int slot_of[kArmDirs][2]; // [dir][owned by the position]: the slot
 };
+
+// Per (arm direction, owner point about the receiving site): the weight of
+// u_t in D_a per axis, merged so that one read of Y serves every axis.
+struct PmlArmTerm {
+  int dir, owner_point;
+  double w[3];
+};
+
+// A spring of a position's own list (a row no shared matrix holds): its arms
+// as arm-difference slots and directions.
+struct PmlSpring {
+  int arms;
+  int j[kNearestCount]; // 3 x the slot
+  double s[kNearestCount][3];
+};
+
+// What the four passes read each step (engine/pml_passes.hpp), built once on
+// the host. Positions are sorted by their distance from the layers: the
+// first n_springs carry forms, n_cotangents cotangents, all n_arms arms.
+template <class Scalar> struct PmlTables {
+  PmlGeometry geometry{};
+  int n_arms = 0, n_springs = 0, n_cotangents = 0;
+  std::size_t layer_sites = 0, region_sites = 0;
+  std::vector<int> near_slot;           // n_arms x kPmlPoints: padded slot, -1 outside the grid
+  std::vector<int> near_id;             // n_springs x kPmlPoints: position id, -1 none
+  std::vector<char> arms_stretched;     // per position: any of its arms
+  std::vector<float> arm_b, arm_c;      // [position][dir][p or q]: psi <- b psi + c D
+  std::vector<Scalar> shared;           // 36 x 36 matrices, column-major (symmetric)
+  std::vector<int> form_of;             // per position with springs: shared matrix or -1
+  std::vector<Scalar> form_scale_of;    // its scale
+  std::vector<int> own_ptr, own_spring; // else its own springs (CSR into springs)
+  std::vector<double> own_c;
+  std::vector<PmlSpring> springs;
+  std::vector<PmlArmTerm> arm_terms;
+  std::vector<int> corrected, corrected_slot; // positions the force difference reaches
+  std::vector<float> site_b, site_c;          // per corrected position, per axis
+  std::vector<double> dt2_over_m;
+};
+
+// The tables of a PML over medium med for time step dt (PmlUnavailable where
+// it cannot be built, std::invalid_argument for a bad profile).
+template <class Scalar>
+PmlTables<Scalar> build_pml(const SiteMedium &med, double dt, const PmlProfile &p);
+
+extern template PmlTables<float> build_pml(const SiteMedium &, double, const PmlProfile &);
+extern template PmlTables<double> build_pml(const SiteMedium &, double, const PmlProfile &);
 
 } // namespace dlm

@@ -10,7 +10,7 @@
 // reflection boundary.reflection. Its echo is 0.1-0.4 % at 0-45 degrees and
 // 10 points per wavelength and it is stable over 100 000 steps, but a layer
 // site costs some 50 times an interior one (README, "Boundaries"): not yet
-// the default. Where it cannot run (a CUDA build, more than one rank, a
+// the default. Where it cannot run (more than one rank, a
 // medium that varies in the layers) the run falls back to the sponge over
 // the same sites and says so.
 #pragma once
