@@ -41,6 +41,7 @@ struct Layer {
   double alpha = 1;                        // PML: CFS shift at the inner edge, in units of pi f0
   double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
   PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
+  double power = 2;                        // PML: the damping profile's power
   double multiaxial = 0.05;                // PML (springs): damping of the other axes, over the own
   double strength = 0;                     // sponge: 0 takes the default
   double pml_sponge = 0;                   // PML: strength of a sponge in the same layer (0: none)
@@ -66,6 +67,8 @@ Layer layer_from_env() {
       lay.thickness = int(x);
     else if (key == "positive") // 0: the lattice's own springs
       lay.form = x != 0 ? PmlForm::PositiveSprings : PmlForm::Springs;
+    else if (key == "n")
+      lay.power = x;
     else if (key == "mpml")
       lay.multiaxial = x;
     else if (key == "sponge")
@@ -106,7 +109,8 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
     opt.absorbing = {T, T, 0, 0, T, T};
     if (lay.pml) {
       opt.pml = true;
-      opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a);
+      opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
+      opt.pml_power = lay.power;
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_form = lay.form;
@@ -202,11 +206,12 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
         Layer lay = layer_from_env();
         lay.pml = pml;
         const auto r = reflection(iso, w, ppw, lay, angles);
-        std::printf("%-4s ppw %4.0f %-6s T=%d alpha %.2f floor %.2f:",
+        std::printf("%-4s ppw %4.0f %-6s T=%d R %.0e n %.1f mpml %.2f alpha %.2f floor %.2f:",
                     w == Wave::P    ? "P"
                     : w == Wave::SH ? "SH"
                                     : "PSV",
-                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.alpha, lay.alpha_floor);
+                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.R, lay.power, lay.multiaxial,
+                    lay.alpha, lay.alpha_floor);
         for (std::size_t k = 0; k < r.R.size(); ++k)
           std::printf("  %2.0f: %.4f", r.angle[k], r.R[k]);
         std::printf("\n");
@@ -310,7 +315,8 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   opt.free_surface = surface;
   opt.pml = true;
   const Layer lay = layer_from_env();
-  opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a);
+  opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a, lay.power);
+  opt.pml_power = lay.power;
   opt.pml_alpha = lay.alpha * M_PI * M.vmax / (10 * a); // f0 at 10 points per wavelength
   opt.pml_alpha_floor = lay.alpha_floor;
   opt.pml_form = lay.form;

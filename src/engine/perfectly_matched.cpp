@@ -15,9 +15,9 @@
 
 namespace dlm {
 
-double PmlProfile::damping_for(double R, double v, int T, double a) {
-  // int_0^L d0 (x/L)^2 dx = d0 L / 3; two-way amplitude exp(-2 d0 L / (3 v)) = R.
-  return 3.0 * v * std::log(1.0 / R) / (2.0 * T * a);
+double PmlProfile::damping_for(double R, double v, int T, double a, double power) {
+  // int_0^L d0 (x/L)^n dx = d0 L / (n + 1); two-way amplitude exp(-2 d0 L / ((n + 1) v)) = R.
+  return (power + 1) * v * std::log(1.0 / R) / (2.0 * T * a);
 }
 
 namespace {
@@ -200,11 +200,11 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   // axis also damps the other two, at `multiaxial` of its own damping.
   const double ratio = p.multiaxial;
   auto stretch = [&](int ax, const double x[3]) {
-    double F = layer_depth(p, ax, n[ax], x[ax]), f2 = F * F;
+    double F = layer_depth(p, ax, n[ax], x[ax]), f2 = std::pow(F, p.power);
     for (int b = 0; b < 3; ++b)
       if (b != ax && ratio > 0) {
         const double g = layer_depth(p, b, n[b], x[b]);
-        f2 += ratio * g * g;
+        f2 += ratio * std::pow(g, p.power);
         F = std::max(F, g);
       }
     return F > 0 ? cfs_stretch(p, f2, F, dt) : Stretch{};

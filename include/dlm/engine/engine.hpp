@@ -45,6 +45,7 @@ struct EngineOptions {
   PmlForm pml_form = PmlForm::PositiveSprings;
   double pml_multiaxial = 0.05;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
+  double pml_power = 2; // the damping profile's power (d0 depth^power)
   // > 0: where the PML cannot run (PmlUnavailable: more than one rank, a
   // medium that varies in the layers) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.

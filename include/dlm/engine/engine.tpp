@@ -695,6 +695,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.d0 = opt_.pml_d0;
       prof.alpha_max = opt_.pml_alpha;
       prof.alpha_floor = opt_.pml_alpha_floor;
+      prof.power = opt_.pml_power;
       prof.form = opt_.pml_form;
       prof.multiaxial = opt_.pml_multiaxial;
       prof.periodic = opt_.periodic;

@@ -66,12 +66,13 @@ struct PmlProfile {
   double d0 = 0;                                  // damping at the outer edge (1/s)
   double alpha_max = 0;                           // CFS shift at the inner edge (1/s)
   double alpha_floor = 0; // the shift at the outer edge, as a fraction of alpha_max
+  double power = 2;       // damping profile d0 (depth / T)^power
   PmlForm form = PmlForm::PositiveSprings;
   double multiaxial = 0.0; // the other axes' damping in a layer, over its own
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
-  // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^2).
-  static double damping_for(double R, double v, int T, double a);
+  // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^power).
+  static double damping_for(double R, double v, int T, double a, double power = 2);
 };
 
 // The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
