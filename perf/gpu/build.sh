@@ -65,7 +65,7 @@ stamp "dlm_copy_bw built"
 # --- the pack ---------------------------------------------------------------
 rm -rf "$pack"
 mkdir -p "$pack/bin" "$pack/lib" "$pack/src/scripts" "$pack/src/tests"
-for p in dlm dlm_tests dlm_bench; do
+for p in dlm tests/dlm_tests dlm_bench; do # dlm_tests: built in tests/
   cp "$build/$p" "$pack/bin/"
 done
 cp "$build/copy_bw/dlm_copy_bw" "$pack/bin/"

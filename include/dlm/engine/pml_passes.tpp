@@ -16,8 +16,11 @@ template <class Scalar, class Mem>
 using Displacement = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
 
 // psi <- b psi + c q, the CFS recursive convolution (c = 0: not stretched).
-KOKKOS_INLINE_FUNCTION double convolve(double psi, float b, float c, double q) {
-  return b * psi + c * q;
+// The passes compute in the run's scalar, like the interior kernels (float
+// by default: what a GPU without fast doubles wants).
+template <class Scalar>
+KOKKOS_INLINE_FUNCTION Scalar convolve(Scalar psi, float b, float c, Scalar q) {
+  return Scalar(b) * psi + Scalar(c) * q;
 }
 
 // 1. Arms: Delta = u_end - u_0, the split D_p, D_q = (Delta +- X) / 2, their
@@ -28,24 +31,24 @@ template <class Scalar, class Mem> struct Arms {
   KOKKOS_INLINE_FUNCTION void operator()(const int r) const {
     const PmlGeometry &g = d.geometry;
     const Scalar *u[3] = {ux.data(), uy.data(), uz.data()};
-    auto at = [&](int comp, int slot) { return slot < 0 ? 0.0 : double(u[comp][slot]); };
+    auto at = [&](int comp, int slot) { return slot < 0 ? Scalar(0) : u[comp][slot]; };
     const int *sl = &d.near_slot(r, 0);
     if (!d.arms_stretched(r)) {
       // Plain differences only: the position and its 6 arm ends.
-      double v0[3];
+      Scalar v0[3];
       for (int comp = 0; comp < 3; ++comp)
         v0[comp] = at(comp, sl[0]);
       for (int a = 0; a < kArmDirs; ++a) {
         const int e = sl[g.end[a]];
         const std::size_t rd = std::size_t(r) * kArmDirs + a;
         for (int comp = 0; comp < 3; ++comp) {
-          d.delta(3 * rd + comp) = Scalar(at(comp, e) - v0[comp]);
+          d.delta(3 * rd + comp) = at(comp, e) - v0[comp];
           d.extra(3 * rd + comp) = Scalar(0);
         }
       }
       return;
     }
-    double v[kPmlPoints][3];
+    Scalar v[kPmlPoints][3];
     for (int k = 0; k < kPmlPoints; ++k)
       for (int comp = 0; comp < 3; ++comp)
         v[k][comp] = at(comp, sl[k]);
@@ -53,25 +56,25 @@ template <class Scalar, class Mem> struct Arms {
       const std::size_t rd = std::size_t(r) * kArmDirs + a;
       const bool on = d.arm_c(2 * rd) != 0 || d.arm_c(2 * rd + 1) != 0;
       for (int comp = 0; comp < 3; ++comp) {
-        const double D = v[g.end[a]][comp] - v[0][comp];
-        double e = 0;
+        const Scalar D = v[g.end[a]][comp] - v[0][comp];
+        Scalar e = 0;
         if (on) {
-          double X = 0;
-          for (int m = 0; m < 8; ++m)
-            X += (m < 4 ? 1.0 : -1.0) * v[g.xp[a][m]][comp];
-          X /= 6;
-          const double Dw[2] = {0.5 * (D + X), 0.5 * (D - X)};
+          Scalar X = 0;
+          for (int m = 0; m < 4; ++m)
+            X += v[g.xp[a][m]][comp] - v[g.xp[a][m + 4]][comp];
+          X /= Scalar(6);
+          const Scalar Dw[2] = {Scalar(0.5) * (D + X), Scalar(0.5) * (D - X)};
           for (int w = 0; w < 2; ++w) {
             const float c = d.arm_c(2 * rd + w);
             if (c == 0)
               continue;
             Scalar &psi = d.arm_psi((2 * rd + w) * 3 + comp);
-            psi = Scalar(convolve(double(psi), d.arm_b(2 * rd + w), c, Dw[w]));
-            e += double(psi);
+            psi = convolve(psi, d.arm_b(2 * rd + w), c, Dw[w]);
+            e += psi;
           }
         }
-        d.delta(3 * rd + comp) = Scalar(D);
-        d.extra(3 * rd + comp) = Scalar(e);
+        d.delta(3 * rd + comp) = D;
+        d.extra(3 * rd + comp) = e;
       }
     }
   }
@@ -90,10 +93,10 @@ template <class Scalar, class Mem> struct Forms {
       const int o = id[g.owner_point[l]];
       const std::size_t rd = std::size_t(o) * kArmDirs + g.dir[l];
       for (int comp = 0; comp < 3; ++comp) {
-        const double dl = o < 0 ? 0.0 : double(d.delta(3 * rd + comp));
-        const double e = o < 0 ? 0.0 : double(d.extra(3 * rd + comp));
-        G[3 * l + comp] = Scalar(g.sign[l] * (dl + e));
-        E[3 * l + comp] = Scalar(g.sign[l] * e);
+        const Scalar dl = o < 0 ? Scalar(0) : d.delta(3 * rd + comp);
+        const Scalar e = o < 0 ? Scalar(0) : d.extra(3 * rd + comp);
+        G[3 * l + comp] = g.sign[l] > 0 ? dl + e : -(dl + e);
+        E[3 * l + comp] = g.sign[l] > 0 ? e : -e;
         stretched = stretched || e != 0;
       }
     }
@@ -153,20 +156,20 @@ template <class Scalar, class Mem> struct Cotangents {
     const PmlGeometry &g = d.geometry;
     const int *id = &d.near_id(r, 0);
     for (int a = 0; a < kArmDirs; ++a) {
-      double Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
+      Scalar Yd[3] = {0, 0, 0}, Zd[3] = {0, 0, 0};
       for (int w = 0; w < 2; ++w) {
         const int l = g.slot_of[a][w], o = id[w ? 0 : g.end[a]];
         if (o < 0 || o >= d.n_springs)
           continue;
-        const double sg = w ? 1.0 : -1.0;
+        const Scalar sg = w ? Scalar(1) : Scalar(-1);
         for (int comp = 0; comp < 3; ++comp) {
-          Yd[comp] += sg * double(d.W(std::size_t(o) * kArmComponents + 3 * l + comp));
-          Zd[comp] += sg * double(d.Zw(std::size_t(o) * kArmComponents + 3 * l + comp));
+          Yd[comp] += sg * d.W(std::size_t(o) * kArmComponents + 3 * l + comp);
+          Zd[comp] += sg * d.Zw(std::size_t(o) * kArmComponents + 3 * l + comp);
         }
       }
       for (int comp = 0; comp < 3; ++comp) {
-        d.Y((std::size_t(r) * kArmDirs + a) * 3 + comp) = Scalar(Yd[comp]);
-        d.Z((std::size_t(r) * kArmDirs + a) * 3 + comp) = Scalar(Zd[comp]);
+        d.Y((std::size_t(r) * kArmDirs + a) * 3 + comp) = Yd[comp];
+        d.Z((std::size_t(r) * kArmDirs + a) * 3 + comp) = Zd[comp];
       }
     }
   }
@@ -179,24 +182,24 @@ template <class Scalar, class Mem> struct Sites {
   Displacement<Scalar, Mem> px, py, pz;
   using Array = typename PmlData<Scalar, Mem>::template Array<Scalar>;
   // out += w V(o, a): an arm's cotangent, if position o holds one.
-  KOKKOS_INLINE_FUNCTION void cot(const Array &V, int o, int a, double w, double *out) const {
+  KOKKOS_INLINE_FUNCTION void cot(const Array &V, int o, int a, Scalar w, Scalar *out) const {
     if (o < 0 || o >= d.n_cotangents)
       return;
     for (int comp = 0; comp < 3; ++comp)
-      out[comp] += w * double(V((std::size_t(o) * kArmDirs + a) * 3 + comp));
+      out[comp] += w * V((std::size_t(o) * kArmDirs + a) * 3 + comp);
   }
   KOKKOS_INLINE_FUNCTION void operator()(const int t) const {
     const PmlGeometry &g = d.geometry;
     const int r = d.corrected(t);
     const int *id = &d.near_id(r, 0);
-    double f[3] = {0, 0, 0};
+    Scalar f[3] = {0, 0, 0};
     for (int a = 0; a < kArmDirs; ++a) {
-      cot(d.Z, id[g.back[a]], a, -1.0, f);
-      cot(d.Z, id[0], a, 1.0, f);
+      cot(d.Z, id[g.back[a]], a, Scalar(-1), f);
+      cot(d.Z, id[0], a, Scalar(1), f);
     }
     const float *c = &d.site_c(3 * std::size_t(t));
     if (c[0] != 0 || c[1] != 0 || c[2] != 0) {
-      double ga[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+      Scalar ga[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
       const Scalar *Y = d.Y.data();
       const PmlArmTerm *terms = d.arm_terms.data();
       const int nt = int(d.arm_terms.extent(0));
@@ -208,23 +211,23 @@ template <class Scalar, class Mem> struct Sites {
         const Scalar *y = &Y[(std::size_t(o) * kArmDirs + T.dir) * 3];
         for (int a = 0; a < 3; ++a)
           for (int comp = 0; comp < 3; ++comp)
-            ga[a][comp] += T.w[a] * double(y[comp]);
+            ga[a][comp] += Scalar(T.w[a]) * y[comp];
       }
       for (int a = 0; a < 3; ++a) {
         if (c[a] == 0)
           continue;
         for (int comp = 0; comp < 3; ++comp) {
           Scalar &psi = d.site_psi(9 * std::size_t(t) + 3 * a + comp);
-          psi = Scalar(convolve(double(psi), d.site_b(3 * std::size_t(t) + a), c[a], ga[a][comp]));
-          f[comp] -= double(psi);
+          psi = convolve(psi, d.site_b(3 * std::size_t(t) + a), c[a], ga[a][comp]);
+          f[comp] -= psi;
         }
       }
     }
     const int s = d.corrected_slot(t);
-    const double k = d.dt2_over_m(t);
-    px(s) += Scalar(k * f[0]);
-    py(s) += Scalar(k * f[1]);
-    pz(s) += Scalar(k * f[2]);
+    const Scalar k = Scalar(d.dt2_over_m(t));
+    px(s) += k * f[0];
+    py(s) += k * f[1];
+    pz(s) += k * f[2];
   }
 };
 
