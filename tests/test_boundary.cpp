@@ -216,8 +216,10 @@ std::vector<float> seismograms(const SiteMedium &med, double dt, bool pml = fals
   opt.dt = dt;
   opt.absorbing = {4, 4, 4, 4, 4, 4};
   opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
-  if (pml)
+  if (pml) {
     opt.use_pml(4, 1e-3, 3000.0, a, 20.0);
+    opt.pml_anisotropic = true; // Igel: what the backends compute, not a long run
+  }
   Engine<float, Space> eng(med, opt);
   REQUIRE(eng.absorber() == std::string(pml ? "PML" : "sponge"));
   std::vector<SiteForce> forces;

@@ -111,6 +111,8 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml = true;
       opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
       opt.pml_power = lay.power;
+      opt.pml_anisotropic = true;
+      opt.pml_anisotropic = true;
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_form = lay.form;
@@ -317,6 +319,7 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   const Layer lay = layer_from_env();
   opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a, lay.power);
   opt.pml_power = lay.power;
+  opt.pml_anisotropic = true;
   opt.pml_alpha = lay.alpha * M_PI * M.vmax / (10 * a); // f0 at 10 points per wavelength
   opt.pml_alpha_floor = lay.alpha_floor;
   opt.pml_form = lay.form;
@@ -471,12 +474,46 @@ TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which abso
   opt.dt = 0.5 * M.dt_max;
   opt.absorbing = {5, 5, 5, 5, 5, 5};
   opt.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
+  opt.pml_anisotropic = true; // the rule under test here is the uniform medium
   REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(M.sites, opt)),
                     std::invalid_argument);
   opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   CHECK(std::string(eng.absorber()) == "sponge");
   CHECK(eng.absorber_note().find("one uniform medium") != std::string::npos);
+}
+
+// An anisotropic layer: a scene's PML over Igel (Voigt order) grew after
+// some 11 000 steps (perf/RESULTS.md, "The PML in a long scene"), so the
+// engine refuses one unless asked to (EngineOptions::pml_anisotropic) and,
+// asked to, falls back to the sponge and says why; an isotropic layer runs.
+TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked for",
+          "[boundary][pml]") {
+  const double a = 5.0;
+  const int n = 20;
+  for (bool iso : {false, true}) {
+    const Medium med =
+        iso ? isotropic(3000, 1730, 2000) : igel1995(3000, 2000, VoigtOrder::Standard);
+    const StiffnessInversion inv(a);
+    const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
+    const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
+    EngineOptions opt;
+    opt.dt = dt;
+    opt.absorbing = {5, 5, 5, 5, 5, 5};
+    opt.use_pml(5, 1e-3, 3000.0, a, 20.0);
+    if (!iso)
+      REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(sites, opt)),
+                        std::invalid_argument);
+    opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, 3000.0, a);
+    Engine<double, Kokkos::DefaultExecutionSpace> eng(sites, opt);
+    CHECK(std::string(eng.absorber()) == (iso ? "PML" : "sponge"));
+    if (!iso) {
+      CHECK(eng.absorber_note().find("isotropic") != std::string::npos);
+      opt.pml_anisotropic = true;
+      Engine<double, Kokkos::DefaultExecutionSpace> asked(sites, opt);
+      CHECK(std::string(asked.absorber()) == "PML");
+    }
+  }
 }
 
 // A uniform layer around a heterogeneous interior (a stiffer box in an

@@ -38,6 +38,23 @@ double layer_depth(const PmlProfile &p, int ax, int n, double x) {
   return 0.0;
 }
 
+// Whether C is isotropic (to 1e-6 of its largest entry).
+bool is_isotropic(const Mat6 &C) {
+  const double big = C.cwiseAbs().maxCoeff(), tol = 1e-6 * big;
+  const double l2m = C(0, 0), lam = C(0, 1), mu = 0.5 * (l2m - lam);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      double want = 0;
+      if (i < 3 && j < 3)
+        want = i == j ? l2m : lam;
+      else if (i == j)
+        want = mu;
+      if (std::abs(C(i, j) - want) > tol)
+        return false;
+    }
+  return true;
+}
+
 // The CFS recursive convolution at squared damping depth f2 (d = d0 f2) and
 // depth F for the shift: 1/s = 1 - d / (d + alpha + i omega).
 Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
@@ -386,6 +403,14 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
                              "inside them, and these hold one medium at more than one scale (its "
                              "positive form is exact only where the medium is uniform)");
       if (cls < 0) {
+        // Anisotropic layers only where asked for (tests): a scene's Igel
+        // (Voigt order) layer grew after 11 000 steps, though the stability
+        // box decays over 100 000 (perf/RESULTS.md, "The PML in a long scene").
+        if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(u)))
+          throw PmlUnavailable(
+              "the PML runs over an isotropic medium in its layers only in this version, and "
+              "this one is anisotropic (over Igel's medium a scene's layer grew after 11 000 "
+              "steps)");
         form_scale_first = norm;
         cls = int(units.size());
         units.push_back(u);

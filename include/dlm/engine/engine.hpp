@@ -46,6 +46,10 @@ struct EngineOptions {
   double pml_multiaxial = 0.05;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
   double pml_power = 2; // the damping profile's power (d0 depth^power)
+  // Over an anisotropic medium in the layers the PML is refused (PmlUnavailable)
+  // unless this is set: a scene's Igel (Voigt order) layer grew after 11 000
+  // steps (perf/RESULTS.md, "The PML in a long scene"). The stability tests set it.
+  bool pml_anisotropic = false;
   // > 0: where the PML cannot run (PmlUnavailable: more than one rank, a
   // medium that varies in the layers) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.

@@ -696,6 +696,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.alpha_max = opt_.pml_alpha;
       prof.alpha_floor = opt_.pml_alpha_floor;
       prof.power = opt_.pml_power;
+      prof.anisotropic = opt_.pml_anisotropic;
       prof.form = opt_.pml_form;
       prof.multiaxial = opt_.pml_multiaxial;
       prof.periodic = opt_.periodic;

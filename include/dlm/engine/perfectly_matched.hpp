@@ -71,6 +71,7 @@ struct PmlProfile {
   double multiaxial = 0.0; // the other axes' damping in a layer, over its own
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
+  bool anisotropic = false;  // allow an anisotropic medium in the layers (else PmlUnavailable)
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^power).
   static double damping_for(double R, double v, int T, double a, double power = 2);
 };
