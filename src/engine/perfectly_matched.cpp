@@ -92,7 +92,6 @@ template <class Scalar> struct LayerBuilder {
   std::vector<Position> pos;
   int n_arms = 0, n_springs = 0, n_cotangents = 0, n_corrected = 0; // prefixes of pos
   std::vector<int> corrected;                                       // grid positions, band <= 3
-  std::size_t n_layer = 0;
 
   // One arm direction: its axes p, q, and the X sites (relative to the owner),
   // 4 counted +1/6 and 4 counted -1/6.
@@ -615,13 +614,9 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   site_stretch.resize(corrected.size() * 3);
   for (std::size_t t = 0; t < corrected.size(); ++t) {
     const Position &q = pos[corrected[t]];
-    bool in = false;
     const double at[3] = {double(q.c[0]), double(q.c[1]), double(q.c[2])};
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
       site_stretch[3 * t + a] = stretch(a, at);
-      in = in || site_stretch[3 * t + a].on();
-    }
-    n_layer += in;
     double m = med.mass_at(std::size_t(q.slot));
     if (p.free_surface && q.c[2] == 0)
       m *= 0.5;
@@ -648,8 +643,6 @@ template <class Scalar> PmlTables<Scalar> LayerBuilder<Scalar>::tables() {
   t.n_arms = n_arms;
   t.n_springs = n_springs;
   t.n_cotangents = n_cotangents;
-  t.layer_sites = n_layer;
-  t.region_sites = pos.size();
   t.near_slot = std::move(near_slot);
   t.near_id = std::move(near_id);
   t.arms_stretched = std::move(arms_stretched);

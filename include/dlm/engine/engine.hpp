@@ -50,8 +50,8 @@ struct EngineOptions {
   // unless this is set: a scene's Igel (Voigt order) layer grew after 11 000
   // steps (perf/RESULTS.md, "The PML in a long scene"). The stability tests set it.
   bool pml_anisotropic = false;
-  // > 0: where the PML cannot run (PmlUnavailable: more than one rank, a
-  // medium that varies in the layers) the layers are the
+  // > 0: where the PML cannot run (PmlUnavailable: more than one rank, an
+  // anisotropic medium or one that varies in the layers) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.
   double pml_fallback_eta_max = 0.0;
   // The PML a scene asks for (boundary.absorber = "pml"): on every face with

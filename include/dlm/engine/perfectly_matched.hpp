@@ -114,7 +114,6 @@ struct PmlSpring {
 template <class Scalar> struct PmlTables {
   PmlGeometry geometry{};
   int n_arms = 0, n_springs = 0, n_cotangents = 0;
-  std::size_t layer_sites = 0, region_sites = 0;
   std::vector<int> near_slot;           // n_arms x kPmlPoints: padded slot, -1 outside the grid
   std::vector<int> near_id;             // n_springs x kPmlPoints: position id, -1 none
   std::vector<char> arms_stretched;     // per position: any of its arms

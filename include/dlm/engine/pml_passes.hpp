@@ -50,9 +50,6 @@ public:
   // Adds dt^2 (f~ - f)/m to next (u(t+dt), written by the interior kernel)
   // at the layer sites and advances the memory; u is u(t), halo filled.
   void apply(const Field u[3], const Field next[3]);
-  std::size_t layer_sites() const { return layer_sites_; }
-  // Sites whose memory or scratch the layer keeps.
-  std::size_t region_sites() const { return region_sites_; }
   // The memory variables in a fixed order (arms, then sites): what a
   // checkpoint keeps to continue bit for bit.
   std::vector<Scalar> memory() const;
@@ -60,7 +57,6 @@ public:
 
 private:
   PmlData<Scalar, Mem> d_;
-  std::size_t layer_sites_ = 0, region_sites_ = 0;
 };
 
 #define DLM_EXTERN_PML(T, S) extern template class PmlPasses<T, S>;

@@ -246,9 +246,7 @@ template <class Mem, class T> Kokkos::View<T *, Mem> to_view(const char *label, 
 
 } // namespace pml_kernels
 
-template <class Scalar, class Space>
-PmlPasses<Scalar, Space>::PmlPasses(PmlTables<Scalar> t)
-    : layer_sites_(t.layer_sites), region_sites_(t.region_sites) {
+template <class Scalar, class Space> PmlPasses<Scalar, Space>::PmlPasses(PmlTables<Scalar> t) {
   using pml_kernels::to_view;
   d_.geometry = t.geometry;
   d_.n_arms = t.n_arms;
