@@ -42,9 +42,9 @@ struct Layer {
   double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
   PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
   double power = 2;                        // PML: the damping profile's power
-  double multiaxial = 0.05;                // PML (springs): damping of the other axes, over the own
-  double strength = 0;                     // sponge: 0 takes the default
-  double pml_sponge = 0;                   // PML: strength of a sponge in the same layer (0: none)
+  double multiaxial = EngineOptions{}.pml_multiaxial; // PML: the other axes' damping, over the own
+  double strength = 0;                                // sponge: 0 takes the default
+  double pml_sponge = 0; // PML: strength of a sponge in the same layer (0: none)
 };
 
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
@@ -299,9 +299,12 @@ struct InteriorEnergy {
   double peak = 0, second = 0, late = 0, last = 0;
 };
 
-// With `sponge`, the layers are the sponge (strength 15) instead of the PML.
+// With `sponge`, the layers are the sponge (strength 15) instead of the PML
+// `lay` (its CFS shift in units of pi f0, f0 the frequency at 10 points per
+// wavelength of the fastest wave: 60 Hz here).
 static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, int n, int T,
-                                         bool surface, bool sponge = false) {
+                                         bool surface, bool sponge = false,
+                                         const Layer &lay = layer_from_env()) {
   const double a = M.sites.spacing;
   // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+).
   const char *faces = std::getenv("DLM_PML_FACES");
@@ -316,7 +319,6 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
       }
   opt.free_surface = surface;
   opt.pml = true;
-  const Layer lay = layer_from_env();
   opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a, lay.power);
   opt.pml_power = lay.power;
   opt.pml_anisotropic = true;
@@ -385,8 +387,8 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
 }
 
 static void check_pml_stability_of(const StabilityMedium &M, int steps, int n, int T, bool surface,
-                                   bool strict) {
-  const InteriorEnergy e = interior_energy_of(M, steps, n, T, surface);
+                                   bool strict, const Layer &lay = layer_from_env()) {
+  const InteriorEnergy e = interior_energy_of(M, steps, n, T, surface, false, lay);
   INFO(M.label << ": interior kinetic energy, peak " << e.peak << ", largest in the second quarter "
                << e.second << ", in the second half " << e.late << ", in the last quarter "
                << e.last);
@@ -399,9 +401,17 @@ static void check_pml_stability_of(const StabilityMedium &M, int steps, int n, i
   }
 }
 
+// A uniform medium on n^3 points, a = 5 m.
+static StabilityMedium stability_medium(const Medium &med, int n) {
+  const double a = 5.0;
+  const StiffnessInversion inv(a);
+  const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
+  return {med.label, uniform_site_medium(med, a, {n, n, n}), vmax,
+          certify(med, inv, inv.solve(med)).dt_max};
+}
+
 static void check_pml_stability(int steps, int n, int T, bool surface = false, bool strict = true,
                                 const std::string &media = "") {
-  const double a = 5.0;
   // DLM_PML_MEDIA, e.g. "0,2": which of the media below.
   const char *env_media = std::getenv("DLM_PML_MEDIA");
   const char *only = env_media ? env_media : (media.empty() ? nullptr : media.c_str());
@@ -413,11 +423,7 @@ static void check_pml_stability(int steps, int n, int T, bool surface = false, b
     ++index;
     if (only && std::string(only).find(std::to_string(index)) == std::string::npos)
       continue;
-    const StiffnessInversion inv(a);
-    const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
-    check_pml_stability_of({med.label, uniform_site_medium(med, a, {n, n, n}), vmax,
-                            certify(med, inv, inv.solve(med)).dt_max},
-                           steps, n, T, surface, strict);
+    check_pml_stability_of(stability_medium(med, n), steps, n, T, surface, strict);
   }
 }
 
@@ -451,16 +457,49 @@ TEST_CASE("the PML's interior energy falls for 2000 steps under a free surface",
   check_pml_stability(2000, 20, 5, true, false, "01");
 }
 
+// The scene's setting: the default 12-site layer, 40^3 points, a CFS shift
+// of pi x 6 Hz (a scene's 6 Hz source; the box above uses pi x 60 Hz), under
+// a free surface (five faces layered, their edges and corners). The 5-site
+// box hid that a layer this thick grows without enough multi-axial damping,
+// isotropic too, and faster the lower the shift (perf/RESULTS.md, "The PML
+// in the scene's setting"): at ratio 0.02 instead of the default 0.05 the
+// energy fell to 5e-6 of its peak by step 8000, then grew to 1.2e-2 of it
+// at 13 600; with none (pi x 15 Hz) to 33x the peak at 12 000. 14 000 steps: long
+// enough for that growth to fail the test (about 3 min on 2 threads; layers
+// on every face, which grew more slowly, are the hidden test's
+// DLM_PML_BOX=40,12).
+TEST_CASE("the scene's PML (12 sites, shift pi x 6 Hz) under a free surface lets an isotropic "
+          "interior's energy fall",
+          "[boundary][pml][slow]") {
+  const int n = 40, T = 12, steps = 14000;
+  Layer lay;
+  lay.alpha = 0.1; // of pi x 60 Hz
+  check_pml_stability_of(stability_medium(isotropic(3000, 1730, 2000), n), steps, n, T, true, false,
+                         lay);
+}
+
 // Hidden ([.]): long runs for perf/RESULTS.md ("The stretched-spring PML").
 // DLM_PML_STEPS sets the length (default 2000; issue 14 asks 100 000).
+// DLM_PML_BOX, e.g. "40,12": the box's points per axis and layer sites
+// (default 20 and 5).
+static std::array<int, 2> stability_box() {
+  const char *env = std::getenv("DLM_PML_BOX");
+  int n = 20, T = 5;
+  if (env)
+    std::sscanf(env, "%d,%d", &n, &T);
+  return {n, T};
+}
+
 TEST_CASE("the PML lets the interior energy decay, layers on every face", "[.][pml-stability]") {
   const char *env = std::getenv("DLM_PML_STEPS");
-  check_pml_stability(env ? std::atoi(env) : 2000, 20, 5);
+  const auto [n, T] = stability_box();
+  check_pml_stability(env ? std::atoi(env) : 2000, n, T);
 }
 
 TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pml-stability]") {
   const char *env = std::getenv("DLM_PML_STEPS");
-  check_pml_stability(env ? std::atoi(env) : 2000, 20, 5, true);
+  const auto [n, T] = stability_box();
+  check_pml_stability(env ? std::atoi(env) : 2000, n, T, true);
 }
 
 // The thrust-fold model: its layers hold the medium at many scales, where

@@ -40,7 +40,9 @@ struct EngineOptions {
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
   // pml_alpha_floor x pml_alpha at the outer one, and the other axes damped
   // at pml_multiaxial of it. The defaults are the measured ones
-  // (perf/RESULTS.md, "A positive per-site form").
+  // (perf/RESULTS.md, "A positive per-site form"); the multi-axial damping
+  // is what keeps a 12-site layer from growing, isotropic too, and 0.05 is
+  // under 2.5x what grew: 0.02 at a 6 Hz shift ("The PML in the scene's setting").
   bool pml = false;
   PmlForm pml_form = PmlForm::PositiveSprings;
   double pml_multiaxial = 0.05;
