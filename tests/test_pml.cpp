@@ -445,7 +445,10 @@ static StabilityMedium thrust_fold_medium(int n) {
 // the five media: the interior energy falls, where the lattice's own springs
 // grew (isotropic) or blew up within hundreds of steps (the others). That it
 // keeps falling is the hidden test below (10 000 steps measured, issue 14
-// asks 100 000: perf/RESULTS.md, "A positive per-site form").
+// asks 100 000: perf/RESULTS.md, "A positive per-site form"). These are
+// 5-site layers, a check of the positive form: a 12-site Igel (Voigt order)
+// layer grows within 4000 steps, and the scene's setting is the test after
+// the next.
 TEST_CASE("the PML's interior energy falls for 2000 steps in five media", "[boundary][pml][slow]") {
   check_pml_stability(2000, 20, 5, false, false);
 }
