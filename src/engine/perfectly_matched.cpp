@@ -5,6 +5,7 @@
 #include "dlm/lattice/positive_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/medium/medium.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -36,23 +37,6 @@ double layer_depth(const PmlProfile &p, int ax, int n, double x) {
   if (th > 0 && x > n - 1 - th)
     return std::min(1.0, (x - (n - 1 - th)) / th);
   return 0.0;
-}
-
-// Whether C is isotropic (to 1e-6 of its largest entry).
-bool is_isotropic(const Mat6 &C) {
-  const double big = C.cwiseAbs().maxCoeff(), tol = 1e-6 * big;
-  const double l2m = C(0, 0), lam = C(0, 1), mu = 0.5 * (l2m - lam);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) {
-      double want = 0;
-      if (i < 3 && j < 3)
-        want = i == j ? l2m : lam;
-      else if (i == j)
-        want = mu;
-      if (std::abs(C(i, j) - want) > tol)
-        return false;
-    }
-  return true;
 }
 
 // The CFS recursive convolution at squared damping depth f2 (d = d0 f2) and
@@ -405,7 +389,8 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
         // Anisotropic layers only where asked for (tests): a scene's Igel
         // (Voigt order) layer grew after 11 000 steps, though the stability
         // box decays over 100 000 (perf/RESULTS.md, "The PML in a long scene").
-        if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(u)))
+        // (1e-6: the tensor is rebuilt from normalised spring coefficients.)
+        if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(u), 1e-6))
           throw PmlUnavailable(
               "the PML runs over an isotropic medium in its layers only in this version, and "
               "this one is anisotropic (over Igel's medium a scene's layer grew after 11 000 "

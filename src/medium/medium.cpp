@@ -55,6 +55,17 @@ Mat6 from_standard_voigt(const Mat6 &c, VoigtOrder to) {
   return out;
 }
 
+bool is_isotropic(const Mat6 &c, double rel_tol) {
+  const double mu = c(3, 3), lam = c(0, 1);
+  Mat6 iso = Mat6::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      iso(i, j) = lam + (i == j ? 2 * mu : 0.0);
+  for (int i = 3; i < 6; ++i)
+    iso(i, i) = mu;
+  return (c - iso).cwiseAbs().maxCoeff() <= rel_tol * c.cwiseAbs().maxCoeff();
+}
+
 Medium isotropic(double vp, double vs, double rho) {
   if (!(vp > 0) || !std::isfinite(vp))
     throw InputError("vp: " + num(vp) + " m/s; allowed: finite and > 0");

@@ -345,17 +345,7 @@ int PlanMedia::medium_at(const Vec3 &x, double *sigma) const {
   return isotropic_medium(v[1] / v[0]);
 }
 
-bool PlanMedia::is_isotropic(int medium) const {
-  const Mat6 &C = media_[medium].C;
-  const double mu = C(3, 3), lam = C(0, 1), tol = 1e-9 * C.cwiseAbs().maxCoeff();
-  Mat6 iso = Mat6::Zero();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      iso(i, j) = lam + (i == j ? 2 * mu : 0.0);
-  for (int i = 3; i < 6; ++i)
-    iso(i, i) = mu;
-  return (C - iso).cwiseAbs().maxCoeff() <= tol;
-}
+bool PlanMedia::is_isotropic(int medium) const { return dlm::is_isotropic(media_[medium].C, 1e-9); }
 
 const std::vector<Vec3> &PlanMedia::phase_samples() const {
   if (samples_.empty())

@@ -46,6 +46,10 @@ const Mat6 &igel1995_base(); // the printed numbers, unscaled
 Medium from_voigt_file(const std::string &path, double rho, VoigtOrder order,
                        double unit_scale = 1.0);
 
+// Whether c is isotropic: every entry within rel_tol of its largest entry
+// from the isotropic tensor of lambda = C12, mu = C44.
+bool is_isotropic(const Mat6 &c, double rel_tol);
+
 // Rotates the medium's tensor by the rotation matrix R (C'_ijkl = R R R R C).
 Mat6 rotate(const Mat6 &c, const Mat3 &R);
 
