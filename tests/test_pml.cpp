@@ -112,7 +112,6 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
       opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
       opt.pml_power = lay.power;
       opt.pml_anisotropic = true;
-      opt.pml_anisotropic = true;
       opt.pml_alpha = lay.alpha * M_PI * f0;
       opt.pml_alpha_floor = lay.alpha_floor;
       opt.pml_form = lay.form;
@@ -532,15 +531,12 @@ TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which abso
 TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked for",
           "[boundary][pml]") {
   const double a = 5.0;
-  const int n = 20;
   for (bool iso : {false, true}) {
-    const Medium med =
-        iso ? isotropic(3000, 1730, 2000) : igel1995(3000, 2000, VoigtOrder::Standard);
-    const StiffnessInversion inv(a);
-    const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-    const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
+    const StabilityMedium M = stability_medium(
+        iso ? isotropic(3000, 1730, 2000) : igel1995(3000, 2000, VoigtOrder::Standard), 20);
+    const SiteMedium &sites = M.sites;
     EngineOptions opt;
-    opt.dt = dt;
+    opt.dt = 0.5 * M.dt_max;
     opt.absorbing = {5, 5, 5, 5, 5, 5};
     opt.use_pml(5, 1e-3, 3000.0, a, 20.0);
     if (!iso)
