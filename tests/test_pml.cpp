@@ -48,7 +48,8 @@ struct Layer {
 };
 
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
-// or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping).
+// or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping);
+// "pml=0" runs the stability box with the sponge instead.
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -73,9 +74,21 @@ Layer layer_from_env() {
       lay.multiaxial = x;
     else if (key == "sponge")
       lay.pml_sponge = x;
+    else if (key == "pml") // 0: the sponge alone (strength 15), for comparison
+      lay.pml = x != 0;
     p = q + 1;
   }
   return lay;
+}
+
+// The five media issue 14 asks the layers to hold: isotropic, Igel (both
+// Voigt orders), VTI tilted by 30 and 60 degrees (DLM_PML_MEDIA and
+// DLM_PML_SCAN_MEDIUM pick them by index).
+std::vector<Medium> layer_media() {
+  return {isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
+          igel1995(3000, 2000, VoigtOrder::Paper),
+          vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
+          vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)};
 }
 
 struct Reflection {
@@ -90,6 +103,16 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
   const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
   const double v = wave == Wave::P ? vmax : std::sqrt(med.C(3, 3) / med.rho);
   const double f0 = v / (ppw * a);
+  // An anisotropic medium's waves are slower and faster than along the axes:
+  // the window waits for the slowest echo of the wave (qP, or either qS),
+  // and the reference box reaches beyond what the fastest qP covers (no
+  // group speed exceeds the largest phase speed). Isotropic: vp and vs.
+  double v_fast = 0, v_slow = 1e300;
+  for (const Vec3 &n : sphere_directions(2000)) {
+    const Vec3 c = christoffel_velocities(med, n);
+    v_fast = std::max(v_fast, c[2]);
+    v_slow = std::min(v_slow, wave == Wave::P ? c[2] : c[0]);
+  }
   const int T = lay.thickness, D = 24; // source and receivers D sites from the layer
   const double tmax = std::tan(angles.back() * M_PI / 180);
   const int half = int(std::ceil(2 * D * tmax)) + 30;
@@ -98,8 +121,8 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
   // Window: the longest reflected path plus the wavelet.
   const double path = 2 * D * a / std::cos(angles.back() * M_PI / 180);
   const double dt = 0.5 * certify(med, inv, c).dt_max;
-  const int steps = int((path / (0.95 * v) + t0 + 1.5 / f0) / dt);
-  const double far = vmax * steps * dt; // extension that keeps the reference's echo out
+  const int steps = int((path / (0.95 * std::min(v, v_slow)) + t0 + 1.5 / f0) / dt);
+  const double far = std::max(vmax, v_fast) * steps * dt; // keeps the reference's echo out
   const int ext = 2 * (int(far / a / 2) + T + 2);
   auto run = [&](bool reference, const std::vector<std::array<double, 3>> &rec) {
     const int nxr = reference ? nx + ext : nx;
@@ -193,7 +216,9 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
 
 TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
   const std::vector<double> angles{0, 15, 30, 45, 60, 75};
-  const Medium iso = isotropic(3000, 1730, 2000);
+  // DLM_PML_SCAN_MEDIUM, e.g. "1": one of layer_media() (default 0, isotropic).
+  const char *medium = std::getenv("DLM_PML_SCAN_MEDIUM");
+  const Medium med = layer_media().at(medium ? std::size_t(std::atoi(medium)) : 0);
   const char *only = std::getenv("DLM_PML_SCAN"); // e.g. "P10s": wave, ppw, p(ml)|s(ponge)
   for (Wave w : {Wave::P, Wave::SH, Wave::PSV})
     for (double ppw : {5.0, 10.0, 20.0})
@@ -206,8 +231,9 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
           continue;
         Layer lay = layer_from_env();
         lay.pml = pml;
-        const auto r = reflection(iso, w, ppw, lay, angles);
-        std::printf("%-4s ppw %4.0f %-6s T=%d R %.0e n %.1f mpml %.2f alpha %.2f floor %.2f:",
+        const auto r = reflection(med, w, ppw, lay, angles);
+        std::printf("%s: %-4s ppw %4.0f %-6s T=%d R %.0e n %.1f mpml %.2f alpha %.2f floor %.2f:",
+                    med.label.c_str(),
                     w == Wave::P    ? "P"
                     : w == Wave::SH ? "SH"
                                     : "PSV",
@@ -252,6 +278,44 @@ TEST_CASE("the PML's echo stays under 0.3 % at 0-60 degrees, 10 points per wavel
           bound = 0.005; // measured: 0.36 %
         CHECK(r.R[k] < bound);
       }
+    }
+  }
+}
+
+// An anisotropic medium's layers are the sponge (the PML is refused over
+// them: perf/RESULTS.md, "The PML in a long scene"), 30 sites by default.
+// Its echo at 10 points per wavelength, 0 and 30 degrees, in Igel's medium
+// (Voigt order) and VTI tilted by 60 degrees, at the values measured in
+// this geometry with a margin of 1.3x (perf/RESULTS.md, "Echoes in
+// anisotropic media"; the scan over 0-75 degrees waits longer and also
+// catches later paths, up to 1.8x more for P). Off the axes the mirror
+// receiver is only near the specular path in these media, so the oblique
+// values are a check, not a true reflection coefficient.
+TEST_CASE("the default sponge's echo in Igel's medium and tilted VTI, 10 points per wavelength",
+          "[boundary][pml][slow]") {
+  const std::vector<double> angles{0, 30};
+  const std::vector<Medium> media = layer_media();
+  struct Case {
+    int medium;
+    Wave wave;
+    double bound[2]; // % at 0 and 30 degrees, measured x 1.3
+  };
+  for (const Case &c : {Case{1, Wave::P, {0.27, 0.64}}, Case{1, Wave::SH, {0.65, 2.5}},
+                        Case{1, Wave::PSV, {1.9, 3.4}}, Case{4, Wave::P, {0.14, 0.17}},
+                        Case{4, Wave::SH, {1.2, 1.6}}, Case{4, Wave::PSV, {3.8, 3.6}}}) {
+    Layer lay;
+    lay.pml = false;
+    lay.thickness = kDefaultAbsorbingThickness;
+    const auto r = reflection(media[std::size_t(c.medium)], c.wave, 10, lay, angles);
+    for (std::size_t k = 0; k < angles.size(); ++k) {
+      INFO(media[std::size_t(c.medium)].label << ", "
+                                              << (c.wave == Wave::P    ? "P"
+                                                  : c.wave == Wave::SH ? "SH"
+                                                                       : "P-SV")
+                                              << " at " << angles[k] << " degrees: echo "
+                                              << 100 * r.R[k] << " %");
+      CHECK(100 * r.R[k] < c.bound[k]);
+      CHECK(r.R[k] > 1e-5); // the layers did reflect something: the runs differ
     }
   }
 }
@@ -325,7 +389,9 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   opt.pml_alpha_floor = lay.alpha_floor;
   opt.pml_form = lay.form;
   opt.pml_multiaxial = lay.multiaxial;
-  if (sponge) {
+  if (lay.pml_sponge > 0)
+    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, M.vmax, a);
+  if (sponge || !lay.pml) {
     opt.pml = false;
     opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
   }
@@ -415,10 +481,7 @@ static void check_pml_stability(int steps, int n, int T, bool surface = false, b
   const char *env_media = std::getenv("DLM_PML_MEDIA");
   const char *only = env_media ? env_media : (media.empty() ? nullptr : media.c_str());
   int index = -1;
-  for (const Medium &med : {isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
-                            igel1995(3000, 2000, VoigtOrder::Paper),
-                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
-                            vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)}) {
+  for (const Medium &med : layer_media()) {
     ++index;
     if (only && std::string(only).find(std::to_string(index)) == std::string::npos)
       continue;
@@ -552,6 +615,69 @@ TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked
       CHECK(std::string(asked.absorber()) == "PML");
     }
   }
+}
+
+// A sponge in the PML's layers (EngineOptions::absorbing_eta_max with pml):
+// the damped update u+ = (2u - (1 - g) u- + dt^2 f/m) / (1 + g) must divide
+// the PML's force difference f~ - f by 1 + g as it divides f. One step from
+// rest (u- = u) of four engines on one field: A (PML and sponge), B (sponge),
+// C (PML), D (neither). Then B - u = dt^2 f / (m (1 + g)) and D - u =
+// dt^2 f / m give 1 / (1 + g) per site without knowing g, and A - B must be
+// (C - D) / (1 + g). Undivided, A - B = C - D, off by g (up to 0.3 here).
+TEST_CASE("a sponge in the PML's layers divides the PML's force difference as it divides the force",
+          "[boundary][pml]") {
+  const int n = 20, T = 5;
+  const StabilityMedium M = stability_medium(isotropic(3000, 1730, 2000), n);
+  const double eta = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, M.sites.spacing);
+  auto step_once = [&](bool pml, bool sponge) {
+    EngineOptions opt;
+    opt.dt = 0.5 * M.dt_max;
+    opt.absorbing = {T, T, T, T, T, T};
+    if (pml)
+      opt.use_pml(T, 1e-3, M.vmax, M.sites.spacing, 60.0);
+    opt.absorbing_eta_max = sponge ? eta : 0.0;
+    Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
+    REQUIRE(std::string(eng.absorber()) == (pml ? "PML" : sponge ? "sponge" : "none"));
+    const FccLayout &L = eng.layout();
+    auto hx = Kokkos::create_mirror_view(eng.state().ux);
+    std::mt19937 gen(5);
+    std::normal_distribution<double> nd;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int m = 1; m <= n / 2; ++m)
+          hx(L.index(i, j, m)) = 1 + 0.1 * nd(gen); // everywhere, the layers too
+    Kokkos::deep_copy(eng.state().ux, hx);
+    Kokkos::deep_copy(eng.state().px, hx);
+    eng.step();
+    auto next = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
+    std::vector<double> out(hx.extent(0));
+    for (std::size_t s = 0; s < out.size(); ++s)
+      out[s] = next(s) - hx(s); // every engine starts from the same field (seed 5)
+    return out;
+  };
+  const auto A = step_once(true, true), B = step_once(false, true), C = step_once(true, false),
+             D = step_once(false, false);
+  double pml_scale = 0, force_scale = 0;
+  for (std::size_t s = 0; s < A.size(); ++s) {
+    pml_scale = std::max(pml_scale, std::abs(C[s] - D[s]));
+    force_scale = std::max(force_scale, std::abs(D[s]));
+  }
+  REQUIRE(pml_scale > 1e-6 * force_scale); // the PML's passes changed the step
+  double worst = 0, damped = 1;
+  int compared = 0;
+  for (std::size_t s = 0; s < A.size(); ++s) {
+    if (std::abs(C[s] - D[s]) < 1e-3 * pml_scale || std::abs(D[s]) < 1e-3 * force_scale)
+      continue;
+    const double inv = B[s] / D[s]; // 1 / (1 + g)
+    damped = std::min(damped, inv);
+    worst = std::max(worst, std::abs((A[s] - B[s]) - (C[s] - D[s]) * inv) / pml_scale);
+    ++compared;
+  }
+  INFO(compared << " sites compared, smallest 1 / (1 + g) " << damped
+                << ", largest mismatch over the PML's largest change " << worst);
+  REQUIRE(compared > 100);
+  CHECK(damped < 0.9); // the sponge is on where the PML acts
+  CHECK(worst < 1e-9);
 }
 
 // A uniform layer around a heterogeneous interior (a stiffer box in an

@@ -686,6 +686,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   bool any = false;
   for (int f = 0; f < 6; ++f)
     any = any || opt_.absorbing[f] > 0;
+  std::optional<PmlTables<Scalar>> pml_tables;
   if (any && opt_.pml) {
     try {
       if (opt_.subdomain)
@@ -701,7 +702,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.multiaxial = opt_.pml_multiaxial;
       prof.periodic = opt_.periodic;
       prof.free_surface = opt_.free_surface;
-      pml_ = std::make_shared<PmlPasses<Scalar, Space>>(build_pml<Scalar>(med, opt_.dt, prof));
+      pml_tables = build_pml<Scalar>(med, opt_.dt, prof);
     } catch (const PmlUnavailable &e) {
       if (!(opt_.pml_fallback_eta_max > 0))
         throw std::invalid_argument(std::string("boundary.absorber: \"pml\" is not available: ") +
@@ -744,7 +745,17 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     auto g = detail::to_device<Field>("damping", damping_host_);
     stencil_.damping.g = g;
     springs_.damping.g = g;
+    // The damped update divides the force by 1 + g; the PML's force
+    // difference must be divided too, or the layer's operator is the
+    // stretched one plus g (f~ - f), no longer matched (test_pml "a sponge
+    // in the PML's layers divides ...").
+    if (pml_tables)
+      for (std::size_t t = 0; t < pml_tables->corrected_slot.size(); ++t)
+        pml_tables->dt2_over_m[t] /=
+            1.0 + damping_host_[std::size_t(pml_tables->corrected_slot[t])];
   }
+  if (pml_tables)
+    pml_ = std::make_shared<PmlPasses<Scalar, Space>>(std::move(*pml_tables));
   if (opt_.free_surface) {
     Kokkos::View<std::uint8_t *, Mem> present("present", n);
     auto h = Kokkos::create_mirror_view(present);
