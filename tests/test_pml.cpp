@@ -44,12 +44,14 @@ struct Layer {
   double power = 2;                        // PML: the damping profile's power
   double multiaxial = EngineOptions{}.pml_multiaxial; // PML: the other axes' damping, over the own
   double strength = 0;                                // sponge: 0 takes the default
-  double pml_sponge = 0; // PML: strength of a sponge in the same layer (0: none)
+  double pml_sponge = 0;         // PML: strength of a sponge in the same layer (0: none)
+  double surface_multiaxial = 0; // PML: the least ratio near a free surface (0: none)
 };
 
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
 // or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping);
-// "pml=0" runs the stability box with the sponge instead.
+// "pml=0" runs the stability box with the sponge instead; "smpml=1" sets
+// the ratio near a free surface (EngineOptions::pml_surface_multiaxial).
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -74,6 +76,8 @@ Layer layer_from_env() {
       lay.multiaxial = x;
     else if (key == "sponge")
       lay.pml_sponge = x;
+    else if (key == "smpml")
+      lay.surface_multiaxial = x;
     else if (key == "pml") // 0: the sponge alone (strength 15), for comparison
       lay.pml = x != 0;
     p = q + 1;
@@ -389,6 +393,7 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   opt.pml_alpha_floor = lay.alpha_floor;
   opt.pml_form = lay.form;
   opt.pml_multiaxial = lay.multiaxial;
+  opt.pml_surface_multiaxial = lay.surface_multiaxial;
   if (lay.pml_sponge > 0)
     opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, M.vmax, a);
   if (sponge || !lay.pml) {

@@ -198,9 +198,17 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   n[2] = L.nz;
   // Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
   // axis also damps the other two, at `multiaxial` of its own damping.
-  const double ratio = p.multiaxial;
+  // Under a free surface, within a side layer's thickness of it, the ratio
+  // is at least surface_multiaxial: tilted VTI's layers blew up there within
+  // 400 steps at 0.05 (perf/RESULTS.md, "Echoes in anisotropic media, and a
+  // weak sponge beside the PML"; near-surface M-PML: Zeng et al. 2011).
+  int side = 0;
+  for (int f = 0; f < 4; ++f)
+    side = std::max(side, p.thickness[f]);
   auto stretch = [&](int ax, const double x[3]) {
     double F = layer_depth(p, ax, n[ax], x[ax]), f2 = std::pow(F, p.power);
+    const double ratio =
+        p.free_surface && x[2] < side ? std::max(p.multiaxial, p.surface_multiaxial) : p.multiaxial;
     for (int b = 0; b < 3; ++b)
       if (b != ax && ratio > 0) {
         const double g = layer_depth(p, b, n[b], x[b]);

@@ -46,6 +46,11 @@ struct EngineOptions {
   bool pml = false;
   PmlForm pml_form = PmlForm::PositiveSprings;
   double pml_multiaxial = 0.05;
+  // Under a free surface, within a side layer's thickness of it, at least
+  // this ratio (0: pml_multiaxial there too). Not set by scenes: it is for
+  // the anisotropic layers they do not get yet (perf/RESULTS.md, "Echoes in
+  // anisotropic media, and a weak sponge beside the PML").
+  double pml_surface_multiaxial = 0.0;
   double pml_d0 = 0.0, pml_alpha = 0.0, pml_alpha_floor = 0.1;
   double pml_power = 2; // the damping profile's power (d0 depth^power)
   // Over an anisotropic medium in the layers the PML is refused (PmlUnavailable)

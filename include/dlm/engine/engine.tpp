@@ -700,6 +700,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.anisotropic = opt_.pml_anisotropic;
       prof.form = opt_.pml_form;
       prof.multiaxial = opt_.pml_multiaxial;
+      prof.surface_multiaxial = opt_.pml_surface_multiaxial;
       prof.periodic = opt_.periodic;
       prof.free_surface = opt_.free_surface;
       pml_tables = build_pml<Scalar>(med, opt_.dt, prof);

@@ -69,6 +69,8 @@ struct PmlProfile {
   double power = 2;       // damping profile d0 (depth / T)^power
   PmlForm form = PmlForm::PositiveSprings;
   double multiaxial = 0.0; // the other axes' damping in a layer, over its own
+  double surface_multiaxial =
+      0.0; // the least ratio within a side layer's thickness of a free surface
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
   bool anisotropic = false;  // allow an anisotropic medium in the layers (else PmlUnavailable)
