@@ -95,6 +95,27 @@ std::vector<Medium> layer_media() {
           vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)};
 }
 
+// A wave's name in messages, and its tag in DLM_PML_SCAN ("P10s").
+const char *wave_name(Wave w) { return w == Wave::P ? "P" : w == Wave::SH ? "SH" : "P-SV"; }
+const char *wave_tag(Wave w) { return w == Wave::P ? "P" : w == Wave::SH ? "SH" : "PSV"; }
+
+// The PML of `lay` over T-site layers (fastest speed vmax, spacing a, CFS
+// shift lay.alpha x pi f0), with its sponge if it asks for one: what the
+// reflection scan and the stability box both set.
+void set_pml(EngineOptions &opt, const Layer &lay, double vmax, int T, double a, double f0) {
+  opt.pml = true;
+  opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
+  opt.pml_power = lay.power;
+  opt.pml_anisotropic = true;
+  opt.pml_alpha = lay.alpha * M_PI * f0;
+  opt.pml_alpha_floor = lay.alpha_floor;
+  opt.pml_form = lay.form;
+  opt.pml_multiaxial = lay.multiaxial;
+  opt.pml_surface_multiaxial = lay.surface_multiaxial;
+  if (lay.pml_sponge > 0)
+    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
+}
+
 struct Reflection {
   std::vector<double> angle, R;
 };
@@ -135,16 +156,7 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
     opt.periodic = {false, true, false};
     opt.absorbing = {T, T, 0, 0, T, T};
     if (lay.pml) {
-      opt.pml = true;
-      opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
-      opt.pml_power = lay.power;
-      opt.pml_anisotropic = true;
-      opt.pml_alpha = lay.alpha * M_PI * f0;
-      opt.pml_alpha_floor = lay.alpha_floor;
-      opt.pml_form = lay.form;
-      opt.pml_multiaxial = lay.multiaxial;
-      if (lay.pml_sponge > 0)
-        opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
+      set_pml(opt, lay, vmax, T, a, f0);
     } else {
       const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
       opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);
@@ -227,22 +239,15 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
   for (Wave w : {Wave::P, Wave::SH, Wave::PSV})
     for (double ppw : {5.0, 10.0, 20.0})
       for (int pml = 1; pml >= 0; --pml) {
-        const std::string tag = std::string(w == Wave::P    ? "P"
-                                            : w == Wave::SH ? "SH"
-                                                            : "PSV") +
-                                std::to_string(int(ppw)) + (pml ? "p" : "s");
+        const std::string tag = wave_tag(w) + std::to_string(int(ppw)) + (pml ? "p" : "s");
         if (only && (std::string(",") + only + ",").find("," + tag + ",") == std::string::npos)
           continue;
         Layer lay = layer_from_env();
         lay.pml = pml;
         const auto r = reflection(med, w, ppw, lay, angles);
         std::printf("%s: %-4s ppw %4.0f %-6s T=%d R %.0e n %.1f mpml %.2f alpha %.2f floor %.2f:",
-                    med.label.c_str(),
-                    w == Wave::P    ? "P"
-                    : w == Wave::SH ? "SH"
-                                    : "PSV",
-                    ppw, pml ? "pml" : "sponge", lay.thickness, lay.R, lay.power, lay.multiaxial,
-                    lay.alpha, lay.alpha_floor);
+                    med.label.c_str(), wave_tag(w), ppw, pml ? "pml" : "sponge", lay.thickness,
+                    lay.R, lay.power, lay.multiaxial, lay.alpha, lay.alpha_floor);
         for (std::size_t k = 0; k < r.R.size(); ++k)
           std::printf("  %2.0f: %.4f", r.angle[k], r.R[k]);
         std::printf("\n");
@@ -270,11 +275,8 @@ TEST_CASE("the PML's echo stays under 0.3 % at 0-60 degrees, 10 points per wavel
     for (Wave w : {Wave::P, Wave::SH, Wave::PSV}) {
       const auto r = reflection(iso, w, 10, lay, angles);
       for (std::size_t k = 0; k < angles.size(); ++k) {
-        INFO((w == Wave::P    ? "P"
-              : w == Wave::SH ? "SH"
-                              : "P-SV")
-             << " at " << angles[k] << " degrees, multi-axial " << lay.multiaxial << ": echo "
-             << r.R[k]);
+        INFO(wave_name(w) << " at " << angles[k] << " degrees, multi-axial " << lay.multiaxial
+                          << ": echo " << r.R[k]);
         double bound = 0.003;
         if (!matched && angles[k] > 45)
           bound = 0.02; // measured (RESULTS): P 0.39 %, SH 1.1 %, P-SV 1.5 %
@@ -312,12 +314,8 @@ TEST_CASE("the default sponge's echo in Igel's medium and tilted VTI, 10 points 
     lay.thickness = kDefaultAbsorbingThickness;
     const auto r = reflection(media[std::size_t(c.medium)], c.wave, 10, lay, angles);
     for (std::size_t k = 0; k < angles.size(); ++k) {
-      INFO(media[std::size_t(c.medium)].label << ", "
-                                              << (c.wave == Wave::P    ? "P"
-                                                  : c.wave == Wave::SH ? "SH"
-                                                                       : "P-SV")
-                                              << " at " << angles[k] << " degrees: echo "
-                                              << 100 * r.R[k] << " %");
+      INFO(media[std::size_t(c.medium)].label << ", " << wave_name(c.wave) << " at " << angles[k]
+                                              << " degrees: echo " << 100 * r.R[k] << " %");
       CHECK(100 * r.R[k] < c.bound[k]);
       CHECK(r.R[k] > 1e-5); // the layers did reflect something: the runs differ
     }
@@ -334,10 +332,7 @@ TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
     for (double ppw : {5.0, 10.0, 20.0}) {
       const auto r = reflection(iso, w, ppw, Layer{}, angles);
       for (std::size_t k = 0; k < angles.size(); ++k) {
-        INFO((w == Wave::P    ? "P"
-              : w == Wave::SH ? "SH"
-                              : "P-SV")
-             << " at " << ppw << " ppw, " << angles[k] << " degrees: echo " << r.R[k]);
+        INFO(wave_name(w) << " at " << ppw << " ppw, " << angles[k] << " degrees: echo " << r.R[k]);
         CHECK(r.R[k] < (angles[k] > 60 ? 0.01 : 0.003));
       }
     }
@@ -385,17 +380,7 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
         opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
       }
   opt.free_surface = surface;
-  opt.pml = true;
-  opt.pml_d0 = PmlProfile::damping_for(lay.R, M.vmax, T, a, lay.power);
-  opt.pml_power = lay.power;
-  opt.pml_anisotropic = true;
-  opt.pml_alpha = lay.alpha * M_PI * M.vmax / (10 * a); // f0 at 10 points per wavelength
-  opt.pml_alpha_floor = lay.alpha_floor;
-  opt.pml_form = lay.form;
-  opt.pml_multiaxial = lay.multiaxial;
-  opt.pml_surface_multiaxial = lay.surface_multiaxial;
-  if (lay.pml_sponge > 0)
-    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, M.vmax, a);
+  set_pml(opt, lay, M.vmax, T, a, M.vmax / (10 * a)); // f0 at 10 points per wavelength
   if (sponge || !lay.pml) {
     opt.pml = false;
     opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
