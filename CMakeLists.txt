@@ -155,6 +155,7 @@ if(Kokkos_ENABLE_SERIAL OR Kokkos_ENABLE_OPENMP)
   endforeach()
 endif()
 add_library(dlm_engine STATIC src/engine/owner_blocks.cpp src/engine/perfectly_matched.cpp
+  src/engine/pml_memory.cpp
   ${DLM_INSTANTIATIONS})
 target_include_directories(dlm_engine PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_engine PUBLIC dlm_host Kokkos::kokkos Kokkos::kokkoskernels)

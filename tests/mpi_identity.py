@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """`mpirun -np N dlm run SCENE`: receiver traces and snapshots bit-identical to
 the single-process run, on 2, 3 and 4 ranks (oversubscribed), in float and
-double, for four scenes that between them take every medium representation,
-absorbing layers, a free surface, periodic axes, point and moment sources and
-receivers whose weights straddle the boxes; a checkpoint written on 2 ranks
-finishes on 3 as one process does; rank grids that do not fit are refused
+double, for scenes that between them take every medium representation,
+absorbing layers (the sponge and the PML), a free surface, periodic axes,
+point and moment sources and receivers whose weights straddle the boxes; a
+checkpoint written on 2 ranks finishes on 3 and on 1 as one process does (the
+PML's memory too); rank grids that do not fit are refused
 with one message and exit 2 on every rank, without a hang.
 
     mpi_identity.py DLM [MPIRUN]
@@ -107,6 +108,25 @@ free_surface = true
 absorbing = ["x-", "x+", "y-", "y+", "z+"]
 thickness = 4
 """,
+    # The PML under a free surface: its passes read a window wider than the
+    # halo, and its layers on y and z+ cross the boxes' faces.
+    "pml": """
+[grid]
+spacing = 10.0
+points = [24, 20, 16]
+[time]
+duration = 0.05
+[[medium]]
+type = "isotropic"
+vp = 3000.0
+vs = 1700.0
+rho = 2400.0
+[boundary]
+absorber = "pml"
+free_surface = true
+absorbing = ["x-", "x+", "y-", "y+", "z+"]
+thickness = 4
+""",
     # Two layers (an indexed medium), periodic in x and y (wrapping across ranks).
     "periodic": """
 [grid]
@@ -193,13 +213,16 @@ def same(a, b, what):
 # precisions on the host row kernels, and the portable one-thread-per-site
 # kernels (what a GPU runs) on two scenes.
 RUNS = [(n, p, "host", (1, 2, 3, 4)) for n in SCENES for p in ("float", "double")]
-RUNS += [("homogeneous", "float", "portable", (1, 4)), ("thrust_fold", "double", "portable", (1, 3))]
+RUNS += [("homogeneous", "float", "portable", (1, 4)), ("thrust_fold", "double", "portable", (1, 3)),
+         ("pml", "float", "portable", (1, 4))]
 
 with tempfile.TemporaryDirectory() as tmp:
     for name, precision, family, counts in RUNS:
         # The double homogeneous run takes the full representation.
         extra = "[lattice]\nprecision = \"%s\"\nkernel = \"%s\"\n" % (precision, family)
         if name == "homogeneous" and precision == "double":
+            extra += "representation = \"full\"\n"
+        if name == "pml" and family == "portable":  # the PML beside the spring gather
             extra += "representation = \"full\"\n"
         ref = None
         for ranks in counts:
@@ -223,37 +246,43 @@ with tempfile.TemporaryDirectory() as tmp:
             if ref is not None and same(ref, d, what):
                 line = [l for l in p.stdout.splitlines() if l.startswith("decomposed")]
                 print(f"{what}: bit-identical ({line[0] if line else 'no decomposition line'})")
+                if name == "pml":
+                    check("absorbing layers: PML" in p.stdout, f"{what}: not the PML: {p.stdout}")
 
-    # A checkpoint written on 2 ranks, finished on 3: the one-process result.
-    name, extra = "thrust_fold", "[lattice]\nprecision = \"double\"\n"
-    scene = scene_file(tmp, name, "ckpt", extra)
-    with open(scene) as f:
-        text = f.read()
-    text = text.replace("energy_every = 7", "energy_every = 7\ncheckpoint_every = 60")
-    with open(scene, "w") as f:
-        f.write(text)
-    p = run(2, scene)
-    if check(p is not None and p.returncode == 0, f"checkpoint run on 2 ranks: "
-             f"{p and p.returncode}\n{p and p.stderr[-2000:]}"):
-        ck = os.path.join(tmp, "ckpt.checkpoint.h5")
-        check(os.path.exists(ck), "no checkpoint written on 2 ranks")
-        os.rename(os.path.join(tmp, "ckpt.h5"), os.path.join(tmp, "ckpt_2ranks.h5"))
-        ck2 = os.path.join(tmp, "ckpt_2ranks.checkpoint.h5")  # the 3-rank run may write its own
+    # A checkpoint written on 2 ranks, finished on 3 and on 1: the
+    # one-process result (the PML's memory too, keyed by the whole grid).
+    for name, every in (("thrust_fold", 60), ("pml", 20)):
+        pre, extra = f"ckpt_{name}", "[lattice]\nprecision = \"double\"\n"
+        scene = scene_file(tmp, name, pre, extra)
+        with open(scene) as f:
+            text = f.read()
+        text = text.replace("energy_every = 7", f"energy_every = 7\ncheckpoint_every = {every}")
+        with open(scene, "w") as f:
+            f.write(text)
+        p = run(2, scene)
+        if not check(p is not None and p.returncode == 0, f"{name}: checkpoint run on 2 ranks: "
+                     f"{p and p.returncode}\n{p and p.stderr[-2000:]}"):
+            continue
+        ck = os.path.join(tmp, pre + ".checkpoint.h5")
+        check(os.path.exists(ck), f"{name}: no checkpoint written on 2 ranks")
+        os.rename(os.path.join(tmp, pre + ".h5"), os.path.join(tmp, pre + "_2ranks.h5"))
+        ck2 = os.path.join(tmp, pre + "_2ranks.checkpoint.h5")  # the 3-rank run may write its own
         shutil.copyfile(ck, ck2)
+        ref = datasets(os.path.join(tmp, f"{name}_double_host_1.h5"))
         p = run(3, scene, "--restart", ck)
         if check(p is not None and p.returncode == 0,
-                 f"restart on 3 ranks: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
-            check("restart: from step 60" in p.stdout, f"restart line: {p.stdout[-500:]}")
-            ref = datasets(os.path.join(tmp, "thrust_fold_double_host_1.h5"))
-            if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 3 ranks"):
-                print("checkpoint of 2 ranks finished on 3: bit-identical to one process")
+                 f"{name}: restart on 3 ranks: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+            check(f"restart: from step {every}" in p.stdout, f"restart line: {p.stdout[-500:]}")
+            if same(ref, datasets(os.path.join(tmp, pre + ".h5")),
+                    f"{name}: 2-rank checkpoint on 3 ranks"):
+                print(f"{name}: checkpoint of 2 ranks finished on 3: bit-identical to one process")
         # And on one process (the checkpoint's state and volumes were written by 2 ranks).
         p = run(1, scene, "--restart", ck2)
         if check(p is not None and p.returncode == 0,
-                 f"restart on 1 rank: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
-            ref = datasets(os.path.join(tmp, "thrust_fold_double_host_1.h5"))
-            if same(ref, datasets(os.path.join(tmp, "ckpt.h5")), "2-rank checkpoint on 1 rank"):
-                print("checkpoint of 2 ranks finished on 1: bit-identical to one process")
+                 f"{name}: restart on 1 rank: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+            if same(ref, datasets(os.path.join(tmp, pre + ".h5")),
+                    f"{name}: 2-rank checkpoint on 1 rank"):
+                print(f"{name}: checkpoint of 2 ranks finished on 1: bit-identical to one process")
 
     # Rank grids that do not fit: one message, exit 2 on every rank, no hang.
     base = os.path.join(tmp, "bad.toml")

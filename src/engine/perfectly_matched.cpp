@@ -60,9 +60,13 @@ constexpr int kArmDir[kArmDirs][3] = {{1, 1, 0},  {1, -1, 0}, {1, 0, 1},
                                       {1, 0, -1}, {0, 1, 1},  {0, 1, -1}};
 
 template <class Scalar> struct LayerBuilder {
-  FccLayout L;
+  FccLayout L; // the medium's and the displacement's (the window's in a decomposed run)
   std::array<bool, 3> periodic{};
-  int n[3] = {0, 0, 0};
+  int n[3] = {0, 0, 0};   // the whole grid's points
+  int off[3] = {0, 0, 0}; // the grid coordinates of L's point 0
+  bool split[3] = {false, false, false};
+  FccLayout own;                    // the engine's layout
+  int own_origin[3] = {0, 0, 0};    // its point 0 in the grid
   static constexpr int kMargin = 3; // positions beyond a rigid face that hold arms and springs
   int lo[3] = {0, 0, 0}, ext[3] = {0, 0, 0};
   std::vector<int> id_of; // extended box point -> position id, or -1
@@ -72,6 +76,7 @@ template <class Scalar> struct LayerBuilder {
     int c[3];
     int slot; // padded slot if a grid site, else -1
     int band;
+    int own_slot; // slot in the engine's fields if a site of its box, else -1
   };
   std::vector<Position> pos;
   int n_arms = 0, n_springs = 0, n_cotangents = 0, n_corrected = 0; // prefixes of pos
@@ -137,11 +142,20 @@ template <class Scalar> struct LayerBuilder {
   // Per corrected site: the outer stretch per axis; dt^2 / m.
   std::vector<Stretch> site_stretch;
   std::vector<double> dt2_over_m;
+  std::vector<double> layer_medium; // the positive form's medium (PmlTables::layer_medium)
 
+  // A split periodic axis is not wrapped: the window holds the images.
   int wrap(int a, int c) const {
-    if (periodic[a])
+    if (periodic[a] && !split[a])
       c += c < 0 ? n[a] : (c >= n[a] ? -n[a] : 0);
     return c;
+  }
+  // L's slot of grid point c (wrapped), or -1 beyond L's halo.
+  int local_slot(const int c[3]) const {
+    const int i = c[0] - off[0], j = c[1] - off[1];
+    if (i < -2 || i >= L.nx + 2 || j < -2 || j >= L.ny + 2 || c[2] < -2 || c[2] >= L.nz + 2)
+      return -1;
+    return L.index(i, j, FccLayout::m_of(c[2]));
   }
   // The 19 sites of the stencil about a position (0: itself, 1 + stencil_index):
   // every point a pass reads is one of them. Per position, once: their padded
@@ -166,24 +180,27 @@ template <class Scalar> struct LayerBuilder {
     return id_of[std::size_t(e)];
   }
   // Padded slot of a grid site, or -1 outside the grid (a rigid wall: u = 0).
+  // (Beyond a window's halo, -1 too: only positions at the window's edge
+  // read there, and no site of the box reads them.)
   int slot_at(const int c0[3], const int d[3]) const {
     int c[3];
     for (int a = 0; a < 3; ++a) {
       c[a] = wrap(a, c0[a] + d[a]);
-      if (c[a] < 0 || c[a] >= n[a])
+      if (!(periodic[a] && split[a]) && (c[a] < 0 || c[a] >= n[a]))
         return -1;
     }
-    return L.index(c[0], c[1], FccLayout::m_of(c[2]));
+    return local_slot(c);
   }
-  // Padded slot (halo included) of a point within the padded arrays, or -1.
+  // Padded slot (halo included) of a point within the grid's padded
+  // arrays, or -1 (a window's medium reaches further: not read there).
   int padded_slot(const int c0[3], const int d[3]) const {
     int c[3];
-    for (int a = 0; a < 3; ++a)
+    for (int a = 0; a < 3; ++a) {
       c[a] = wrap(a, c0[a] + d[a]);
-    if (c[0] < -2 || c[0] >= n[0] + 2 || c[1] < -2 || c[1] >= n[1] + 2 || c[2] < -2 ||
-        c[2] >= n[2] + 2)
-      return -1;
-    return L.index(c[0], c[1], FccLayout::m_of(c[2]));
+      if (!(periodic[a] && split[a]) && (c[a] < -2 || c[a] >= n[a] + 2))
+        return -1;
+    }
+    return local_slot(c);
   }
 
   LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p);
@@ -192,10 +209,22 @@ template <class Scalar> struct LayerBuilder {
 
 template <class Scalar>
 LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p)
-    : L(med.layout), periodic(p.periodic) {
+    : L(med.layout), periodic(p.periodic), own(med.layout) {
   n[0] = L.nx;
   n[1] = L.ny;
   n[2] = L.nz;
+  if (p.window) {
+    const PmlWindow &w = *p.window;
+    for (int a = 0; a < 3; ++a) {
+      n[a] = w.grid[a];
+      off[a] = w.window.origin[a];
+      own_origin[a] = w.own.origin[a];
+      split[a] = w.own.points[a] != w.grid[a];
+      if (w.window.points[a] != (a == 0 ? L.nx : a == 1 ? L.ny : L.nz))
+        throw std::logic_error("PML: the window's medium is not the window's size");
+    }
+    own = FccLayout(w.own.points[0], w.own.points[1], w.own.points[2]);
+  }
   // Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
   // axis also damps the other two, at `multiaxial` of its own damping.
   // Under a free surface, within a side layer's thickness of it, the ratio
@@ -238,6 +267,17 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   for (int a = 0; a < 3; ++a) {
     lo[a] = periodic[a] ? 0 : -kMargin;
     ext[a] = periodic[a] ? n[a] : n[a] + 2 * kMargin;
+    if (split[a]) {
+      // Only the positions whose passes feed the box's sites.
+      int first = own_origin[a] - kPmlReach,
+          end = own_origin[a] + own.nx * (a == 0) + own.ny * (a == 1) + kPmlReach;
+      if (!periodic[a]) {
+        first = std::max(first, lo[a]);
+        end = std::min(end, lo[a] + ext[a]);
+      }
+      lo[a] = first;
+      ext[a] = end - first;
+    }
   }
   id_of.assign(std::size_t(ext[0]) * ext[1] * ext[2], -1);
   for (int i = lo[0]; i < lo[0] + ext[0]; ++i)
@@ -245,12 +285,15 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
       for (int k = lo[2]; k < lo[2] + ext[2]; ++k) {
         if (((i + j + k) & 1) != 0)
           continue;
-        Position q{{i, j, k}, -1, 0};
+        Position q{{i, j, k}, -1, 0, -1};
         q.band = band(q.c);
         if (q.band > kArmBand)
           continue;
         const int zero[3] = {0, 0, 0};
         q.slot = slot_at(q.c, zero);
+        const int oi = i - own_origin[0], oj = j - own_origin[1];
+        if (q.slot >= 0 && oi >= 0 && oi < own.nx && oj >= 0 && oj < own.ny)
+          q.own_slot = own.index(oi, oj, FccLayout::m_of(k));
         pos.push_back(q);
       }
   std::stable_sort(pos.begin(), pos.end(),
@@ -271,7 +314,7 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     id_of[std::size_t(e)] = r;
   }
   for (int r = 0; r < n_corrected; ++r)
-    if (pos[r].slot >= 0)
+    if (pos[r].own_slot >= 0)
       corrected.push_back(r);
   near_slot.resize(std::size_t(n_arms) * kPoints);
   near_id.resize(std::size_t(n_springs) * kPoints);
@@ -406,6 +449,8 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
         form_scale_first = norm;
         cls = int(units.size());
         units.push_back(u);
+        for (double x : u)
+          layer_medium.push_back(x * norm);
         const PositiveForm P = positive_per_site_form(per_site_form(set, u));
         if (!P.positive())
           throw PmlUnavailable("PML form \"positive springs\": no positive per-site form "
@@ -669,12 +714,24 @@ template <class Scalar> PmlTables<Scalar> LayerBuilder<Scalar>::tables() {
     t.arm_terms.push_back({T.dir, T.owner_point, {T.w[0], T.w[1], T.w[2]}});
   t.corrected = corrected;
   for (int r : corrected)
-    t.corrected_slot.push_back(pos[std::size_t(r)].slot);
+    t.corrected_slot.push_back(pos[std::size_t(r)].own_slot);
   for (const Stretch &st : site_stretch) {
     t.site_b.push_back(st.b);
     t.site_c.push_back(st.c);
   }
   t.dt2_over_m = std::move(dt2_over_m);
+  t.layer_medium = std::move(layer_medium);
+  for (const Position &q : pos) {
+    t.arm_key.push_back({q.band, q.c[0], q.c[1], q.c[2]});
+    bool owned = true;
+    for (int a = 0; a < 2; ++a) {
+      int c = q.c[a];
+      if (!periodic[a])
+        c = std::clamp(c, 0, n[a] - 1); // beyond a rigid face: the face's box
+      owned = owned && c >= own_origin[a] && c < own_origin[a] + (a == 0 ? own.nx : own.ny);
+    }
+    t.arm_owned.push_back(owned);
+  }
   return t;
 }
 } // namespace
@@ -684,6 +741,14 @@ PmlTables<Scalar> build_pml(const SiteMedium &med, double dt, const PmlProfile &
   for (int f = 0; f < 6; ++f)
     if (p.thickness[f] > 0 && p.periodic[f / 2])
       throw std::invalid_argument("PML on a periodic axis");
+  if (p.window && p.form != PmlForm::PositiveSprings)
+    throw PmlUnavailable("the PML's \"springs\" form runs in one process only");
+  if (p.window)
+    for (int a = 0; a < 2; ++a)
+      if (p.window->own.points[a] != p.window->grid[a] && p.window->own.points[a] < kPmlReach + 2)
+        throw PmlUnavailable("a decomposed PML needs boxes of at least " +
+                             std::to_string(kPmlReach + 2) + " points along a split axis, and " +
+                             "one here has " + std::to_string(p.window->own.points[a]));
   return LayerBuilder<Scalar>(med, dt, p).tables();
 }
 

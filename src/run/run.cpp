@@ -208,6 +208,14 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   EngineOptions opt = scene_engine_options(scene, sm.vp_max, dt);
   const std::optional<Subdomain> &sub = sm.subdomain; // sm.sites is its box
   opt.subdomain = sub;
+  if (sub && opt.pml) {
+    // The PML's passes read its window: the box widened on its split axes
+    // (engine/perfectly_matched.hpp, PmlWindow). Collective, as sm's build.
+    Subdomain wide = *sub;
+    wide.box = PmlWindow::widen(sub->box, sub->decomposition.global);
+    opt.pml_window_medium =
+        std::make_shared<const SiteMedium>(build_scene_medium(scene, wide).sites);
+  }
   Engine<Scalar, Space> eng(sm.sites, opt);
   const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
   const FccLayout &L = eng.layout();
@@ -640,7 +648,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       c.recorded.assign(b, b + rec.extent(0) * rec.extent(1) * sizeof(Scalar));
     }
     {
-      const std::vector<Scalar> m = eng.absorber_memory(); // one process only
+      const std::vector<Scalar> m = eng.absorber_memory(); // collective: rank 0's is the whole
       const auto *b = reinterpret_cast<const unsigned char *>(m.data());
       c.absorber.assign(b, b + m.size() * sizeof(Scalar));
     }
@@ -691,12 +699,11 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       try {
         c = read_checkpoint(restart);
         check_checkpoint(c, restart, key, Lg, nsteps, 3 * rw.size(), samples, sizeof(Scalar));
-        const std::size_t held = eng.absorber_memory().size() * sizeof(Scalar);
+        const std::size_t held = eng.absorber_memory_size() * sizeof(Scalar);
         if (c.absorber.size() != held)
           throw InputError(fmt::format(
               "restart: checkpoint '{}' holds {} values of a PML's memory and this run's layers "
-              "({}) hold {}; allowed: a checkpoint of the same scene with the same layers (a PML "
-              "runs in one process, on a host build)",
+              "({}) hold {}; allowed: a checkpoint of the same scene with the same layers",
               restart, c.absorber.size() / sizeof(Scalar), eng.absorber(), held / sizeof(Scalar)));
       } catch (const InputError &e) {
         error = e.what();
@@ -730,6 +737,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                       3 * samples * sizeof(Scalar));
       eng.set_recorded(h);
     }
+    if (sub && eng.absorber_memory_size() > 0)
+      broadcast_bytes(c.absorber, 0);
     if (!c.absorber.empty()) {
       std::vector<Scalar> m(c.absorber.size() / sizeof(Scalar));
       std::memcpy(m.data(), c.absorber.data(), c.absorber.size());
@@ -961,8 +970,11 @@ double estimated_bytes(const Scene &scene) { return estimated_bytes(scene, scene
 // position within 4 sites of a layer (3 beyond a rigid face too) about 1.1 KB
 // in float and 1.85 KB in double (arm memory and differences, the dense
 // form's products, cotangents, neighbour tables), and an int per point of the
-// extended box. With several ranks the run falls back to the sponge: then
-// this over-counts.
+// extended box. With several ranks each box counts as a grid of its own
+// (layers where the grid has them, a margin on every face: an over-count),
+// plus the PML's window, a copy of the displacement over the box widened by
+// kPmlReach on each side of the split axes, and that window's medium while the
+// layers are built.
 double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
   const AbsorbingSpec &A = scene.absorbing;
   if (A.absorber != Absorber::Pml || A.thickness == 0)
@@ -983,7 +995,13 @@ double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
   if (!any)
     return 0;
   const double per_position = scene.precision == "double" ? 1850.0 : 1100.0;
-  return 0.5 * (all - core) * per_position + 4.0 * all;
+  double window = 0;
+  if (points != scene.grid.points) {
+    const FccLayout W(points[0] + 2 * kPmlReach, points[1] + 2 * kPmlReach, points[2]);
+    window = double(W.padded_size()) * (3.0 * (scene.precision == "double" ? 8 : 4) +
+                                        host_bytes_per_slot(expected_representation(scene)));
+  }
+  return 0.5 * (all - core) * per_position + 4.0 * all + window;
 }
 
 double estimated_bytes(const Scene &scene, const std::array<int, 3> &points) {

@@ -8,8 +8,10 @@
 #pragma once
 
 #include "dlm/engine/backends.hpp"
+#include "dlm/engine/halo_faces.hpp"
 #include "dlm/engine/launch.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
+#include "dlm/engine/pml_memory.hpp"
 #include "dlm/engine/pml_passes.hpp"
 #include "dlm/engine/state.hpp"
 #include "dlm/medium/site_medium.hpp"
@@ -35,8 +37,8 @@ struct EngineOptions {
   bool free_surface = false;                      // truncated lattice at the top (k < 0)
   std::array<int, 6> absorbing{0, 0, 0, 0, 0, 0}; // thickness in sites: x-,x+,y-,y+,z-,z+
   double absorbing_eta_max = 0.0;                 // sponge: 1/s at the outer edge
-  // The layers' kind: the sponge (damping eta) or a C-PML (one process only
-  // for now; engine/perfectly_matched.hpp) of form pml_form, with damping
+  // The layers' kind: the sponge (damping eta) or a C-PML
+  // (engine/perfectly_matched.hpp) of form pml_form, with damping
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
   // pml_alpha_floor x pml_alpha at the outer one, and the other axes damped
   // at pml_multiaxial of it. The defaults are the measured ones
@@ -57,8 +59,8 @@ struct EngineOptions {
   // unless this is set: a scene's Igel (Voigt order) layer grew after 11 000
   // steps (perf/RESULTS.md, "The PML in a long scene"). The stability tests set it.
   bool pml_anisotropic = false;
-  // > 0: where the PML cannot run (PmlUnavailable: more than one rank, an
-  // anisotropic medium or one that varies in the layers) the layers are the
+  // > 0: where the PML cannot run (PmlUnavailable: an anisotropic medium or
+  // one that varies in the layers, boxes too thin) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.
   double pml_fallback_eta_max = 0.0;
   // The PML a scene asks for (boundary.absorber = "pml"): on every face with
@@ -73,6 +75,11 @@ struct EngineOptions {
   // neighbouring ranks, the layers' profiles and the reductions (energy,
   // largest displacement) are the whole grid's. Unset: one process.
   std::optional<Subdomain> subdomain;
+  // A decomposed run's PML: the medium over the box widened by kPmlReach on
+  // its split axes (PmlWindow::widen; the whole grid's values, as
+  // slice_site_medium cuts them), which the layer's passes read. Unset there:
+  // the layers fall back to the sponge. Dropped once the layers are built.
+  std::shared_ptr<const SiteMedium> pml_window_medium;
 };
 
 template <class Scalar, class Space> class Engine {
@@ -94,9 +101,13 @@ public:
   // back from a PML to the sponge, why (else empty).
   const char *absorber() const;
   const std::string &absorber_note() const { return absorber_note_; }
-  // The PML's memory variables (empty without one), for checkpoints.
+  // The PML's memory variables (empty without one), for checkpoints: the
+  // whole grid's, in one process's order, whatever the number of ranks. In
+  // a decomposed run absorber_memory() is collective and returns them on
+  // rank 0 (empty elsewhere); set_absorber_memory takes them on every rank.
   std::vector<Scalar> absorber_memory() const;
   void set_absorber_memory(const std::vector<Scalar> &m);
+  std::size_t absorber_memory_size() const; // the whole grid's count (not collective)
   // Sets the step counter (restart from a checkpoint: time() = n dt).
   void set_step(long n) { step_ = n; }
   double time() const { return step_ * opt_.dt; }
@@ -182,6 +193,15 @@ public:
   PendingFaces begin_halo(Field f, int axis, int slot);
   void end_halo(Field f, int axis, int slot, PendingFaces &pending);
   void fill_halos();
+  // One set of faces to and from the ranks across hf's axis, buffered at
+  // `at` of b, on message channel `channel`.
+  PendingFaces begin_faces(Field f, const HaloFace &hf, FaceBuffers<Field> &b, std::size_t at,
+                           int channel);
+  void end_faces(Field f, const HaloFace &hf, FaceBuffers<Field> &b, std::size_t at,
+                 PendingFaces &pending);
+  // A decomposed run's PML: u (halo filled) into the window the passes read,
+  // its wider halo from the neighbouring ranks.
+  void fill_pml_window(const Field u[3]);
 
 private:
   void run_kernel(Pass pass, const RowWindow &w = {});
@@ -214,6 +234,7 @@ private:
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
   std::vector<double> damping_host_;
   std::shared_ptr<PmlPasses<Scalar, Space>> pml_;
+  std::optional<PmlMemoryMap> pml_memory_map_; // a decomposed run's PML
   std::string absorber_note_;
   std::vector<SourceDev> sources_;
   int nrec_ = 0;
@@ -221,8 +242,13 @@ private:
   Kokkos::View<Scalar *, Mem> rec_w_;
   Kokkos::View<Scalar **, Kokkos::LayoutRight, Mem> record_;
   bool record_reads_halo_ = false;
-  Field face_send_, face_recv_; // halo faces of a decomposed run: lo | hi, per field
-  typename Field::HostMirror face_send_host_, face_recv_host_; // their staging copies
+  FaceBuffers<Field> faces_; // halo faces of a decomposed run: lo | hi, per field
+  // A decomposed run's PML: the displacement over its window (layout
+  // window_L_, the box at window_inset_ on x and y) and its faces.
+  FccLayout window_L_;
+  int window_inset_[2] = {0, 0};
+  Field window_u_[3];
+  FaceBuffers<Field> window_faces_;
   double halo_s_ = 0;
 };
 

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <string>
 
@@ -170,7 +171,12 @@ void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
   if (pml_) {
     const Field u[3] = {state_.ux, state_.uy, state_.uz};
     const Field next[3] = {state_.px, state_.py, state_.pz};
-    pml_->apply(u, next);
+    if (window_u_[0].extent(0) > 0) {
+      fill_pml_window(u);
+      pml_->apply(window_u_, next);
+    } else {
+      pml_->apply(u, next);
+    }
   }
   for (std::size_t s = 0; s < sources_.size() && s < amplitudes.size(); ++s)
     inject(sources_[s], Scalar(amplitudes[s]));
@@ -425,94 +431,112 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_halo(Field
   }
 }
 
-namespace detail {
-// Where one axis's halo faces lie in a padded field: the slot of (c along the
-// axis, r across it, m) is base + c ci + r ri + m, i.e. (c, r - 2, m) on x,
-// over every j with the halo rows, and (r, c, m) on y, over the box's i.
-struct HaloFace {
-  int rows, n, ci, ri, base;
-  std::size_t face; // slots of one face: two rows
-  HaloFace(const FccLayout &L, int axis)
-      : rows(axis == 0 ? L.ny + 4 : L.nx), n(axis == 0 ? L.nx : L.ny),
-        ci(axis == 0 ? L.nyp * L.nzh : L.nzh), ri(axis == 0 ? L.nzh : L.nyp * L.nzh),
-        base(L.index(0, 0, 0) - (axis == 0 ? 2 * L.nzh : 0)), face(std::size_t(2) * rows * L.nzh) {}
-  // Buffer slots per field in flight: both faces of either axis.
-  static std::size_t per_field(const FccLayout &L) {
-    return 2 * std::size_t(2) * std::max(L.ny + 4, L.nx) * L.nzh;
-  }
-};
-} // namespace detail
-
-// One axis's halo from the neighbouring ranks: the two rows next to each
-// face go to the rank across it, and its two rows fill the halo, on x over
-// every j (halo rows included, so edges and corners follow y's exchange), on
-// y over the box's i. The faces are packed on the device and sent from it
-// when MPI takes device pointers, from host copies otherwise. `slot` (one
-// per field in flight) picks the buffers and the message channel.
+// One axis's halo from the neighbouring ranks (HaloFace::rows_of). The
+// faces are packed on the device and sent from it when MPI takes device
+// pointers, from host copies otherwise. `slot` (one per field in flight)
+// picks the buffers and the message channel.
 template <class Scalar, class Space>
 PendingFaces Engine<Scalar, Space>::begin_halo(Field f, int axis, int slot) {
+  const HaloFace hf = HaloFace::rows_of(L_, axis);
+  const std::size_t per =
+      2 * std::max(HaloFace::rows_of(L_, 0).face, HaloFace::rows_of(L_, 1).face);
+  faces_.ensure(3 * per, !kHostSpace<Space>);
+  return begin_faces(f, hf, faces_, slot * per, 3 * axis + slot);
+}
+
+template <class Scalar, class Space>
+void Engine<Scalar, Space>::end_halo(Field f, int axis, int slot, PendingFaces &pending) {
+  const std::size_t per =
+      2 * std::max(HaloFace::rows_of(L_, 0).face, HaloFace::rows_of(L_, 1).face);
+  end_faces(f, HaloFace::rows_of(L_, axis), faces_, slot * per, pending);
+}
+
+template <class Scalar, class Space>
+PendingFaces Engine<Scalar, Space>::begin_faces(Field f, const HaloFace &hf, FaceBuffers<Field> &b,
+                                                std::size_t at, int channel) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int nzh = L_.nzh;
-  const detail::HaloFace hf(L_, axis);
-  const std::size_t per = detail::HaloFace::per_field(L_), at = slot * per, face = hf.face;
-  if (face_send_.extent(0) < 3 * per) {
-    face_send_ = Field("halo_send", 3 * per);
-    face_recv_ = Field("halo_recv", 3 * per);
-    if constexpr (!kHostSpace<Space>) {
-      face_send_host_ = Kokkos::create_mirror_view(face_send_);
-      face_recv_host_ = Kokkos::create_mirror_view(face_recv_);
-    }
-  }
-  const Field snd = Kokkos::subview(face_send_, std::make_pair(at, at + 2 * face));
+  const std::size_t face = hf.face;
+  const Field snd = Kokkos::subview(b.send, std::make_pair(at, at + 2 * face));
   Kokkos::parallel_for(
-      "dlm::halo_pack", Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, hf.rows, nzh}),
+      "dlm::halo_pack",
+      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {hf.width, hf.rows, hf.nzh}),
       KOKKOS_LAMBDA(int h, int r, int m) {
-        const std::size_t q = (std::size_t(h) * hf.rows + r) * nzh + m;
-        snd(q) = f(hf.base + h * hf.ci + r * hf.ri + m);                     // rows 0, 1
-        snd(face + q) = f(hf.base + (hf.n - 2 + h) * hf.ci + r * hf.ri + m); // rows n-2, n-1
+        snd(hf.q(h, r, m)) = f(hf.slot(hf.inset + h, r, m)); // the rows inside the low face
+        snd(face + hf.q(h, r, m)) = f(hf.slot(hf.inset + hf.n - hf.width + h, r, m)); // high
       });
   Space().fence();
   const auto &nb = opt_.subdomain->neighbour;
-  Scalar *s = face_send_.data() + at, *r = face_recv_.data() + at;
+  Scalar *s = b.send.data() + at, *r = b.recv.data() + at;
   if constexpr (!kHostSpace<Space>) {
     if (!device_aware_mpi()) {
-      Kokkos::deep_copy(Kokkos::subview(face_send_host_, std::make_pair(at, at + 2 * face)), snd);
-      s = face_send_host_.data() + at;
-      r = face_recv_host_.data() + at;
+      Kokkos::deep_copy(Kokkos::subview(b.send_host, std::make_pair(at, at + 2 * face)), snd);
+      s = b.send_host.data() + at;
+      r = b.recv_host.data() + at;
     }
   }
-  PendingFaces p = post_faces(3 * axis + slot, nb[2 * axis], nb[2 * axis + 1], s, s + face, r,
+  PendingFaces p = post_faces(channel, nb[2 * hf.axis], nb[2 * hf.axis + 1], s, s + face, r,
                               r + face, face * sizeof(Scalar));
   halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return p;
 }
 
 template <class Scalar, class Space>
-void Engine<Scalar, Space>::end_halo(Field f, int axis, int slot, PendingFaces &pending) {
+void Engine<Scalar, Space>::end_faces(Field f, const HaloFace &hf, FaceBuffers<Field> &b,
+                                      std::size_t at, PendingFaces &pending) {
   const auto t0 = std::chrono::steady_clock::now();
   pending.wait();
-  const int nzh = L_.nzh;
-  const detail::HaloFace hf(L_, axis);
-  const std::size_t at = slot * detail::HaloFace::per_field(L_), face = hf.face;
-  const Field rcv = Kokkos::subview(face_recv_, std::make_pair(at, at + 2 * face));
+  const std::size_t face = hf.face;
+  const Field rcv = Kokkos::subview(b.recv, std::make_pair(at, at + 2 * face));
   if constexpr (!kHostSpace<Space>) {
     if (!device_aware_mpi())
-      Kokkos::deep_copy(rcv, Kokkos::subview(face_recv_host_, std::make_pair(at, at + 2 * face)));
+      Kokkos::deep_copy(rcv, Kokkos::subview(b.recv_host, std::make_pair(at, at + 2 * face)));
   }
   const auto &nb = opt_.subdomain->neighbour;
-  const bool lo = nb[2 * axis] >= 0, hi = nb[2 * axis + 1] >= 0;
+  const bool lo = nb[2 * hf.axis] >= 0, hi = nb[2 * hf.axis + 1] >= 0;
   Kokkos::parallel_for(
       "dlm::halo_unpack",
-      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {2, hf.rows, nzh}),
+      Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {hf.width, hf.rows, hf.nzh}),
       KOKKOS_LAMBDA(int h, int r, int m) {
-        const std::size_t q = (std::size_t(h) * hf.rows + r) * nzh + m;
         if (lo)
-          f(hf.base + (h - 2) * hf.ci + r * hf.ri + m) = rcv(q);
+          f(hf.slot(hf.inset - hf.width + h, r, m)) = rcv(hf.q(h, r, m));
         if (hi)
-          f(hf.base + (hf.n + h) * hf.ci + r * hf.ri + m) = rcv(face + q);
+          f(hf.slot(hf.inset + hf.n + h, r, m)) = rcv(face + hf.q(h, r, m));
       });
   Space().fence();
   halo_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class Scalar, class Space> void Engine<Scalar, Space>::fill_pml_window(const Field u[3]) {
+  const FccLayout L = L_, W = window_L_;
+  const int ei = window_inset_[0], ej = window_inset_[1];
+  // The box and, on axes not split, the engine's halo rows (walls, periodic
+  // copies) as they are; the split axes' wider halo comes from the ranks.
+  const int i0 = ei > 0 ? 0 : -2, i1 = ei > 0 ? L.nx : L.nx + 2;
+  const int j0 = ej > 0 ? 0 : -2, j1 = ej > 0 ? L.ny : L.ny + 2;
+  for (int c = 0; c < 3; ++c) {
+    const Field from = u[c], to = window_u_[c];
+    Kokkos::parallel_for(
+        "dlm::pml_window_copy",
+        Kokkos::MDRangePolicy<Space, Kokkos::Rank<3>>({0, 0, 0}, {i1 - i0, j1 - j0, L.nzh}),
+        KOKKOS_LAMBDA(int i, int j, int m) {
+          to(W.index(i + i0 + ei, j + j0 + ej, m)) = from(L.index(i + i0, j + j0, m));
+        });
+  }
+  const int width = kPmlReach + 2;
+  const HaloFace fy(W, 1, width, ej, ei > 0 ? ei : -2, ei > 0 ? ei + L.nx : L.nx + 2),
+      fx(W, 0, width, ei, -2, W.ny + 2);
+  window_faces_.ensure(3 * 2 * std::max(fx.face, fy.face), !kHostSpace<Space>);
+  // y first, then x over every j with y's rows (edges and corners follow).
+  for (const HaloFace *hf : {&fy, &fx}) {
+    if (!opt_.subdomain->split(hf->axis))
+      continue;
+    PendingFaces pending[3];
+    const std::size_t per = 2 * hf->face;
+    for (int c = 0; c < 3; ++c)
+      pending[c] = begin_faces(window_u_[c], *hf, window_faces_, c * per, 6 + 3 * hf->axis + c);
+    for (int c = 0; c < 3; ++c)
+      end_faces(window_u_[c], *hf, window_faces_, c * per, pending[c]);
+  }
 }
 
 template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(Field f, int axis) {
@@ -667,7 +691,16 @@ template <class Scalar, class Space> const char *Engine<Scalar, Space>::absorber
 
 template <class Scalar, class Space>
 std::vector<Scalar> Engine<Scalar, Space>::absorber_memory() const {
-  return pml_ ? pml_->memory() : std::vector<Scalar>{};
+  if (!pml_)
+    return {};
+  return pml_memory_map_ ? pml_memory_map_->gather(pml_->memory()) : pml_->memory();
+}
+
+template <class Scalar, class Space>
+std::size_t Engine<Scalar, Space>::absorber_memory_size() const {
+  if (!pml_)
+    return 0;
+  return pml_memory_map_ ? pml_memory_map_->size() : pml_->memory_size();
 }
 
 template <class Scalar, class Space>
@@ -677,7 +710,7 @@ void Engine<Scalar, Space>::set_absorber_memory(const std::vector<Scalar> &m) {
       throw std::invalid_argument("Engine::set_absorber_memory: this engine has no PML");
     return;
   }
-  pml_->set_memory(m);
+  pml_->set_memory(pml_memory_map_ ? pml_memory_map_->pick(m) : m);
 }
 
 template <class Scalar, class Space>
@@ -688,10 +721,19 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     any = any || opt_.absorbing[f] > 0;
   std::optional<PmlTables<Scalar>> pml_tables;
   if (any && opt_.pml) {
+    std::string unavailable;
     try {
-      if (opt_.subdomain)
-        throw PmlUnavailable("the PML runs in one process only in this version");
+      const SiteMedium *layer_med = &med;
       PmlProfile prof;
+      if (opt_.subdomain) {
+        // Each rank builds the positions of its window (PmlWindow).
+        const Subdomain &sub = *opt_.subdomain;
+        if (!opt_.pml_window_medium)
+          throw PmlUnavailable("this run gave no medium for the PML's window");
+        prof.window = PmlWindow{sub.decomposition.global, sub.box,
+                                PmlWindow::widen(sub.box, sub.decomposition.global)};
+        layer_med = opt_.pml_window_medium.get();
+      }
       prof.thickness = opt_.absorbing;
       prof.d0 = opt_.pml_d0;
       prof.alpha_max = opt_.pml_alpha;
@@ -703,15 +745,54 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.surface_multiaxial = opt_.pml_surface_multiaxial;
       prof.periodic = opt_.periodic;
       prof.free_surface = opt_.free_surface;
-      pml_tables = build_pml<Scalar>(med, opt_.dt, prof);
+      pml_tables = build_pml<Scalar>(*layer_med, opt_.dt, prof);
     } catch (const PmlUnavailable &e) {
+      unavailable = e.what();
+    }
+    if (opt_.subdomain) {
+      // Collective: the ranks fall back together, and only if they all saw
+      // the same one medium in their layers is it the whole grid's one.
+      std::vector<unsigned char> mine;
+      if (pml_tables) {
+        const auto *b = reinterpret_cast<const unsigned char *>(pml_tables->layer_medium.data());
+        mine.assign(b, b + pml_tables->layer_medium.size() * sizeof(double));
+      }
+      std::vector<double> first;
+      for (const auto &part : share_bytes(mine)) {
+        if (part.empty())
+          continue;
+        std::vector<double> x(part.size() / sizeof(double));
+        std::memcpy(x.data(), part.data(), part.size());
+        if (first.empty())
+          first = x;
+        double d = 0, norm = 0;
+        for (std::size_t g = 0; g < x.size() && x.size() == first.size(); ++g) {
+          d = std::max(d, std::abs(x[g] - first[g]));
+          norm = std::max(norm, std::abs(first[g]));
+        }
+        if (x.size() != first.size() || d > 1e-9 * norm)
+          unavailable = "the PML needs one uniform medium in its layers and the 3 sites inside "
+                        "them, and the ranks' layers hold more than one";
+      }
+      unavailable = first_message(unavailable);
+    }
+    if (!unavailable.empty()) {
       if (!(opt_.pml_fallback_eta_max > 0))
         throw std::invalid_argument(std::string("boundary.absorber: \"pml\" is not available: ") +
-                                    e.what() + "; allowed there: \"sponge\"");
-      absorber_note_ = e.what();
+                                    unavailable + "; allowed there: \"sponge\"");
+      pml_tables.reset();
+      absorber_note_ = unavailable;
       opt_.pml = false;
       opt_.absorbing_eta_max = opt_.pml_fallback_eta_max;
+    } else if (opt_.subdomain) {
+      const Box w = PmlWindow::widen(opt_.subdomain->box, opt_.subdomain->decomposition.global);
+      window_L_ = FccLayout(w.points[0], w.points[1], w.points[2]);
+      for (int a = 0; a < 2; ++a)
+        window_inset_[a] = opt_.subdomain->box.origin[a] - w.origin[a];
+      for (int c = 0; c < 3; ++c)
+        window_u_[c] = Field("dlm::pml::window_u", window_L_.padded_size());
     }
+    opt_.pml_window_medium.reset();
   }
   // With a PML as well, the sponge damps what the PML's stretching leaves bare
   // (perf/RESULTS.md, "Absorbing layers").
@@ -755,8 +836,11 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
         pml_tables->dt2_over_m[t] /=
             1.0 + damping_host_[std::size_t(pml_tables->corrected_slot[t])];
   }
-  if (pml_tables)
+  if (pml_tables) {
+    if (opt_.subdomain) // collective, as the decision above
+      pml_memory_map_.emplace(pml_tables->arm_key, pml_tables->arm_owned, pml_tables->corrected);
     pml_ = std::make_shared<PmlPasses<Scalar, Space>>(std::move(*pml_tables));
+  }
   if (opt_.free_surface) {
     Kokkos::View<std::uint8_t *, Mem> present("present", n);
     auto h = Kokkos::create_mirror_view(present);

@@ -38,8 +38,10 @@
 #include "dlm/lattice/lattice.hpp"
 #include "dlm/linalg.hpp"
 #include "dlm/medium/site_medium.hpp"
+#include "dlm/parallel/decomposition.hpp"
 
 #include <array>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -61,6 +63,32 @@ struct PmlUnavailable : std::invalid_argument {
 // positive per-site form").
 enum class PmlForm { Springs, PositiveSprings };
 
+// How far beyond a box of sites the passes reach for the corrections of the
+// box's sites: a site reads Y at arm owners up to 2 away, which read W at
+// pivots up to 3 away, which read arm differences up to 4 away; those arms
+// read u up to 2 further (the window's halo rows).
+inline constexpr int kPmlReach = 4;
+
+// A decomposed run's share of the layers: the corrections of the sites of
+// the rank's box `own` of the whole grid `grid` (written to slots of own's
+// layout), computed from the displacement and medium over `window`, own
+// widened by kPmlReach on its split axes (the layout of the medium given to
+// build_pml and of the displacement the passes read). Every rank computes the
+// positions of the window redundantly, so no pass needs a message.
+struct PmlWindow {
+  std::array<int, 3> grid{0, 0, 0};
+  Box own, window;
+  static Box widen(const Box &own, const std::array<int, 3> &grid) {
+    Box w = own;
+    for (int a = 0; a < 2; ++a)
+      if (own.points[a] != grid[a]) {
+        w.origin[a] -= kPmlReach;
+        w.points[a] += 2 * kPmlReach;
+      }
+    return w;
+  }
+};
+
 struct PmlProfile {
   std::array<int, 6> thickness{0, 0, 0, 0, 0, 0}; // sites: x-, x+, y-, y+, z-, z+
   double d0 = 0;                                  // damping at the outer edge (1/s)
@@ -74,6 +102,7 @@ struct PmlProfile {
   std::array<bool, 3> periodic{false, false, false};
   bool free_surface = false; // a truncated lattice at k = 0 (springs cut, half masses)
   bool anisotropic = false;  // allow an anisotropic medium in the layers (else PmlUnavailable)
+  std::optional<PmlWindow> window; // unset: one process, the medium's layout is the grid
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^power).
   static double damping_for(double R, double v, int T, double a, double power = 2);
 };
@@ -127,9 +156,18 @@ template <class Scalar> struct PmlTables {
   std::vector<double> own_c;
   std::vector<PmlSpring> springs;
   std::vector<PmlArmTerm> arm_terms;
-  std::vector<int> corrected, corrected_slot; // positions the force difference reaches
-  std::vector<float> site_b, site_c;          // per corrected position, per axis
+  std::vector<int> corrected;        // positions the force difference reaches
+  std::vector<int> corrected_slot;   // their slots in the engine's fields (own's layout)
+  std::vector<float> site_b, site_c; // per corrected position, per axis
   std::vector<double> dt2_over_m;
+  // The layers' one medium (PositiveSprings; empty if no position here has
+  // springs): the ranks of a decomposed run check that they all saw the same.
+  std::vector<double> layer_medium;
+  // Per position with arms: (band, i, j, k) in the whole grid, one process's
+  // order of positions, and whether this box holds it (a window's other
+  // positions are its neighbours'); what a checkpoint's memory is keyed by.
+  std::vector<std::array<int, 4>> arm_key;
+  std::vector<char> arm_owned;
 };
 
 // The tables of a PML over medium med for time step dt (PmlUnavailable where

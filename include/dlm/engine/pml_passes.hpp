@@ -53,6 +53,7 @@ public:
   // The memory variables in a fixed order (arms, then sites): what a
   // checkpoint keeps to continue bit for bit.
   std::vector<Scalar> memory() const;
+  std::size_t memory_size() const { return d_.arm_psi.extent(0) + d_.site_psi.extent(0); }
   void set_memory(const std::vector<Scalar> &m); // std::invalid_argument if the size differs
 
 private:

@@ -45,7 +45,7 @@ struct Checkpoint {
   std::array<std::vector<unsigned char>, 6> state;
   long long rec_rows = 0, rec_cols = 0;
   std::vector<unsigned char> recorded; // rec_rows * rec_cols * scalar_bytes
-  std::vector<unsigned char> absorber; // the PML's memory (one process only), raw bytes
+  std::vector<unsigned char> absorber; // the PML's memory (the whole grid's), raw bytes
   std::vector<SnapshotRecord> snapshots;
 };
 
