@@ -284,6 +284,16 @@ with tempfile.TemporaryDirectory() as tmp:
                     f"{name}: 2-rank checkpoint on 1 rank"):
                 print(f"{name}: checkpoint of 2 ranks finished on 1: bit-identical to one process")
 
+    # Boxes too thin for the PML's window (20 points in y over 4 ranks: 6, 6,
+    # 4, 4): every rank falls back to the sponge together and says why.
+    p = run(4, scene_file(tmp, "pml", "pml_thin"), "--set", "parallel.ranks=[1,4,1]")
+    if check(p is not None and p.returncode == 0,
+             f"pml on thin boxes: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+        line = [l for l in p.stdout.splitlines() if l.startswith("absorbing layers")]
+        if check(len(line) == 1 and "sponge" in line[0] and "at least 6 points" in line[0],
+                 f"pml on thin boxes: {line}"):
+            print(f"pml on thin boxes: {line[0]}")
+
     # Rank grids that do not fit: one message, exit 2 on every rank, no hang.
     base = os.path.join(tmp, "bad.toml")
     with open(base, "w") as f:

@@ -217,6 +217,7 @@ private:
   Representation rep_;
   Scalar dt2_ = 0;
   bool use_stencil_ = false;
+  bool overlap_halo_ = false; // a decomposed step overlaps its halo exchange
   long step_ = 0;
   double uniform_mass_ = 0;
   // Every site has the same mass: a uniform medium without a free surface

@@ -29,6 +29,18 @@ Engine<Scalar, Space>::Engine(const SiteMedium &med, const EngineOptions &opt)
   dt2_ = Scalar(opt.dt * opt.dt);
   opt_.kernel = resolve_kernel_family<Space>(opt.kernel);
   use_stencil_ = med.rep == Representation::Uniform && !opt.force_spring_kernel;
+  if (opt_.subdomain) {
+    // Every rank alike, or neighbours would wait on different channels (a
+    // box of 4 points next to one of 6 hung so): only if every box has rows
+    // two or more away from its faces.
+    const Decomposition &d = opt_.subdomain->decomposition;
+    overlap_halo_ = opt_.subdomain->split(0) || opt_.subdomain->split(1);
+    for (int cx = 0; cx < d.dims[0]; ++cx)
+      for (int cy = 0; cy < d.dims[1]; ++cy) {
+        const Box b = box_of(d, {cx, cy, 0});
+        overlap_halo_ = overlap_halo_ && b.points[0] > 4 && b.points[1] > 4;
+      }
+  }
   build_medium(med);
   build_boundaries(med);
 }
@@ -141,7 +153,7 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::record(int samp
 template <class Scalar, class Space>
 void Engine<Scalar, Space>::step(const std::vector<double> &amplitudes) {
   const Subdomain *sub = opt_.subdomain ? &*opt_.subdomain : nullptr;
-  if (sub && (sub->split(0) || sub->split(1)) && L_.nx > 4 && L_.ny > 4) {
+  if (overlap_halo_) {
     // The first split axis's faces fly while the rows two or more away from
     // every face (which need no halo) are stepped; then the frame of rows
     // around them. Each row's arithmetic is the same as in one piece.
