@@ -15,6 +15,7 @@
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/scene.hpp"
 #include "dlm/scene/source.hpp"
+#include "execspaces.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
@@ -769,5 +770,120 @@ TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[lattice
           CHECK(form_symbol(N, k).norm() < 1e-9 * Q.norm() * std::min(1.0, k.squaredNorm()));
       }
     }
+  }
+}
+
+// A decomposed run's PML (PmlWindow): each rank's tables over its window,
+// fed the whole grid's displacement there, give its box's sites the same
+// correction as one process's tables, to the bit, over two steps (the memory
+// too). Under a free surface, layers on x, y and z+, over 2 x 2 boxes; and y
+// periodic and split over 3 boxes (the window holds the images), layers on x
+// and z. The passes alone, without MPI: mpi_identity runs the exchange.
+TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's corrections",
+                        "[boundary][pml][parallel]", test::ExecSpaces) {
+  using Space = TestType;
+  using Field = typename PmlPasses<double, Space>::Field;
+  struct Case {
+    std::array<int, 3> ranks;
+    std::array<bool, 3> periodic;
+    bool surface;
+    std::array<int, 6> T;
+  };
+  const std::array<int, 3> global{24, 24, 16};
+  const SiteMedium whole = uniform_site_medium(isotropic(3000, 1730, 2000), 5.0, global);
+  const FccLayout &G = whole.layout;
+  for (const Case &k : {Case{{2, 2, 1}, {false, false, false}, true, {4, 4, 4, 4, 0, 4}},
+                        Case{{1, 3, 1}, {false, true, false}, false, {4, 4, 0, 0, 4, 4}}}) {
+    PmlProfile prof;
+    prof.thickness = k.T;
+    prof.d0 = PmlProfile::damping_for(1e-3, 3000, 4, 5.0);
+    prof.alpha_max = M_PI * 15;
+    prof.multiaxial = 0.05;
+    prof.periodic = k.periodic;
+    prof.free_surface = k.surface;
+    const double dt = 5e-4;
+    // Two displacements over the grid (seeds 1, 2); the halo holds walls.
+    std::vector<std::array<std::vector<double>, 3>> u(2);
+    for (int q = 0; q < 2; ++q) {
+      std::mt19937 gen(1 + q);
+      std::normal_distribution<double> nd;
+      for (auto &c : u[q]) {
+        c.assign(G.padded_size(), 0.0);
+        for (int i = 0; i < G.nx; ++i)
+          for (int j = 0; j < G.ny; ++j)
+            for (int m = 1; m <= G.nz / 2; ++m)
+              c[G.index(i, j, m)] = nd(gen);
+      }
+    }
+    // u on layout L, whose point 0 is the grid's `origin` (periodic images, walls).
+    auto on = [&](const FccLayout &L, const std::array<int, 3> &o, const std::vector<double> &c) {
+      Field f("u", L.padded_size());
+      auto h = Kokkos::create_mirror_view(f);
+      for (int i = -2; i < L.nx + 2; ++i)
+        for (int j = -2; j < L.ny + 2; ++j) {
+          int g[2] = {o[0] + i, o[1] + j};
+          bool inside = true;
+          for (int a = 0; a < 2; ++a) {
+            if (k.periodic[a])
+              g[a] = ((g[a] % global[a]) + global[a]) % global[a];
+            inside = inside && g[a] >= 0 && g[a] < global[a];
+          }
+          for (int m = 0; m < L.nzh; ++m)
+            h(L.index(i, j, m)) = inside ? c[G.index(g[0], g[1], m)] : 0.0;
+        }
+      Kokkos::deep_copy(f, h);
+      return f;
+    };
+    // The corrections of two steps on layout L from tables t (u on layout U at origin uo).
+    auto corrections = [&](PmlTables<double> t, const FccLayout &U, const std::array<int, 3> &uo,
+                           const FccLayout &L) {
+      PmlPasses<double, Space> passes(std::move(t));
+      std::vector<std::vector<double>> out;
+      for (int q = 0; q < 2; ++q) {
+        Field uf[3], next[3];
+        for (int c = 0; c < 3; ++c) {
+          uf[c] = on(U, uo, u[q][c]);
+          next[c] = Field("next", L.padded_size());
+        }
+        passes.apply(uf, next);
+        for (int c = 0; c < 3; ++c) {
+          auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), next[c]);
+          out.emplace_back(h.data(), h.data() + h.extent(0));
+        }
+      }
+      return out;
+    };
+    const auto one = corrections(build_pml<double>(whole, dt, prof), G, {0, 0, 0}, G);
+    double scale = 0;
+    for (const auto &f : one)
+      for (double x : f)
+        scale = std::max(scale, std::abs(x));
+    REQUIRE(scale > 0);
+    const Decomposition d = plan_decomposition(global, k.ranks[0] * k.ranks[1], k.ranks);
+    double worst = 0;
+    long compared = 0, nonzero = 0;
+    for (int r = 0; r < d.ranks(); ++r) {
+      const Box own = box_of(d, d.coords_of(r)), win = PmlWindow::widen(own, global);
+      PmlProfile p = prof;
+      p.window = PmlWindow{global, own, win};
+      const FccLayout O(own.points[0], own.points[1], own.points[2]),
+          W(win.points[0], win.points[1], win.points[2]);
+      const auto mine = corrections(
+          build_pml<double>(slice_site_medium(whole, win, k.periodic), dt, p), W, win.origin, O);
+      for (std::size_t f = 0; f < mine.size(); ++f)
+        for (int i = 0; i < O.nx; ++i)
+          for (int j = 0; j < O.ny; ++j)
+            for (int m = 1; m <= O.nz / 2; ++m) {
+              const double a = mine[f][O.index(i, j, m)],
+                           b = one[f][G.index(own.origin[0] + i, own.origin[1] + j, m)];
+              worst = std::max(worst, std::abs(a - b));
+              ++compared;
+              nonzero += b != 0;
+            }
+    }
+    INFO("ranks " << k.ranks[0] << " x " << k.ranks[1] << ": " << compared << " values, " << nonzero
+                  << " corrected; largest difference " << worst << " of " << scale);
+    CHECK(nonzero > 1000);
+    CHECK(worst == 0.0);
   }
 }

@@ -268,9 +268,8 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     lo[a] = periodic[a] ? 0 : -kMargin;
     ext[a] = periodic[a] ? n[a] : n[a] + 2 * kMargin;
     if (split[a]) {
-      // Only the positions whose passes feed the box's sites.
-      int first = own_origin[a] - kPmlReach,
-          end = own_origin[a] + own.nx * (a == 0) + own.ny * (a == 1) + kPmlReach;
+      // Only the window's positions: those whose passes feed the box's sites.
+      int first = off[a], end = off[a] + (a == 0 ? L.nx : L.ny);
       if (!periodic[a]) {
         first = std::max(first, lo[a]);
         end = std::min(end, lo[a] + ext[a]);
