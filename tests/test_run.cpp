@@ -221,6 +221,9 @@ TEST_CASE("a PML over more media than it handles falls back to the sponge and sa
   CHECK(log.str().find("absorbing layers: sponge (strength 15), 8 sites") != std::string::npos);
   CHECK(log.str().find("instead of the PML asked for") != std::string::npos);
   CHECK(log.str().find("needs one uniform medium in its layers") != std::string::npos);
+  // 8 sites, under the sponge's default 30: the log says the default absorbs better.
+  CHECK(log.str().find("a sponge of 8 sites echoes up to 10x more than the default one of 30") !=
+        std::string::npos);
 }
 
 TEST_CASE("a time step above the certified limit is refused", "[run]") {

@@ -187,10 +187,21 @@ template <class E> std::string absorber_line(const Scene &scene, const E &eng) {
   if (std::string(eng.absorber()) == "PML")
     return fmt::format("absorbing layers: PML, {} (theoretical reflection {:g})\n", where,
                        A.reflection);
-  if (!eng.absorber_note().empty())
+  if (!eng.absorber_note().empty()) {
+    // A sponge as thin as a PML echoes several times more than the default
+    // one (isotropic, 10 points per wavelength, normal incidence: P 2.3 %,
+    // SH 6.2 % over 12 sites against 0.19 % and 0.71 % over 30).
+    const std::string thin =
+        A.thickness < kDefaultAbsorbingThickness
+            ? fmt::format(" (a sponge of {} sites echoes up to 10x more than the default one "
+                          "of {}: boundary.absorber = \"sponge\" with its default thickness "
+                          "absorbs better)",
+                          A.thickness, kDefaultAbsorbingThickness)
+            : "";
     return fmt::format("absorbing layers: sponge (strength {:g}), {}, instead of the PML asked "
-                       "for: {}; expect larger echoes (README, \"Boundaries\")\n",
-                       strength, where, eng.absorber_note());
+                       "for: {}; expect larger echoes{} (README, \"Boundaries\")\n",
+                       strength, where, eng.absorber_note(), thin);
+  }
   return fmt::format("absorbing layers: sponge (strength {:g}), {}\n", strength, where);
 }
 
