@@ -108,25 +108,6 @@ free_surface = true
 absorbing = ["x-", "x+", "y-", "y+", "z+"]
 thickness = 4
 """,
-    # The PML under a free surface: its passes read a window wider than the
-    # halo, and its layers on y and z+ cross the boxes' faces.
-    "pml": """
-[grid]
-spacing = 10.0
-points = [24, 20, 16]
-[time]
-duration = 0.05
-[[medium]]
-type = "isotropic"
-vp = 3000.0
-vs = 1700.0
-rho = 2400.0
-[boundary]
-absorber = "pml"
-free_surface = true
-absorbing = ["x-", "x+", "y-", "y+", "z+"]
-thickness = 4
-""",
     # Two layers (an indexed medium), periodic in x and y (wrapping across ranks).
     "periodic": """
 [grid]
@@ -157,6 +138,14 @@ absorbing = ["z-", "z+"]
 thickness = 4
 """,
 }
+
+
+# The PML under a free surface: its passes read a window wider than the
+# halo, and its layers on y and z+ cross the boxes' faces.
+SCENES["pml"] = SCENES["homogeneous"].replace("thickness = 4", """absorber = "pml"
+free_surface = true
+absorbing = ["x-", "x+", "y-", "y+", "z+"]
+thickness = 4""")
 
 
 def scene_file(tmp, name, prefix, extra=""):
