@@ -804,8 +804,8 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       for (int c = 0; c < 3; ++c)
         window_u_[c] = Field("dlm::pml::window_u", window_L_.padded_size());
     }
-    opt_.pml_window_medium.reset();
   }
+  opt_.pml_window_medium.reset(); // built for the layers only
   // With a PML as well, the sponge damps what the PML's stretching leaves bare
   // (perf/RESULTS.md, "Absorbing layers").
   if (any && opt_.absorbing_eta_max > 0) {
