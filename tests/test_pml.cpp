@@ -345,7 +345,10 @@ TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
 // isotropic, a triclinic (Igel, both Voigt orders) and VTI tilted by 30 and
 // 60 degrees; with `surface`, under a free surface instead of the top layer.
 // With `strict`, the energy in the second half must stay under 1e-6 of the
-// peak (absorbed); otherwise (a short run) the last quarter's must stay under
+// peak (absorbed) and the last quarter's under the third's (still falling: VTI
+// 60 with the weak sponge passed the first from 6e-19 of the peak, growing
+// e-fold every 23 000 steps; perf/RESULTS.md, "The anisotropic-layer candidate
+// over 100 000 steps"); otherwise (a short run) the last quarter's must stay under
 // 1e-2 of the peak and under the second quarter's: falling, not growing.
 // `media` picks from the five below (all if empty; DLM_PML_MEDIA overrides).
 // One medium of the stability runs: its sites (n^3 points, a = 5 m), its
@@ -357,9 +360,9 @@ struct StabilityMedium {
 };
 
 // The interior energy's peak, its largest values in the second quarter, the
-// second half and the last quarter of the run.
+// second half, the third quarter and the last quarter of the run.
 struct InteriorEnergy {
-  double peak = 0, second = 0, late = 0, last = 0;
+  double peak = 0, second = 0, late = 0, third = 0, last = 0;
 };
 
 // With `sponge`, the layers are the sponge (strength 15) instead of the PML
@@ -423,7 +426,7 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
         }
     return e;
   };
-  double peak = 0, late = 0, second = 0, last = 0;
+  double peak = 0, late = 0, second = 0, third = 0, last = 0;
   for (int s = 1; s <= steps; ++s) {
     eng.step();
     if (s % 200 == 0) {
@@ -437,20 +440,23 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
         second = std::max(second, e);
       if (s > 3 * steps / 4)
         last = std::max(last, e);
+      else if (s > steps / 2)
+        third = std::max(third, e);
     }
   }
-  return {peak, second, late, last};
+  return {peak, second, late, third, last};
 }
 
 static void check_pml_stability_of(const StabilityMedium &M, int steps, int n, int T, bool surface,
                                    bool strict, const Layer &lay = layer_from_env()) {
   const InteriorEnergy e = interior_energy_of(M, steps, n, T, surface, false, lay);
   INFO(M.label << ": interior kinetic energy, peak " << e.peak << ", largest in the second quarter "
-               << e.second << ", in the second half " << e.late << ", in the last quarter "
-               << e.last);
+               << e.second << ", in the second half " << e.late << ", in the third quarter "
+               << e.third << ", in the last quarter " << e.last);
   REQUIRE(e.peak > 0);
   if (strict) {
-    CHECK(e.late < 1e-6 * e.peak); // absorbed, not growing
+    CHECK(e.late < 1e-6 * e.peak); // absorbed
+    CHECK(e.last < e.third);       // and still falling
   } else {
     CHECK(e.last < 1e-2 * e.peak);
     CHECK(e.last < e.second);
