@@ -219,7 +219,7 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
       n[a] = w.grid[a];
       off[a] = w.window.origin[a];
       own_origin[a] = w.own.origin[a];
-      split[a] = w.own.points[a] != w.grid[a];
+      split[a] = w.split(a);
       if (w.window.points[a] != (a == 0 ? L.nx : a == 1 ? L.ny : L.nz))
         throw std::logic_error("PML: the window's medium is not the window's size");
     }
@@ -744,7 +744,7 @@ PmlTables<Scalar> build_pml(const SiteMedium &med, double dt, const PmlProfile &
     throw PmlUnavailable("the PML's \"springs\" form runs in one process only");
   if (p.window)
     for (int a = 0; a < 2; ++a)
-      if (p.window->own.points[a] != p.window->grid[a] && p.window->own.points[a] < kPmlReach + 2)
+      if (p.window->split(a) && p.window->own.points[a] < kPmlReach + 2)
         throw PmlUnavailable("a decomposed PML needs boxes of at least " +
                              std::to_string(kPmlReach + 2) + " points along a split axis, and " +
                              "one here has " + std::to_string(p.window->own.points[a]));

@@ -58,24 +58,11 @@ struct SiteWalk {
   }
 };
 
-// Every member's doubles, in rank order.
-std::vector<std::vector<double>> share_doubles(const RankGroup &ranks,
-                                               const std::vector<double> &x) {
-  const auto *b = reinterpret_cast<const unsigned char *>(x.data());
-  std::vector<std::vector<double>> out;
-  for (const auto &part :
-       ranks.share(std::vector<unsigned char>(b, b + x.size() * sizeof(double)))) {
-    out.emplace_back(part.size() / sizeof(double));
-    std::memcpy(out.back().data(), part.data(), part.size());
-  }
-  return out;
-}
-
 // The smallest lo and the largest hi over the ranks of a decomposed build.
 void agree_range(const Subdomain *sub, const RankGroup &ranks, double &lo, double &hi) {
   if (!sub)
     return;
-  for (const auto &p : share_doubles(ranks, {lo, hi})) {
+  for (const auto &p : share_doubles({lo, hi}, ranks)) {
     lo = std::min(lo, p[0]);
     hi = std::max(hi, p[1]);
   }
@@ -310,7 +297,7 @@ SceneMedium build_scene_medium(const Scene &scene, const std::optional<Subdomain
   });
   if (sub) {
     // Every rank tables the media used anywhere, so all tables agree.
-    for (const auto &p : share_doubles(ranks, std::vector<double>(used.begin(), used.end())))
+    for (const auto &p : share_doubles(std::vector<double>(used.begin(), used.end()), ranks))
       for (std::size_t q = 0; q < used.size(); ++q)
         used[q] |= p[q] != 0 ? 1 : 0;
   }

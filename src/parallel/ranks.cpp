@@ -262,6 +262,18 @@ const RankGroup &world_ranks() {
   return w;
 }
 
+std::vector<std::vector<double>> share_doubles(const std::vector<double> &x,
+                                               const RankGroup &group) {
+  const auto *b = reinterpret_cast<const unsigned char *>(x.data());
+  std::vector<std::vector<double>> out;
+  for (const auto &part :
+       group.share(std::vector<unsigned char>(b, b + x.size() * sizeof(double)))) {
+    out.emplace_back(part.size() / sizeof(double));
+    std::memcpy(out.back().data(), part.data(), part.size());
+  }
+  return out;
+}
+
 std::string first_message(const std::string &mine, const RankGroup &group) {
   for (const auto &p : group.share(std::vector<unsigned char>(mine.begin(), mine.end())))
     if (!p.empty())

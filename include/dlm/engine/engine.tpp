@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <string>
 
@@ -734,16 +733,20 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   std::optional<PmlTables<Scalar>> pml_tables;
   if (any && opt_.pml) {
     std::string unavailable;
+    // Each rank builds the positions of its window (PmlWindow).
+    std::optional<PmlWindow> window;
+    if (opt_.subdomain) {
+      const Subdomain &sub = *opt_.subdomain;
+      window = PmlWindow{sub.decomposition.global, sub.box,
+                         PmlWindow::widen(sub.box, sub.decomposition.global)};
+    }
     try {
       const SiteMedium *layer_med = &med;
       PmlProfile prof;
-      if (opt_.subdomain) {
-        // Each rank builds the positions of its window (PmlWindow).
-        const Subdomain &sub = *opt_.subdomain;
+      if (window) {
         if (!opt_.pml_window_medium)
           throw PmlUnavailable("this run gave no medium for the PML's window");
-        prof.window = PmlWindow{sub.decomposition.global, sub.box,
-                                PmlWindow::widen(sub.box, sub.decomposition.global)};
+        prof.window = window;
         layer_med = opt_.pml_window_medium.get();
       }
       prof.thickness = opt_.absorbing;
@@ -764,25 +767,21 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     if (opt_.subdomain) {
       // Collective: the ranks fall back together, and only if they all saw
       // the same one medium in their layers is it the whole grid's one.
-      std::vector<unsigned char> mine;
-      if (pml_tables) {
-        const auto *b = reinterpret_cast<const unsigned char *>(pml_tables->layer_medium.data());
-        mine.assign(b, b + pml_tables->layer_medium.size() * sizeof(double));
-      }
-      std::vector<double> first;
-      for (const auto &part : share_bytes(mine)) {
-        if (part.empty())
-          continue;
-        std::vector<double> x(part.size() / sizeof(double));
-        std::memcpy(x.data(), part.data(), part.size());
-        if (first.empty())
-          first = x;
-        double d = 0, norm = 0;
-        for (std::size_t g = 0; g < x.size() && x.size() == first.size(); ++g) {
-          d = std::max(d, std::abs(x[g] - first[g]));
-          norm = std::max(norm, std::abs(first[g]));
-        }
-        if (x.size() != first.size() || d > 1e-9 * norm)
+      const auto media =
+          share_doubles(pml_tables ? pml_tables->layer_medium : std::vector<double>{});
+      const std::vector<double> *first = nullptr;
+      for (const auto &x : media) {
+        if (x.empty())
+          continue; // no position with springs in this rank's window
+        if (!first)
+          first = &x;
+        double norm = 0;
+        for (double c : *first)
+          norm = std::max(norm, std::abs(c));
+        bool same = x.size() == first->size();
+        for (std::size_t g = 0; same && g < x.size(); ++g)
+          same = std::abs(x[g] - (*first)[g]) <= 1e-9 * norm;
+        if (!same)
           unavailable = "the PML needs one uniform medium in its layers and the 3 sites inside "
                         "them, and the ranks' layers hold more than one";
       }
@@ -796,11 +795,11 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       absorber_note_ = unavailable;
       opt_.pml = false;
       opt_.absorbing_eta_max = opt_.pml_fallback_eta_max;
-    } else if (opt_.subdomain) {
-      const Box w = PmlWindow::widen(opt_.subdomain->box, opt_.subdomain->decomposition.global);
+    } else if (window) {
+      const Box &w = window->window;
       window_L_ = FccLayout(w.points[0], w.points[1], w.points[2]);
       for (int a = 0; a < 2; ++a)
-        window_inset_[a] = opt_.subdomain->box.origin[a] - w.origin[a];
+        window_inset_[a] = window->own.origin[a] - w.origin[a];
       for (int c = 0; c < 3; ++c)
         window_u_[c] = Field("dlm::pml::window_u", window_L_.padded_size());
     }

@@ -78,10 +78,11 @@ inline constexpr int kPmlReach = 4;
 struct PmlWindow {
   std::array<int, 3> grid{0, 0, 0};
   Box own, window;
+  bool split(int a) const { return own.points[a] != grid[a]; }
   static Box widen(const Box &own, const std::array<int, 3> &grid) {
     Box w = own;
     for (int a = 0; a < 2; ++a)
-      if (own.points[a] != grid[a]) {
+      if (own.points[a] != grid[a]) { // as split(a)
         w.origin[a] -= kPmlReach;
         w.points[a] += 2 * kPmlReach;
       }

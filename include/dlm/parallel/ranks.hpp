@@ -54,6 +54,9 @@ std::vector<std::vector<unsigned char>> share_bytes(const std::vector<unsigned c
 // The first non-empty message in rank order, on every member ("" if none):
 // an error that some ranks saw becomes every rank's, so all can throw it.
 std::string first_message(const std::string &mine, const RankGroup &group = world_ranks());
+// Every member's doubles, in rank order, on every member (sizes may differ).
+std::vector<std::vector<double>> share_doubles(const std::vector<double> &x,
+                                               const RankGroup &group = world_ranks());
 
 // The face exchange of a halo, in flight: post_faces sends `send_lo` to rank
 // `lo` and `send_hi` to rank `hi` and receives what they send into `recv_lo`
