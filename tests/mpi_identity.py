@@ -273,13 +273,24 @@ with tempfile.TemporaryDirectory() as tmp:
                     f"{name}: 2-rank checkpoint on 1 rank"):
                 print(f"{name}: checkpoint of 2 ranks finished on 1: bit-identical to one process")
 
-    # Boxes too thin for the PML's window (20 points in y over 4 ranks: 6, 6,
-    # 4, 4): every rank falls back to the sponge together and says why.
-    p = run(4, scene_file(tmp, "pml", "pml_thin"), "--set", "parallel.ranks=[1,4,1]")
+    # The thinnest boxes the PML's window allows (20 points in y over 4 ranks:
+    # 6, 6, 4, 4; the exchange's 4 rows come from one neighbour): the PML,
+    # bit-identical to one process.
+    p = run(4, scene_file(tmp, "pml", "pml_thin4"), "--set", "parallel.ranks=[1,4,1]")
+    if check(p is not None and p.returncode == 0,
+             f"pml on 4-point boxes: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
+        check("absorbing layers: PML" in p.stdout, f"pml on 4-point boxes: not the PML: {p.stdout}")
+        if same(datasets(os.path.join(tmp, "pml_float_host_1.h5")),
+                datasets(os.path.join(tmp, "pml_thin4.h5")), "pml on 4-point boxes"):
+            print("pml on 4-point boxes ([1, 4, 1]): bit-identical to one process")
+
+    # Boxes too thin for it (20 points, 10 pairs, in y over 6 ranks: 4, 4, 4,
+    # 4, 2, 2): every rank falls back to the sponge together and says why.
+    p = run(6, scene_file(tmp, "pml", "pml_thin3"), "--set", "parallel.ranks=[1,6,1]")
     if check(p is not None and p.returncode == 0,
              f"pml on thin boxes: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
         line = [l for l in p.stdout.splitlines() if l.startswith("absorbing layers")]
-        if check(len(line) == 1 and "sponge" in line[0] and "at least 6 points" in line[0],
+        if check(len(line) == 1 and "sponge" in line[0] and "at least 4 points" in line[0],
                  f"pml on thin boxes: {line}"):
             print(f"pml on thin boxes: {line[0]}")
 

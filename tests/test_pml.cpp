@@ -780,11 +780,13 @@ TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[lattice
 }
 
 // A decomposed run's PML (PmlWindow): each rank's tables over its window,
-// fed the whole grid's displacement there, give its box's sites the same
-// correction as one process's tables, to the bit, over two steps (the memory
-// too). Under a free surface, layers on x, y and z+, over 2 x 2 boxes; and y
-// periodic and split over 3 boxes (the window holds the images), layers on x
-// and z. The passes alone, without MPI: mpi_identity runs the exchange.
+// fed the whole grid's displacement kPmlReach beyond the box (what the
+// engine's exchange gives it; the window's own halo rows stay zero), give its
+// box's sites the same correction as one process's tables, to the bit, over
+// two steps (the memory too). Under a free surface, layers on x, y and z+,
+// over 2 x 2 boxes and over 1 x 6 boxes of 4 points (the thinnest allowed);
+// and y periodic and split over 3 boxes (the window holds the images), layers
+// on x and z. The passes alone, without MPI: mpi_identity runs the exchange.
 TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's corrections",
                         "[boundary][pml][parallel]", test::ExecSpaces) {
   using Space = TestType;
@@ -799,7 +801,8 @@ TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's correct
   const SiteMedium whole = uniform_site_medium(isotropic(3000, 1730, 2000), 5.0, global);
   const FccLayout &G = whole.layout;
   for (const Case &k : {Case{{2, 2, 1}, {false, false, false}, true, {4, 4, 4, 4, 0, 4}},
-                        Case{{1, 3, 1}, {false, true, false}, false, {4, 4, 0, 0, 4, 4}}}) {
+                        Case{{1, 3, 1}, {false, true, false}, false, {4, 4, 0, 0, 4, 4}},
+                        Case{{1, 6, 1}, {false, false, false}, true, {4, 4, 4, 4, 0, 4}}}) {
     PmlProfile prof;
     prof.thickness = k.T;
     prof.d0 = PmlProfile::damping_for(1e-3, 3000, 4, 5.0);
@@ -821,18 +824,23 @@ TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's correct
               c[G.index(i, j, m)] = nd(gen);
       }
     }
-    // u on layout L, whose point 0 is the grid's `origin` (periodic images, walls).
-    auto on = [&](const FccLayout &L, const std::array<int, 3> &o, const std::vector<double> &c) {
+    // u on layout L, whose point 0 is the grid's `origin` (periodic images,
+    // walls). Along an axis in `bare`, L's halo rows stay zero: a window
+    // holds u only kPmlReach beyond its box, as the engine's exchange fills it.
+    auto on = [&](const FccLayout &L, const std::array<int, 3> &o, const std::vector<double> &c,
+                  const std::array<bool, 2> &bare) {
       Field f("u", L.padded_size());
       auto h = Kokkos::create_mirror_view(f);
       for (int i = -2; i < L.nx + 2; ++i)
         for (int j = -2; j < L.ny + 2; ++j) {
           int g[2] = {o[0] + i, o[1] + j};
+          const int n[2] = {L.nx, L.ny}, at[2] = {i, j};
           bool inside = true;
           for (int a = 0; a < 2; ++a) {
             if (k.periodic[a])
               g[a] = ((g[a] % global[a]) + global[a]) % global[a];
             inside = inside && g[a] >= 0 && g[a] < global[a];
+            inside = inside && !(bare[a] && (at[a] < 0 || at[a] >= n[a]));
           }
           for (int m = 0; m < L.nzh; ++m)
             h(L.index(i, j, m)) = inside ? c[G.index(g[0], g[1], m)] : 0.0;
@@ -842,13 +850,13 @@ TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's correct
     };
     // The corrections of two steps on layout L from tables t (u on layout U at origin uo).
     auto corrections = [&](PmlTables<double> t, const FccLayout &U, const std::array<int, 3> &uo,
-                           const FccLayout &L) {
+                           const FccLayout &L, const std::array<bool, 2> &bare) {
       PmlPasses<double, Space> passes(std::move(t));
       std::vector<std::vector<double>> out;
       for (int q = 0; q < 2; ++q) {
         Field uf[3], next[3];
         for (int c = 0; c < 3; ++c) {
-          uf[c] = on(U, uo, u[q][c]);
+          uf[c] = on(U, uo, u[q][c], bare);
           next[c] = Field("next", L.padded_size());
         }
         passes.apply(uf, next);
@@ -859,7 +867,8 @@ TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's correct
       }
       return out;
     };
-    const auto one = corrections(build_pml<double>(whole, dt, prof), G, {0, 0, 0}, G);
+    const auto one =
+        corrections(build_pml<double>(whole, dt, prof), G, {0, 0, 0}, G, {false, false});
     double scale = 0;
     for (const auto &f : one)
       for (double x : f)
@@ -874,8 +883,9 @@ TEMPLATE_LIST_TEST_CASE("a rank's PML window gives its box one process's correct
       p.window = PmlWindow{global, own, win};
       const FccLayout O(own.points[0], own.points[1], own.points[2]),
           W(win.points[0], win.points[1], win.points[2]);
-      const auto mine = corrections(
-          build_pml<double>(slice_site_medium(whole, win, k.periodic), dt, p), W, win.origin, O);
+      const auto mine =
+          corrections(build_pml<double>(slice_site_medium(whole, win, k.periodic), dt, p), W,
+                      win.origin, O, {p.window->split(0), p.window->split(1)});
       for (std::size_t f = 0; f < mine.size(); ++f)
         for (int i = 0; i < O.nx; ++i)
           for (int j = 0; j < O.ny; ++j)

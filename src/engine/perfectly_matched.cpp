@@ -744,9 +744,9 @@ PmlTables<Scalar> build_pml(const SiteMedium &med, double dt, const PmlProfile &
     throw PmlUnavailable("the PML's \"springs\" form runs in one process only");
   if (p.window)
     for (int a = 0; a < 2; ++a)
-      if (p.window->split(a) && p.window->own.points[a] < kPmlReach + 2)
+      if (p.window->split(a) && p.window->own.points[a] < kPmlReach)
         throw PmlUnavailable("a decomposed PML needs boxes of at least " +
-                             std::to_string(kPmlReach + 2) + " points along a split axis, and " +
+                             std::to_string(kPmlReach) + " points along a split axis, and " +
                              "one here has " + std::to_string(p.window->own.points[a]));
   return LayerBuilder<Scalar>(med, dt, p).tables();
 }

@@ -533,7 +533,7 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::fill_pml_window
           to(W.index(i + i0 + ei, j + j0 + ej, m)) = from(L.index(i + i0, j + j0, m));
         });
   }
-  const int width = kPmlReach + 2;
+  const int width = kPmlReach; // the window's own halo rows are not read
   const HaloFace fy(W, 1, width, ej, ei > 0 ? ei : -2, ei > 0 ? ei + L.nx : L.nx + 2),
       fx(W, 0, width, ei, -2, W.ny + 2);
   window_faces_.ensure(3 * 2 * std::max(fx.face, fy.face), !kHostSpace<Space>);

@@ -65,8 +65,11 @@ enum class PmlForm { Springs, PositiveSprings };
 
 // How far beyond a box of sites the passes reach for the corrections of the
 // box's sites: a site reads Y at arm owners up to 2 away, which read W at
-// pivots up to 3 away, which read arm differences up to 4 away; those arms
-// read u up to 2 further (the window's halo rows).
+// pivots up to 3 away, which read arm differences up to 4 away. Those arms'
+// far ends (2 further) do not reach back into the box's corrections: the box
+// reads u no further than 4 beyond it (test_pml "a rank's PML window ...",
+// which leaves the window's halo rows zero), so the window's positions and
+// the displacement the ranks exchange both reach 4.
 inline constexpr int kPmlReach = 4;
 
 // A decomposed run's share of the layers: the corrections of the sites of
