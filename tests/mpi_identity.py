@@ -286,7 +286,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # Boxes too thin for it (20 points, 10 pairs, in y over 6 ranks: 4, 4, 4,
     # 4, 2, 2): every rank falls back to the sponge together and says why.
-    p = run(6, scene_file(tmp, "pml", "pml_thin3"), "--set", "parallel.ranks=[1,6,1]")
+    p = run(6, scene_file(tmp, "pml", "pml_thin2"), "--set", "parallel.ranks=[1,6,1]")
     if check(p is not None and p.returncode == 0,
              f"pml on thin boxes: {p and p.returncode}\n{p and p.stderr[-2000:]}"):
         line = [l for l in p.stdout.splitlines() if l.startswith("absorbing layers")]

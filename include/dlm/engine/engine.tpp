@@ -770,14 +770,15 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       const auto media =
           share_doubles(pml_tables ? pml_tables->layer_medium : std::vector<double>{});
       const std::vector<double> *first = nullptr;
+      double norm = 0; // of the first rank's medium, the others' reference
       for (const auto &x : media) {
         if (x.empty())
           continue; // no position with springs in this rank's window
-        if (!first)
+        if (!first) {
           first = &x;
-        double norm = 0;
-        for (double c : *first)
-          norm = std::max(norm, std::abs(c));
+          for (double c : x)
+            norm = std::max(norm, std::abs(c));
+        }
         bool same = x.size() == first->size();
         for (std::size_t g = 0; same && g < x.size(); ++g)
           same = std::abs(x[g] - (*first)[g]) <= 1e-9 * norm;
