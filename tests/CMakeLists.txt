@@ -20,7 +20,8 @@ add_executable(dlm_tests
   test_plan.cpp
   test_operator_limit.cpp
   test_cell_media.cpp
-  test_decomposition.cpp)
+  test_decomposition.cpp
+  test_octahedral_pml.cpp)
 # The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)

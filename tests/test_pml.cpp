@@ -71,6 +71,8 @@ Layer layer_from_env() {
       lay.thickness = int(x);
     else if (key == "positive") // 0: the lattice's own springs
       lay.form = x != 0 ? PmlForm::PositiveSprings : PmlForm::Springs;
+    else if (key == "octahedral") // 1: the octahedral form (engine/octahedral_pml.hpp)
+      lay.form = x != 0 ? PmlForm::Octahedral : lay.form;
     else if (key == "n")
       lay.power = x;
     else if (key == "mpml")
@@ -285,6 +287,27 @@ TEST_CASE("the PML's echo stays under 0.3 % at 0-60 degrees, 10 points per wavel
           bound = 0.005; // measured: 0.36 %
         CHECK(r.R[k] < bound);
       }
+    }
+  }
+}
+
+// The octahedral PML (engine/octahedral_pml.hpp), 12 sites, matched (no
+// multi-axial damping), 10 points per wavelength, isotropic: its echo at 0,
+// 30 and 60 degrees under the values measured in this geometry, 1.3x
+// (perf/RESULTS.md, "The octahedral PML"): P 0.15 %, SH 0.48 %, P-SV 0.35 %
+// at their worst angle (the scan, which waits for the 75-degree echo, also
+// catches later arrivals: P up to 0.88 %). Issue 33 asks 0.3 %: not met by SH.
+TEST_CASE("the octahedral PML's echo at 10 points per wavelength", "[boundary][pml][slow]") {
+  const std::vector<double> angles{0, 30, 60};
+  Layer lay;
+  lay.form = PmlForm::Octahedral;
+  lay.multiaxial = 0;
+  for (Wave w : {Wave::P, Wave::SH, Wave::PSV}) {
+    const auto r = reflection(isotropic(3000, 1730, 2000), w, 10, lay, angles);
+    const double bound = w == Wave::P ? 0.0019 : w == Wave::SH ? 0.0063 : 0.0046;
+    for (std::size_t k = 0; k < angles.size(); ++k) {
+      INFO(wave_name(w) << " at " << angles[k] << " degrees: echo " << r.R[k]);
+      CHECK(r.R[k] < bound);
     }
   }
 }
@@ -510,6 +533,21 @@ static StabilityMedium thrust_fold_medium(int n) {
 // the next.
 TEST_CASE("the PML's interior energy falls for 2000 steps in five media", "[boundary][pml][slow]") {
   check_pml_stability(2000, 20, 5, false, false);
+}
+
+// The octahedral PML, matched, 5-site layers on every face, 2000 steps: the
+// interior energy falls in the isotropic medium and in VTI tilted by 30 and
+// 60 degrees. Igel's medium grows (both orders; with multi-axial damping
+// 0.05 the paper order falls, the Voigt order grows up to 0.4), so the
+// form is offered over isotropic media only (perf/RESULTS.md, "The
+// octahedral PML").
+TEST_CASE("the octahedral PML's interior energy falls for 2000 steps", "[boundary][pml][slow]") {
+  Layer lay;
+  lay.form = PmlForm::Octahedral;
+  lay.multiaxial = 0;
+  const auto media = layer_media();
+  for (std::size_t m : {0, 3, 4})
+    check_pml_stability_of(stability_medium(media[m], 20), 2000, 20, 5, false, false, lay);
 }
 
 // The same under a free surface (the five other faces layered), isotropic

@@ -196,7 +196,8 @@ TEST_CASE("a scene's PML leaves less echo than the sponge over the same sites", 
   INFO("relative L2 misfit against the large box: sponge " << sponge << ", PML " << pml);
   REQUIRE(peak > 0);
   CHECK(log.str().find("absorbing layers: PML, 8 sites on x- x+ y- y+ z- z+") != std::string::npos);
-  // Measured: sponge 0.077, PML 0.0030.
+  // Measured: sponge 0.077, PML 0.0066 (the octahedral form; the positive
+  // form, which isotropic scenes had before, 0.0030).
   CHECK(pml < 0.25 * sponge);
   CHECK(pml < 0.01);
 }

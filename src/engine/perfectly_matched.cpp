@@ -21,13 +21,6 @@ double PmlProfile::damping_for(double R, double v, int T, double a, double power
   return (power + 1) * v * std::log(1.0 / R) / (2.0 * T * a);
 }
 
-namespace {
-// What the stretching of one axis does at one place: psi <- b psi + c q.
-struct Stretch {
-  float b = 1, c = 0;
-  bool on() const { return c != 0; }
-};
-
 // Depth into axis ax's layer of a point at coordinate x (0 outside, 1 at the
 // outer edge and beyond), on a grid of n points along it.
 double layer_depth(const PmlProfile &p, int ax, int n, double x) {
@@ -39,8 +32,6 @@ double layer_depth(const PmlProfile &p, int ax, int n, double x) {
   return 0.0;
 }
 
-// The CFS recursive convolution at squared damping depth f2 (d = d0 f2) and
-// depth F for the shift: 1/s = 1 - d / (d + alpha + i omega).
 Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
   Stretch s;
   const double d = p.d0 * f2, al = p.alpha_max * (1 - F + p.alpha_floor * F);
@@ -49,7 +40,6 @@ Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
   s.c = float(d + al > 0 ? d / (d + al) * (b - 1) : 0.0);
   return s;
 }
-} // namespace
 
 // ---------------------------------------------------------------------------
 // The Springs form.

@@ -951,6 +951,10 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
   if (!std::isfinite(f0))
     f0 = vp_max / (10 * a);
   opt.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
+  // The octahedral form where it runs (engine/octahedral_pml.hpp), else the
+  // positive one, else the sponge.
+  opt.pml_form = PmlForm::Octahedral;
+  opt.pml_multiaxial = 0;
   opt.pml_fallback_eta_max = eta;
   return opt;
 }

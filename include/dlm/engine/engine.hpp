@@ -10,6 +10,7 @@
 #include "dlm/engine/backends.hpp"
 #include "dlm/engine/halo_faces.hpp"
 #include "dlm/engine/launch.hpp"
+#include "dlm/engine/octahedral_pml.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/engine/pml_memory.hpp"
 #include "dlm/engine/pml_passes.hpp"
@@ -234,7 +235,7 @@ private:
   Kokkos::View<double *, Mem> mass_dev_;
   Kokkos::View<double *, Kokkos::HostSpace> mass_host_;
   std::vector<double> damping_host_;
-  std::shared_ptr<PmlPasses<Scalar, Space>> pml_;
+  std::shared_ptr<LayerPasses<Scalar, Space>> pml_;
   std::optional<PmlMemoryMap> pml_memory_map_; // a decomposed run's PML
   std::string absorber_note_;
   std::vector<SourceDev> sources_;

@@ -731,6 +731,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   for (int f = 0; f < 6; ++f)
     any = any || opt_.absorbing[f] > 0;
   std::optional<PmlTables<Scalar>> pml_tables;
+  std::optional<OctahedralPmlTables<Scalar>> octahedral;
   if (any && opt_.pml) {
     std::string unavailable;
     // Each rank builds the positions of its window (PmlWindow).
@@ -760,7 +761,17 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       prof.surface_multiaxial = opt_.pml_surface_multiaxial;
       prof.periodic = opt_.periodic;
       prof.free_surface = opt_.free_surface;
-      pml_tables = build_pml<Scalar>(*layer_med, opt_.dt, prof);
+      if (prof.form == PmlForm::Octahedral) {
+        // Where the octahedral form cannot run, the positive form may.
+        try {
+          octahedral = build_octahedral_pml<Scalar>(*layer_med, opt_.dt, prof);
+        } catch (const PmlUnavailable &) {
+          prof.form = PmlForm::PositiveSprings;
+          prof.multiaxial = EngineOptions{}.pml_multiaxial;
+        }
+      }
+      if (!octahedral)
+        pml_tables = build_pml<Scalar>(*layer_med, opt_.dt, prof);
     } catch (const PmlUnavailable &e) {
       unavailable = e.what();
     }
@@ -793,6 +804,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
         throw std::invalid_argument(std::string("boundary.absorber: \"pml\" is not available: ") +
                                     unavailable + "; allowed there: \"sponge\"");
       pml_tables.reset();
+      octahedral.reset();
       absorber_note_ = unavailable;
       opt_.pml = false;
       opt_.absorbing_eta_max = opt_.pml_fallback_eta_max;
@@ -847,7 +859,12 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       for (std::size_t t = 0; t < pml_tables->corrected_slot.size(); ++t)
         pml_tables->dt2_over_m[t] /=
             1.0 + damping_host_[std::size_t(pml_tables->corrected_slot[t])];
+    if (octahedral)
+      for (std::size_t t = 0; t < octahedral->site_slot.size(); ++t)
+        octahedral->dt2[t] /= 1.0 + damping_host_[std::size_t(octahedral->site_slot[t] >> 1)];
   }
+  if (octahedral)
+    pml_ = std::make_shared<OctahedralPml<Scalar, Space>>(*octahedral);
   if (pml_tables) {
     if (opt_.subdomain) // collective, as the decision above
       pml_memory_map_.emplace(pml_tables->arm_key, pml_tables->arm_owned, pml_tables->corrected);

@@ -61,7 +61,9 @@ struct PmlUnavailable : std::invalid_argument {
 // cancels only summed with one weight); on a free surface the surface
 // plane keeps the lattice's own (weighted) springs (perf/RESULTS.md, "A
 // positive per-site form").
-enum class PmlForm { Springs, PositiveSprings };
+// Octahedral: the lattice operator at its octahedral holes, stretched as a
+// textbook C-PML (engine/octahedral_pml.hpp, its own tables and passes).
+enum class PmlForm { Springs, PositiveSprings, Octahedral };
 
 // How far beyond a box of sites the passes reach for the corrections of the
 // box's sites: a site reads Y at arm owners up to 2 away, which read W at
@@ -110,6 +112,19 @@ struct PmlProfile {
   // d0 for a theoretical reflection R over T sites at speed v (profile (d/T)^power).
   static double damping_for(double R, double v, int T, double a, double power = 2);
 };
+
+// What the stretching of one axis does at one place: psi <- b psi + c q,
+// the CFS recursive convolution for 1/s = 1 - d / (d + alpha + i omega).
+struct Stretch {
+  float b = 1, c = 0;
+  bool on() const { return c != 0; }
+};
+// Depth into axis ax's layer of a point at coordinate x (0 outside, 1 at the
+// outer edge and beyond), on a grid of n points along it.
+double layer_depth(const PmlProfile &p, int ax, int n, double x);
+// The stretch at squared damping depth f2 (d = d0 f2) and depth F for the
+// shift (alpha_max at the inner edge, alpha_floor x alpha_max at the outer).
+Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt);
 
 // The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
 // a site are these, reversed, held by the site at the other end.

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "dlm/engine/backends.hpp"
+#include "dlm/engine/layer_passes.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -41,20 +42,17 @@ template <class Scalar, class Mem> struct PmlData {
   Array<Scalar> delta, extra, W, Zw, Y, Z;
 };
 
-template <class Scalar, class Space> class PmlPasses {
+template <class Scalar, class Space> class PmlPasses : public LayerPasses<Scalar, Space> {
 public:
   using Mem = typename Space::memory_space;
-  using Field = Kokkos::View<Scalar *, Kokkos::LayoutRight, Mem>;
+  using Field = typename LayerPasses<Scalar, Space>::Field;
 
   explicit PmlPasses(PmlTables<Scalar> t); // its vectors are freed as they are copied
-  // Adds dt^2 (f~ - f)/m to next (u(t+dt), written by the interior kernel)
-  // at the layer sites and advances the memory; u is u(t), halo filled.
-  void apply(const Field u[3], const Field next[3]);
-  // The memory variables in a fixed order (arms, then sites): what a
-  // checkpoint keeps to continue bit for bit.
-  std::vector<Scalar> memory() const;
-  std::size_t memory_size() const { return d_.arm_psi.extent(0) + d_.site_psi.extent(0); }
-  void set_memory(const std::vector<Scalar> &m); // std::invalid_argument if the size differs
+  void apply(const Field u[3], const Field next[3]) override;
+  // The memory: arms, then sites.
+  std::vector<Scalar> memory() const override;
+  std::size_t memory_size() const override { return d_.arm_psi.extent(0) + d_.site_psi.extent(0); }
+  void set_memory(const std::vector<Scalar> &m) override;
 
 private:
   PmlData<Scalar, Mem> d_;

@@ -5,14 +5,13 @@
 // with eta_max = strength * v_max / (T a). The default strength is measured
 // by tests/test_boundary.cpp (normal-incidence reflection below 1 %).
 //
-// "pml": the convolutional PML of the lattice (engine/perfectly_matched.hpp)
-// over kDefaultPmlThickness sites, its profile set for a theoretical
-// reflection boundary.reflection. Its echo is 0.1-0.4 % at 0-45 degrees and
-// 10 points per wavelength and it is stable over 100 000 steps, but a layer
-// site costs some 50 times an interior one (README, "Boundaries"): not yet
-// the default. Where it cannot run (more than one rank, a
-// medium that varies in the layers) the run falls back to the sponge over
-// the same sites and says so.
+// "pml": a convolutional PML of the lattice over kDefaultPmlThickness sites,
+// its profile set for a theoretical reflection boundary.reflection: the
+// octahedral form (engine/octahedral_pml.hpp; one uniform isotropic medium,
+// no free surface, one process; a layer site some 5-12 interior ones) where
+// it runs, else the positive form (engine/perfectly_matched.hpp; some 14-40),
+// else the sponge over the same sites, and the run says so. Not yet the
+// default (README, "Boundaries").
 #pragma once
 
 namespace dlm {
