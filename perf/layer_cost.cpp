@@ -1,0 +1,77 @@
+// What an absorbing layer's site costs against an interior site, in one
+// pass (perf/run_layer_cost.sh): a uniform isotropic box of n^3 points
+// (vp 3000, vs 1730, rho 2000, a = 5 m, float) stepped with
+//   periodic  no layers, every axis periodic (the interior's cost),
+//   sponge    T-site sponge on every face,
+//   positive  the positive-form PML (engine/perfectly_matched.hpp),
+//   octahedral the octahedral PML (engine/octahedral_pml.hpp),
+// for each kernel family (host rows, portable). A layer site's cost in
+// interior sites is 1 + (t - t_periodic) / t_periodic x sites / layer sites
+// (the layer sites: those within T of a face).
+//   dlm_layer_cost [n] [T] [steps]
+#include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
+#include "dlm/lattice/stiffness.hpp"
+#include "dlm/scene/absorbing.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace dlm;
+
+int main(int argc, char **argv) {
+  Kokkos::ScopeGuard guard(argc, argv);
+  const int n = argc > 1 ? std::atoi(argv[1]) : 62, T = argc > 2 ? std::atoi(argv[2]) : 12,
+            steps = argc > 3 ? std::atoi(argv[3]) : 100;
+  const double a = 5.0;
+  const Medium med = isotropic(3000, 1730, 2000);
+  const StiffnessInversion inv(a);
+  const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
+  const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
+  const double all = double(n) * n * n / 2, inner = std::pow(double(n - 2 * T), 3) / 2;
+  std::printf("# %d^3 points, %d-site layers on every face (%.1f %% of the sites), %d steps, "
+              "float, %s x %d\n",
+              n, T, 100 * (all - inner) / all, steps, Kokkos::DefaultExecutionSpace::name(),
+              Kokkos::DefaultExecutionSpace().concurrency());
+  std::printf("family,layer,seconds,M_updates_per_s,layer_site_in_interior_sites\n");
+  for (KernelFamily fam : {KernelFamily::Host, KernelFamily::Portable}) {
+    double t_periodic = 0;
+    for (const std::string layer : {"periodic", "sponge", "positive", "octahedral"}) {
+      EngineOptions opt;
+      opt.dt = dt;
+      opt.kernel = fam;
+      if (layer == "periodic") {
+        opt.periodic = {true, true, true};
+      } else {
+        opt.absorbing = {T, T, T, T, T, T};
+        if (layer == "sponge") {
+          opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, 3000, a);
+        } else {
+          opt.use_pml(T, 1e-3, 3000, a, 20);
+          opt.pml_form = layer == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
+          opt.pml_multiaxial = layer == "positive" ? EngineOptions{}.pml_multiaxial : 0.0;
+        }
+      }
+      Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
+      for (int s = 0; s < 5; ++s) // warm up
+        eng.step();
+      Kokkos::fence();
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int s = 0; s < steps; ++s)
+        eng.step();
+      Kokkos::fence();
+      const double sec =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (layer == "periodic")
+        t_periodic = sec;
+      const double cost = 1 + (sec - t_periodic) / t_periodic * all / (all - inner);
+      std::printf("%s,%s,%.3f,%.1f,%.2f\n", to_string(fam), layer.c_str(), sec,
+                  all * steps / sec / 1e6, layer == "periodic" ? 1.0 : cost);
+      std::fflush(stdout);
+    }
+  }
+}
