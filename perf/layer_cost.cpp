@@ -8,7 +8,7 @@
 // for each kernel family (host rows, portable). A layer site's cost in
 // interior sites is 1 + (t - t_periodic) / t_periodic x sites / layer sites
 // (the layer sites: those within T of a face).
-//   dlm_layer_cost [n] [T] [steps]
+//   dlm_layer_cost [n] [T] [steps] [layers, e.g. periodic,octahedral]
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
@@ -27,6 +27,7 @@ int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
   const int n = argc > 1 ? std::atoi(argv[1]) : 62, T = argc > 2 ? std::atoi(argv[2]) : 12,
             steps = argc > 3 ? std::atoi(argv[3]) : 100;
+  const std::string only = argc > 4 ? std::string(",") + argv[4] + "," : "";
   const double a = 5.0;
   const Medium med = isotropic(3000, 1730, 2000);
   const StiffnessInversion inv(a);
@@ -41,6 +42,8 @@ int main(int argc, char **argv) {
   for (KernelFamily fam : {KernelFamily::Host, KernelFamily::Portable}) {
     double t_periodic = 0;
     for (const std::string layer : {"periodic", "sponge", "positive", "octahedral"}) {
+      if (!only.empty() && only.find("," + layer + ",") == std::string::npos)
+        continue;
       EngineOptions opt;
       opt.dt = dt;
       opt.kernel = fam;

@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -125,11 +126,15 @@ TEST_CASE("the lattice operator at its octahedral holes is the stencil's", "[lat
   }
 }
 
-// The passes with every stretch switched off (c = 0, memory kept) add the
-// regrouped force minus the stencil's: nothing, to rounding, at every site
-// of the layers of a rigid box with layers on four faces and a periodic
-// axis. With the stretch on, the first step's correction is not nothing.
-TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes without stretch are the lattice",
+// The passes against a direct evaluation of the stretched operator: from
+// zero memory, the first step's stretch is 1 + c per difference (c of the
+// point's axis: psi = c D), so f~ = -sum_a (1 + c_a(x)) D_a^T W~_a
+// - 2 sum_a (1 + c_a(x))^2 rho_a^T Z~_a with W~_a = sum_b G_ab (1 + c_b(q)) D_b u
+// and Z~ from rho~_a = (1 + c_a(q))^2 rho_a, hole by hole and site by site
+// on the host, without the boxes or the passes' algebra of changes. A rigid
+// box with layers on four faces (edges too) and a periodic axis, both kernel
+// families; with the stretch off (c = 0) the passes add exactly nothing.
+TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched operator",
                         "[engine][pml]", dlm::test::ExecSpaces) {
   using Space = TestType;
   using Mem = typename Space::memory_space;
@@ -146,46 +151,137 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes without stretch are the lat
   prof.anisotropic = true; // Igel's medium: the passes, not the layer's stability
   const double dt = 2e-4;
   const FccLayout &L = sites.layout;
-  for (bool stretched : {false, true}) {
+  const int n[3] = {L.nx, L.ny, L.nz};
+  // Random displacements; the periodic y halo holds its copy.
+  auto value = [&](int c, int i, int j, int k) {
+    std::mt19937 g2(unsigned(((i * 97 + (j + n[1]) % n[1]) * 131 + k) * 3 + c + 7));
+    return std::normal_distribution<double>()(g2);
+  };
+  auto U = [&](int i, int j, int k) {
+    if (i < 0 || i >= n[0] || k < 0 || k >= n[2])
+      return Vec3(Vec3::Zero()); // the rigid halo
+    return Vec3(value(0, i, j, k), value(1, i, j, k), value(2, i, j, k));
+  };
+  const StiffnessInversion inv(a);
+  const OctahedralForm form = octahedral_form(build_stencil(SpringSet(a), inv.solve(med)));
+  const double mass = sites.table_mass[0];
+  for (int run = 0; run < 4; ++run) {
+    const bool stretched = run >= 2;
+    const KernelFamily family = run % 2 ? KernelFamily::Portable : KernelFamily::Host;
     OctahedralPmlTables<double> t = build_octahedral_pml<double>(sites, dt, prof);
-    REQUIRE(t.hole_blocks > 0);
-    REQUIRE(t.site_blocks > 0);
-    if (!stretched) {
-      std::fill(t.hole_c.begin(), t.hole_c.end(), 0.0);
-      std::fill(t.site_c.begin(), t.site_c.end(), 0.0);
-    }
-    OctahedralPml<double, Space> pml(t);
+    REQUIRE(t.boxes.size() == 8); // x-, x+ faces; z-, z+ faces; 4 xz edges (y periodic)
+    REQUIRE(t.hole_mem > 0);
+    REQUIRE(t.site_mem > 0);
+    if (!stretched)
+      for (std::size_t e = 1; e < t.bc.size(); e += 2)
+        t.bc[e] = 0; // c = 0: the memory stays 0
+    auto c_of = [&](int ax, int x) {
+      return t.bc[std::size_t(2 * (ax * t.bc_stride + x + 2) + 1)];
+    };
+    OctahedralPml<double, Space> pml(t, family);
     Field u[3], next[3];
-    std::mt19937 gen(11);
-    std::normal_distribution<double> nd;
     for (int c = 0; c < 3; ++c) {
       u[c] = Field("u", L.padded_size());
       next[c] = Field("next", L.padded_size());
       auto h = Kokkos::create_mirror_view(u[c]);
       for (int i = 0; i < L.nx; ++i)
-        for (int j = -2; j < L.ny + 2; ++j) // the periodic y halo: its copy
-          for (int m = 1; m <= L.nz / 2; ++m) {
-            const int jj = (j + L.ny) % L.ny;
-            std::mt19937 g2(unsigned((i * 97 + jj) * 131 + m + 1000 * c));
-            h(L.index(i, j, m)) = std::normal_distribution<double>()(g2);
-          }
+        for (int j = -2; j < L.ny + 2; ++j)
+          for (int m = 1; m <= L.nz / 2; ++m)
+            h(L.index(i, j, m)) = value(c, i, j, FccLayout::k_of(i, j, m));
       Kokkos::deep_copy(u[c], h);
     }
-    (void)nd;
     pml.apply(u, next);
-    double largest = 0;
-    for (int c = 0; c < 3; ++c) {
-      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), next[c]);
-      for (std::size_t s = 0; s < h.extent(0); ++s)
-        largest = std::max(largest, std::abs(h(s)));
-    }
-    // The force's scale: dt^2 |K/m| |u| ~ dt^2 (v/a)^2 ~ 1e-2 here.
-    const double scale = dt * dt * std::pow(3000.0 / a, 2);
+    // The holes' W and Z, plain and stretched, keyed by (i, j mod ny, k).
+    struct Hole {
+      Vec3 W[3], Z[3], Ws[3], Zs[3];
+    };
+    std::map<std::array<int, 3>, Hole> holes;
+    const auto &nb = octahedral_neighbours();
+    for (int i = -1; i <= n[0]; ++i)
+      for (int j = 0; j < n[1]; ++j)
+        for (int k = -1; k <= n[2]; ++k) {
+          if (((i + j + k) & 1) == 0)
+            continue;
+          Vec3 sv[14], face = Vec3::Zero(), corner = Vec3::Zero();
+          for (int q = 0; q < 14; ++q)
+            sv[q] = U(i + nb[q][0], j + nb[q][1], k + nb[q][2]);
+          for (int q = 0; q < 6; ++q)
+            face += sv[q];
+          for (int q = 6; q < 14; ++q)
+            corner += sv[q];
+          const int co[3] = {i, j, k};
+          Vec3 g[3], rho[3], gs[3], rhos[3];
+          for (int ax = 0; ax < 3; ++ax) {
+            g[ax] = 0.5 * (sv[2 * ax + 1] - sv[2 * ax]);
+            rho[ax] = 0.5 * (sv[2 * ax + 1] + sv[2 * ax]) - (face / 4 - corner / 16);
+            const double f = 1 + c_of(ax, co[ax]);
+            gs[ax] = f * g[ax];
+            rhos[ax] = f * f * rho[ax];
+          }
+          Hole hl;
+          for (int ax = 0; ax < 3; ++ax) {
+            hl.W[ax] = hl.Ws[ax] = Vec3::Zero();
+            for (int b = 0; b < 3; ++b) {
+              hl.W[ax] += form.G[ax][b] * g[b] / mass;
+              hl.Ws[ax] += form.G[ax][b] * gs[b] / mass;
+            }
+          }
+          auto zs = [&](const Vec3 *r, Vec3 *Z) {
+            const Vec3 vxy = form.B[0] * (r[0] - r[1]) / mass,
+                       vxz = form.B[1] * (r[0] - r[2]) / mass,
+                       vyz = form.B[2] * (r[1] - r[2]) / mass;
+            Z[0] = vxy + vxz;
+            Z[1] = vyz - vxy;
+            Z[2] = -vxz - vyz;
+          };
+          zs(rho, hl.Z);
+          zs(rhos, hl.Zs);
+          holes[{i, j, k}] = hl;
+        }
+    std::vector<Kokkos::View<double *, Kokkos::HostSpace>> out;
+    for (int c = 0; c < 3; ++c)
+      out.push_back(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), next[c]));
+    double err = 0, largest = 0;
+    for (int i = 0; i < n[0]; ++i)
+      for (int j = 0; j < n[1]; ++j)
+        for (int m = 1; m <= n[2] / 2; ++m) {
+          const int k = FccLayout::k_of(i, j, m), co[3] = {i, j, k};
+          auto hole = [&](int q) -> const Hole & {
+            return holes.at({i + nb[q][0], (j + nb[q][1] + n[1]) % n[1], k + nb[q][2]});
+          };
+          Vec3 fs = Vec3::Zero(), f = Vec3::Zero();
+          for (int ax = 0; ax < 3; ++ax) {
+            const double c1 = 1 + c_of(ax, co[ax]);
+            Vec3 h = 0.5 * (hole(2 * ax).W[ax] - hole(2 * ax + 1).W[ax]),
+                 hs = 0.5 * (hole(2 * ax).Ws[ax] - hole(2 * ax + 1).Ws[ax]);
+            Vec3 tz = 0.5 * (hole(2 * ax).Z[ax] + hole(2 * ax + 1).Z[ax]),
+                 ts = 0.5 * (hole(2 * ax).Zs[ax] + hole(2 * ax + 1).Zs[ax]);
+            for (int q = 0; q < 14; ++q) {
+              const double w = q < 6 ? -0.25 : 0.0625;
+              tz += w * hole(q).Z[ax];
+              ts += w * hole(q).Zs[ax];
+            }
+            f -= h + 2 * tz;
+            fs -= c1 * hs + 2 * c1 * c1 * ts;
+          }
+          const Vec3 want = dt * dt * (fs - f);
+          const int sl = L.index(i, j, m);
+          const Vec3 got(out[0](sl), out[1](sl), out[2](sl));
+          err = std::max(err, (got - want).cwiseAbs().maxCoeff());
+          largest = std::max(largest, want.cwiseAbs().maxCoeff());
+          if (!stretched)
+            largest = std::max(largest, got.cwiseAbs().maxCoeff());
+        }
+    const double scale = dt * dt * std::pow(3000.0 / a, 2); // dt^2 |K/m| |u|
     INFO((stretched ? "stretched" : "no stretch")
-         << ": largest correction " << largest << " against dt^2 (v/a)^2 = " << scale);
-    if (stretched)
+         << ", " << to_string(family) << " family: largest correction " << largest
+         << ", largest difference from the direct evaluation " << err << ", dt^2 (v/a)^2 "
+         << scale);
+    if (stretched) {
       CHECK(largest > 1e-3 * scale);
-    else
-      CHECK(largest < 1e-12 * scale);
+      CHECK(err < 1e-12 * largest);
+    } else {
+      CHECK(largest == 0);
+    }
   }
 }

@@ -411,8 +411,44 @@ TEST_CASE("absorbing layers thicker than the grid", "[scene]") {
       Contains("boundary.absorbing: \"z-\" with boundary.free_surface = true"));
 }
 
+// Without boundary.absorber, thickness or strength, over one isotropic
+// medium without a free surface: the PML over half the S wavelength at the
+// lowest Ricker f0 (vs 1730 m/s, 20 Hz: 43.25 m), in sites of the spacing,
+// 12 to 30 of them; anything else keeps the 30-site sponge.
+TEST_CASE("dlm sizes the default layers in wavelengths", "[scene]") {
+  // 80 points at spacing h (400 m at 5 m), the source in the middle.
+  auto scene = [](double h, const std::string &medium, double f0, const std::string &boundary) {
+    return "[grid]\nspacing = " + std::to_string(h) + "\npoints = [80, 80, 80]\n[time]\n" +
+           "duration = 0.1\n[[medium]]\n" + medium + "[[source]]\nposition = [" +
+           std::to_string(40 * h) + ", " + std::to_string(40 * h) + ", " + std::to_string(40 * h) +
+           "]\nf0 = " + std::to_string(f0) + "\n" + boundary;
+  };
+  const std::string iso = "type = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\nrho = 2400.0\n";
+  auto sized = [&](double h, const std::string &medium, double f0, const std::string &boundary) {
+    const Scene s = parse(scene(h, medium, f0, boundary));
+    return std::make_pair(s.absorbing.absorber, s.absorbing.sized ? s.absorbing.thickness : -1);
+  };
+  CHECK(sized(5, iso, 20, "") == std::make_pair(Absorber::Pml, 12));   // 8.65 sites: 12
+  CHECK(sized(2.5, iso, 20, "") == std::make_pair(Absorber::Pml, 18)); // 17.3 sites
+  CHECK(sized(2.5, iso, 20, "[boundary]\nabsorbing = [\"x-\"]\n") ==
+        std::make_pair(Absorber::Pml, 18));
+  CHECK(sized(5, iso, 2, "") == std::make_pair(Absorber::Pml, 30)); // 87 sites, capped
+  // The scene's own choice: a thickness alone or a strength is the sponge's.
+  CHECK(sized(2.5, iso, 20, "[boundary]\nthickness = 5\n") ==
+        std::make_pair(Absorber::Sponge, -1));
+  CHECK(sized(2.5, iso, 20, "[boundary]\nstrength = 20.0\n") ==
+        std::make_pair(Absorber::Sponge, -1));
+  // Where the octahedral form cannot run: the 30-site sponge.
+  CHECK(sized(2.5, iso, 20, "[boundary]\nfree_surface = true\n") ==
+        std::make_pair(Absorber::Sponge, -1));
+  const Scene igel = parse(scene(
+      2.5, "type = \"igel1995\"\nvp = 3000.0\nrho = 2400.0\norder = \"paper\"\n", 20, ""));
+  CHECK(igel.absorbing.absorber == Absorber::Sponge);
+  CHECK(igel.absorbing.thickness == kDefaultAbsorbingThickness);
+}
+
 TEST_CASE("boundary.absorber picks the layers and their defaults", "[scene]") {
-  CHECK(parse(kBase).absorbing.absorber == Absorber::Sponge);
+  CHECK(parse(kBase).absorbing.absorber == Absorber::Sponge); // a thickness alone: the sponge
   const Scene pml = parse(edit("thickness = 5", "absorber = \"pml\""));
   CHECK(pml.absorbing.absorber == Absorber::Pml);
   CHECK(pml.absorbing.thickness == kDefaultPmlThickness);

@@ -5,31 +5,12 @@
 #include "dlm/lattice/octahedral_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/medium/medium.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace dlm {
-
-namespace {
-// C (Voigt order) is isotropic: C11 = C22 = C33, C12 = C13 = C23,
-// C44 = C55 = C66 = (C11 - C12) / 2, nothing else.
-bool is_isotropic(const Mat6 &C) {
-  const double tol = 1e-9 * C.cwiseAbs().maxCoeff();
-  const double c11 = C(0, 0), c12 = C(0, 1), c44 = 0.5 * (c11 - c12);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) {
-      double want = 0;
-      if (i < 3 && j < 3)
-        want = i == j ? c11 : c12;
-      else if (i == j)
-        want = c44;
-      if (std::abs(C(i, j) - want) > tol)
-        return false;
-    }
-  return true;
-}
-} // namespace
 
 template <class Scalar>
 OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double dt,
@@ -40,7 +21,8 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
     throw PmlUnavailable("the octahedral PML does not run under a free surface yet");
   if (med.rep != Representation::Uniform)
     throw PmlUnavailable("the octahedral PML needs one uniform medium over the grid");
-  if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(med.table[0])))
+  if (!p.anisotropic &&
+      !is_isotropic(StiffnessInversion(med.spacing).reconstruct(med.table[0]), 1e-9))
     throw PmlUnavailable("the octahedral PML is offered over isotropic media only (over Igel's "
                          "triclinic medium it grows without multi-axial damping)");
   OctahedralPmlTables<Scalar> t;
@@ -58,92 +40,91 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         t.B[std::size_t(9 * q + 3 * r + c)] = form.B[q](r, c) / m;
-  for (int n = 0; n < kStencilCount; ++n)
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c)
-        t.K[std::size_t(9 * n + 3 * r + c)] = st.neighbour[std::size_t(n)](r, c) / m;
-
-  // Each axis's own layer depth per coordinate, -2 .. n + 1 (halo included).
-  const int np[3] = {L.nx, L.ny, L.nz};
-  std::array<std::vector<double>, 3> depth;
-  for (int a = 0; a < 3; ++a) {
-    depth[a].assign(std::size_t(np[a] + 4), 0.0);
-    for (int x = -2; x < np[a] + 2; ++x)
-      depth[a][std::size_t(x + 2)] = p.periodic[a] ? 0.0 : layer_depth(p, a, np[a], x);
-  }
-  auto F = [&](int a, int x) {
-    return x >= -2 && x < np[a] + 2 ? depth[a][std::size_t(x + 2)] : 1.0;
-  };
-  // Axis b's stretch at point c: its own layer's damping plus, with
-  // multi-axial damping (M-PML), `multiaxial` times the other axes' layers';
-  // the CFS shift follows its own depth, else the deepest other one.
-  auto stretch = [&](const int c[3], int b) {
-    double d2 = std::pow(F(b, c[b]), p.power), Fs = F(b, c[b]), other = 0;
-    for (int a = 0; a < 3; ++a)
-      if (a != b) {
-        other += std::pow(F(a, c[a]), p.power);
-        if (Fs == 0)
-          Fs = std::max(Fs, F(a, c[a]));
-      }
-    d2 += p.multiaxial * other;
-    return d2 > 0 ? cfs_stretch(p, d2, Fs, dt) : Stretch{};
-  };
-  auto damped = [&](int a, int x) { return F(a, x) > 0; };
+  t.dt2 = dt * dt;
   const auto &nbr = octahedral_neighbours();
   for (int par = 0; par < 2; ++par)
     for (int q = 0; q < kOctahedralNear; ++q)
       t.hole_off[par][q] =
           L.offset(nbr[std::size_t(q)][0], nbr[std::size_t(q)][1], nbr[std::size_t(q)][2] + 1, par);
-  // Sites whose force the stretch changes: damped themselves, or beside a
-  // damped hole (each hole is one step away on every axis).
-  std::vector<int> hole_id(L.padded_size(), -1);
-  std::vector<std::array<int, 3>> site_c;
-  for (int i = 0; i < L.nx; ++i)
-    for (int j = 0; j < L.ny; ++j)
-      for (int mm = 1; mm <= L.nz / 2; ++mm) {
-        const int c[3] = {i, j, FccLayout::k_of(i, j, mm)};
-        bool in = false;
-        for (int a = 0; a < 3 && !in; ++a)
-          in = damped(a, c[a] - 1) || damped(a, c[a]) || damped(a, c[a] + 1);
-        if (!in)
+
+  // Each axis's stretch per coordinate, -2 .. n + 1 (halo included):
+  // separable profiles, no multi-axial term.
+  const int np[3] = {L.nx, L.ny, L.nz};
+  t.bc_stride = std::max({np[0], np[1], np[2]}) + 4;
+  t.bc.assign(std::size_t(3 * t.bc_stride * 2), Scalar(0));
+  for (int a = 0; a < 3; ++a)
+    for (int x = -2; x < np[a] + 2; ++x) {
+      const double F = p.periodic[a] ? 0.0 : layer_depth(p, a, np[a], x);
+      const Stretch sa = F > 0 ? cfs_stretch(p, std::pow(F, p.power), F, dt) : Stretch{};
+      t.bc[std::size_t(2 * (a * t.bc_stride + x + 2))] = Scalar(sa.b);
+      t.bc[std::size_t(2 * (a * t.bc_stride + x + 2) + 1)] = Scalar(sa.c);
+    }
+  // Per axis, the sites' ranges: the low layer and the site inside it (whose
+  // holes are damped), the middle, the high layer and the site inside it.
+  struct Range {
+    int lo, hi;
+    bool damped;
+  };
+  std::array<std::vector<Range>, 3> ranges;
+  for (int a = 0; a < 3; ++a) {
+    const int tl = p.periodic[a] ? 0 : p.thickness[2 * a],
+              th = p.periodic[a] ? 0 : p.thickness[2 * a + 1];
+    const int mid_lo = tl > 0 ? tl + 1 : 0, mid_hi = th > 0 ? np[a] - th - 2 : np[a] - 1;
+    if (mid_lo > mid_hi + 1)
+      throw PmlUnavailable("the octahedral PML needs its layers on axis " + std::to_string(a) +
+                           " apart by at least 2 sites (" + std::to_string(np[a]) + " points, " +
+                           std::to_string(tl) + " + " + std::to_string(th) + " in the layers)");
+    if (tl > 0)
+      ranges[a].push_back({0, tl, true});
+    if (mid_lo <= mid_hi)
+      ranges[a].push_back({mid_lo, mid_hi, false});
+    if (th > 0)
+      ranges[a].push_back({np[a] - th - 1, np[a] - 1, true});
+  }
+  auto fdiv = [](int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
+  for (const Range &rx : ranges[0])
+    for (const Range &ry : ranges[1])
+      for (const Range &rz : ranges[2]) {
+        OctahedralBox b;
+        b.mask = (rx.damped ? 1 : 0) | (ry.damped ? 2 : 0) | (rz.damped ? 4 : 0);
+        if (b.mask == 0)
           continue;
-        site_c.push_back({c[0], c[1], c[2]});
-        for (const Offset &o : nbr) {
-          const int q[3] = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
-          hole_id[std::size_t(L.index(q[0], q[1], FccLayout::m_of(q[2] - 1)))] = 0;
+        b.i0 = rx.lo;
+        b.i1 = rx.hi;
+        b.j0 = ry.lo;
+        b.j1 = ry.hi;
+        for (int par = 0; par < 2; ++par) {
+          // sites k = 2 (m - 1) + par in [k0, k1]; holes q.k in [k0 - 1, k1 + 1]
+          // at their site q - e_z, k = q.k - 1 = 2 (m - 1) + par.
+          b.ms[par][0] = -fdiv(-(rz.lo - par), 2) + 1;
+          b.ms[par][1] = fdiv(rz.hi - par, 2) + 1;
+          b.mh[par][0] = -fdiv(-(rz.lo - 2 - par), 2) + 1;
+          b.mh[par][1] = fdiv(rz.hi - par, 2) + 1;
         }
+        b.m0 = std::min(b.ms[0][0], b.ms[1][0]);
+        b.nm = std::max(b.ms[0][1], b.ms[1][1]) - b.m0 + 1;
+        b.nj = b.j1 - b.j0 + 1;
+        b.hm0 = std::min(b.mh[0][0], b.mh[1][0]);
+        b.hm = std::max(b.mh[0][1], b.mh[1][1]) - b.hm0 + 1;
+        b.hj = b.nj + 2;
+        b.n_site = long(b.i1 - b.i0 + 1) * b.nj * b.nm;
+        b.n_hole = long(b.i1 - b.i0 + 3) * b.hj * b.hm;
+        const int axes = (b.mask & 1) + ((b.mask >> 1) & 1) + ((b.mask >> 2) & 1);
+        b.site_mem = t.site_mem;
+        b.hole_mem = t.hole_mem;
+        b.wz = t.wz;
+        t.site_mem += 9L * axes * b.n_site;
+        t.hole_mem += 9L * axes * b.n_hole;
+        t.wz += (18L + 6L * axes) * b.n_hole; // dW, dZ; W~_a, Z~_a per damped axis
+        const int id = int(t.boxes.size());
+        t.boxes.push_back(b);
+        for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
+          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j)
+            t.hole_rows.insert(t.hole_rows.end(), {id, i, j});
+        for (int i = b.i0; i <= b.i1; ++i)
+          for (int j = b.j0; j <= b.j1; ++j)
+            t.site_rows.insert(t.site_rows.end(), {id, i, j});
       }
-  // Holes in slot order of their reference site q - e_z.
-  for (std::size_t s = 0; s < hole_id.size(); ++s) {
-    if (hole_id[s] < 0)
-      continue;
-    hole_id[s] = int(t.hole_ref.size());
-    int i, j, mm;
-    L.site_of(s, i, j, mm);
-    const int q[3] = {i, j, FccLayout::k_of(i, j, mm) + 1};
-    t.hole_ref.push_back(2 * int(s) + FccLayout::parity(i, j));
-    for (int a = 0; a < 3; ++a) {
-      const Stretch st_a = stretch(q, a);
-      t.hole_mem.push_back(st_a.on() ? t.hole_blocks++ : -1);
-      t.hole_b.push_back(Scalar(st_a.b));
-      t.hole_c.push_back(Scalar(st_a.c));
-    }
-  }
-  for (const auto &c : site_c) {
-    const int s = L.index(c[0], c[1], FccLayout::m_of(c[2]));
-    t.site_slot.push_back(2 * s + FccLayout::parity(c[0], c[1]));
-    for (const Offset &o : nbr)
-      t.site_near.push_back(hole_id[std::size_t(
-          L.index(c[0] + o[0], c[1] + o[1], FccLayout::m_of(c[2] + o[2] - 1)))]);
-    const int ci[3] = {c[0], c[1], c[2]};
-    for (int a = 0; a < 3; ++a) {
-      const Stretch st_a = stretch(ci, a);
-      t.site_mem.push_back(st_a.on() ? t.site_blocks++ : -1);
-      t.site_b.push_back(Scalar(st_a.b));
-      t.site_c.push_back(Scalar(st_a.c));
-    }
-    t.dt2.push_back(dt * dt);
-  }
   return t;
 }
 

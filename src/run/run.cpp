@@ -955,6 +955,7 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
   // positive one, else the sponge.
   opt.pml_form = PmlForm::Octahedral;
   opt.pml_multiaxial = 0;
+  opt.pml_positive_fallback = !scene.absorbing.sized;
   opt.pml_fallback_eta_max = eta;
   return opt;
 }

@@ -653,6 +653,9 @@ void read_boundary(const Tab &root, Scene &s) {
   for (int f = 0; f < 6; ++f)
     a.faces[f] = !s.grid.periodic[f / 2];
   const auto *bt = root.table("boundary");
+  // dlm sizes the layers unless the scene chose them (a strength is the sponge's)
+  a.sized = !bt || (!bt->contains("absorber") && !bt->contains("thickness") &&
+                    !bt->contains("strength"));
   if (bt) {
     const Tab t(*bt, "boundary");
     t.allow({"free_surface", "absorber", "absorbing", "thickness", "strength", "reflection"});
@@ -703,6 +706,11 @@ void read_boundary(const Tab &root, Scene &s) {
       a.reflection = *r;
     }
   }
+}
+
+// The layers fit in the grid: per axis, (absorbing faces) x thickness < points.
+void check_layers_fit(const Scene &s) {
+  const AbsorbingSpec &a = s.absorbing;
   for (int i = 0; i < 3; ++i) {
     const int n = a.faces[2 * i] + a.faces[2 * i + 1];
     if (n == 0 || a.thickness == 0)
@@ -716,6 +724,40 @@ void read_boundary(const Tab &root, Scene &s) {
                        (n == 2 ? "absorbing layers on both faces" : "an absorbing layer"));
     }
   }
+}
+
+// A scene that chose neither boundary.absorber nor boundary.thickness: over
+// one uniform isotropic medium without a free surface, the octahedral PML
+// (engine/octahedral_pml.hpp), sized in wavelengths: half the S wavelength
+// at the lowest source f0 (the side-by-side problem's misfit stayed within
+// 1.02x of the echo-free one at 40 m, 0.46 of it: perf/RESULTS.md, "The
+// octahedral PML"), at least kDefaultPmlThickness sites and at most the
+// sponge's default (so every scene that fitted the old default still fits).
+// Elsewhere the default sponge, as before.
+void size_default_layers(const toml::table &doc, Scene &s) {
+  AbsorbingSpec &a = s.absorbing;
+  if (!a.sized)
+    return;
+  a.sized = false;
+  if (s.model || s.regions.size() != 1 || s.free_surface ||
+      !is_isotropic(s.regions[0].medium.C, 1e-9))
+    return;
+  double f0 = INFINITY;
+  if (const auto *src = doc["source"].as_array())
+    for (const auto &e : *src)
+      if (const auto *t = e.as_table()) {
+        const auto w = (*t)["wavelet"].value<std::string>();
+        if (!w || *w == "ricker")
+          f0 = std::min(f0, (*t)["f0"].value<double>().value_or(SourceSpec{}.f0));
+      }
+  const Medium &m = s.regions[0].medium;
+  const double vs = std::sqrt(m.C(3, 3) / m.rho);
+  int T = kDefaultPmlThickness;
+  if (std::isfinite(f0) && f0 > 0)
+    T = std::max(T, int(std::ceil(0.5 * vs / f0 / s.grid.spacing)));
+  a.absorber = Absorber::Pml;
+  a.thickness = std::min(T, kDefaultAbsorbingThickness);
+  a.sized = true;
 }
 
 // Coverage of the grid by the regions when no model fills it: sites no
@@ -1356,9 +1398,11 @@ Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &b
   s.grid = geo.grid = read_grid(root);
   s.time = read_time(root);
   read_boundary(root, s);
-  geo.abs = s.absorbing;
   read_media(root, s, base_dir);
   read_model(root, s, base_dir);
+  size_default_layers(doc, s);
+  check_layers_fit(s);
+  geo.abs = s.absorbing;
   if (s.regions.empty() && !s.model)
     throw InputError("medium: missing; required: at least one [[medium]] or a [model]");
   if (!s.model)

@@ -60,6 +60,10 @@ struct EngineOptions {
   // unless this is set: a scene's Igel (Voigt order) layer grew after 11 000
   // steps (perf/RESULTS.md, "The PML in a long scene"). The stability tests set it.
   bool pml_anisotropic = false;
+  // PmlForm::Octahedral where it cannot run: the positive form (true), or
+  // the fallback straight away (false: dlm's own default layers, whose
+  // positive form would cost some 14-40 interior sites per layer site).
+  bool pml_positive_fallback = true;
   // > 0: where the PML cannot run (PmlUnavailable: an anisotropic medium or
   // one that varies in the layers, boxes too thin) the layers are the
   // sponge at this eta_max instead, and absorber_note() says why. 0: throw.

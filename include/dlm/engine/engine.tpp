@@ -766,6 +766,8 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
         try {
           octahedral = build_octahedral_pml<Scalar>(*layer_med, opt_.dt, prof);
         } catch (const PmlUnavailable &) {
+          if (!opt_.pml_positive_fallback)
+            throw;
           prof.form = PmlForm::PositiveSprings;
           prof.multiaxial = EngineOptions{}.pml_multiaxial;
         }
@@ -859,12 +861,11 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
       for (std::size_t t = 0; t < pml_tables->corrected_slot.size(); ++t)
         pml_tables->dt2_over_m[t] /=
             1.0 + damping_host_[std::size_t(pml_tables->corrected_slot[t])];
-    if (octahedral)
-      for (std::size_t t = 0; t < octahedral->site_slot.size(); ++t)
-        octahedral->dt2[t] /= 1.0 + damping_host_[std::size_t(octahedral->site_slot[t] >> 1)];
+    if (octahedral) // its profiles are per axis, its dt^2 / m one number
+      throw std::invalid_argument("the octahedral PML takes no sponge in its layers");
   }
   if (octahedral)
-    pml_ = std::make_shared<OctahedralPml<Scalar, Space>>(*octahedral);
+    pml_ = std::make_shared<OctahedralPml<Scalar, Space>>(*octahedral, opt_.kernel);
   if (pml_tables) {
     if (opt_.subdomain) // collective, as the decision above
       pml_memory_map_.emplace(pml_tables->arm_key, pml_tables->arm_owned, pml_tables->corrected);

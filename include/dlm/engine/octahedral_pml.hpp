@@ -8,25 +8,33 @@
 // rho_a^T at the sites (two cascaded recursions), as a fourth-order
 // operator's coordinate stretch does. With no damping it is the lattice to
 // rounding. CFS 1/s = 1 - d / (d + alpha + i omega), recursive convolution
-// psi <- b psi + c q (engine/perfectly_matched.hpp's Stretch).
+// psi <- b psi + c q (engine/perfectly_matched.hpp's Stretch); the profiles
+// are separable (one table per axis), so it is matched: no multi-axial term.
 //
-// Two passes per step after the interior kernel (any family):
-//   1. holes: the 14 sites about each hole give D_a u, rho_a u; stretched
-//      where the hole's axis a is damped; W_a = sum_b G_ab D~_b u and
-//      Z_a = sum_b +-B_ab (rho~_a - rho~_b) are written per hole;
-//   2. sites: the 14 holes about each site give D_a^T W_a and rho_a^T Z_a,
-//      stretched where the site's axis a is damped; the force f~ minus the
-//      stencil's f is added, times dt^2 / m, to u(t+dt).
-// Memory: 9 scalars per damped axis at each hole and at each site (one axis
-// in a face layer, two on an edge, three in a corner), in the layers only.
-// Cost model and targets: docs/design/octahedral_pml.md.
+// The layers are cut into boxes by which axes they damp (6 faces, 12 edges,
+// 8 corners: OctahedralBox). Each box holds the holes its sites read (those
+// of two boxes' common rows computed by both, to the bit) and its own memory
+// (9 scalars per damped axis at each hole and at each site). Two passes per
+// step after the interior kernel (any family), each over the boxes' rows:
+//   1. holes: the 14 sites about each hole give D_a u, rho_a u, stretched on
+//      the box's axes; the stretch's change of W_a = sum_b G_ab D~_b u and
+//      of Z_a = sum_b +-B_ab (rho~_a - rho~_b), and on the damped axes the
+//      whole W~_a, Z~_a, are written per hole;
+//   2. sites: the 14 holes about each site give the change of D_a^T W_a and
+//      rho_a^T Z_a, with the outer stretch on the box's axes: f~ - f, which,
+//      times dt^2 / m, is added to u(t+dt). Where every memory variable is
+//      zero it adds zero, to the bit.
+// The host family loops over a row's slots as the vector loop; the portable
+// one runs a thread per slot. Cost model and targets:
+// docs/design/octahedral_pml.md.
 //
-// Limits of this first form (PmlUnavailable, so the engine falls back to
-// the sponge with the reason): one uniform medium over the grid, no free
-// surface, one process.
+// Limits of this form (PmlUnavailable, so the engine runs the positive form
+// or the sponge instead, and says why): one uniform isotropic medium over
+// the grid, no free surface, one process.
 #pragma once
 
 #include "dlm/engine/backends.hpp"
+#include "dlm/engine/kernel_family.hpp"
 #include "dlm/engine/layer_passes.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/lattice/fcc_layout.hpp"
@@ -42,23 +50,38 @@ namespace dlm {
 
 inline constexpr int kOctahedralNear = 14; // sites about a hole, holes about a site
 
+// One box of the layers: its site rows (i, j) and, per row parity, its row
+// slots m; the rows and slots (of the site q - e_z) of the holes its sites
+// read; the axes it damps; where its memory and hole values start.
+struct OctahedralBox {
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;    // site rows, inclusive
+  int ms[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] site slots
+  int mh[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] hole slots (of q - e_z)
+  int mask = 0;                            // damped axes: bit a
+  int nj = 0, nm = 0, m0 = 0;              // site local layout: ((i-i0) nj + j-j0) nm + m-m0
+  int hj = 0, hm = 0, hm0 = 0;             // hole local layout, from (i0-1, j0-1)
+  long n_site = 0, n_hole = 0;             // local points
+  long site_mem = 0, hole_mem = 0, wz = 0; // offsets (scalars) into the arrays
+  KOKKOS_INLINE_FUNCTION int site_local(int i, int j, int m) const {
+    return ((i - i0) * nj + (j - j0)) * nm + (m - m0);
+  }
+  KOKKOS_INLINE_FUNCTION int hole_local(int i, int j, int m) const {
+    return ((i - i0 + 1) * hj + (j - j0 + 1)) * hm + (m - hm0);
+  }
+};
+
 // Built once on the host (double), read by the passes.
 template <class Scalar> struct OctahedralPmlTables {
   FccLayout L;
-  // Holes of pass 1: 2 x the slot of the site q - e_z, plus its row parity.
-  std::vector<int> hole_ref;
-  int hole_off[2][kOctahedralNear];     // from q - e_z to the 14 sites, per row parity
-  std::vector<int> hole_mem;            // [hole][axis]: memory block (9 scalars), -1 undamped
-  std::vector<Scalar> hole_b, hole_c;   // [hole][axis]
-  std::vector<int> site_slot;           // sites of pass 2: 2 x slot + row parity
-  std::vector<int> site_near;           // [site][14]: hole ids (octahedral_neighbours order)
-  std::vector<int> site_mem;            // [site][axis]
-  std::vector<Scalar> site_b, site_c;   // [site][axis]
-  std::vector<double> dt2;              // per site: dt^2 / (1 + sponge g there)
-  int hole_blocks = 0, site_blocks = 0; // memory blocks
-  std::array<double, 81> G{};           // G[a][b] (3x3, row-major) / m
-  std::array<double, 27> B{};           // B[pair] / m
-  std::array<double, 162> K{};          // the stencil's K_d / m (f/m = -sum K_d (u_d - u_0))
+  std::vector<OctahedralBox> boxes;
+  std::vector<int> hole_rows, site_rows; // (box, i, j) per row
+  std::vector<Scalar> bc;                // [axis][coordinate + 2][b, c]
+  int bc_stride = 0;                     // coordinates per axis (largest n + 4)
+  long hole_mem = 0, site_mem = 0, wz = 0;
+  int hole_off[2][kOctahedralNear]{}; // from q - e_z to the 14 sites, per row parity
+  double dt2 = 0;
+  std::array<double, 81> G{}; // G[a][b] (3x3, row-major) / m
+  std::array<double, 27> B{}; // B[pair] / m
 };
 
 // Throws PmlUnavailable where this form cannot run (see above).
@@ -70,32 +93,45 @@ extern template OctahedralPmlTables<float> build_octahedral_pml(const SiteMedium
 extern template OctahedralPmlTables<double> build_octahedral_pml(const SiteMedium &, double,
                                                                  const PmlProfile &);
 
-// Pass 1 over the holes (one thread per hole).
-template <class Scalar, class Mem> struct OctahedralHolePass {
-  using CV = Kokkos::View<const Scalar *, Mem>;
-  using V = Kokkos::View<Scalar *, Mem>;
-  CV ux, uy, uz;
-  Kokkos::View<const int *, Mem> ref, mem;
-  CV b, c;
-  V psi, W, Z;
-  int off[2][kOctahedralNear]; // from the site q - e_z to the 14 sites, per row parity
-  Scalar G[81], B[27];
-  KOKKOS_INLINE_FUNCTION void operator()(int n) const;
-};
+// The point functions must inline into the host rows' vector loop.
+#if defined(__GNUC__) && !defined(KOKKOS_ENABLE_CUDA)
+#define DLM_OCTAHEDRAL_POINT KOKKOS_INLINE_FUNCTION __attribute__((always_inline))
+#else
+#define DLM_OCTAHEDRAL_POINT KOKKOS_FORCEINLINE_FUNCTION
+#endif
 
-// Pass 2 over the sites (one thread per site).
-template <class Scalar, class Mem> struct OctahedralSitePass {
+struct HoleRowTag {};
+struct HolePointTag {};
+struct SiteRowTag {};
+struct SitePointTag {};
+
+// Both passes, per row (host family) or per slot (portable family); each
+// point's arithmetic is written once (hole_point, site_point).
+template <class Scalar, class Mem> struct OctahedralPasses {
   using CV = Kokkos::View<const Scalar *, Mem>;
   using V = Kokkos::View<Scalar *, Mem>;
+  FccLayout L;
   CV ux, uy, uz;
   V px, py, pz;
-  Kokkos::View<const int *, Mem> slot, near, mem;
-  CV b, c, W, Z;
-  Kokkos::View<const double *, Mem> dt2;
-  V psi;
-  int off[2][kStencilCount];
-  Scalar K[162];
-  KOKKOS_INLINE_FUNCTION void operator()(int t) const;
+  Kokkos::View<const OctahedralBox *, Mem> boxes;
+  Kokkos::View<const int *, Mem> hole_rows, site_rows;
+  CV bc;
+  int bc_stride = 0;
+  V hole_psi, site_psi, wz;
+  Scalar dt2 = 0;
+  int hole_off[2][kOctahedralNear];
+  Scalar G[81], B[27];
+
+  template <int D>
+  DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, int i, int j, int m, int p) const;
+  template <int D>
+  DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int i, int j, int m, int p) const;
+  template <int D> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
+  template <int D> void site_row(const OctahedralBox &b, int i, int j, int p) const;
+  KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
+  KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;
+  void operator()(HoleRowTag, int r) const;
+  void operator()(SiteRowTag, int r) const;
 };
 
 template <class Scalar, class Space> class OctahedralPml : public LayerPasses<Scalar, Space> {
@@ -103,18 +139,18 @@ public:
   using Mem = typename Space::memory_space;
   using Field = typename LayerPasses<Scalar, Space>::Field;
 
-  explicit OctahedralPml(const OctahedralPmlTables<Scalar> &t);
+  // family: Host loops over rows (host spaces only), Portable over slots.
+  OctahedralPml(const OctahedralPmlTables<Scalar> &t, KernelFamily family);
   void apply(const Field u[3], const Field next[3]) override;
-  // The memory: holes, then sites.
+  // The memory: holes, then sites (each box's, in box order).
   std::vector<Scalar> memory() const override;
-  std::size_t memory_size() const override { return hole_.psi.extent(0) + site_.psi.extent(0); }
+  std::size_t memory_size() const override { return k_.hole_psi.extent(0) + k_.site_psi.extent(0); }
   void set_memory(const std::vector<Scalar> &m) override;
-  int holes() const { return int(hole_.ref.extent(0)); }
-  int sites() const { return int(site_.slot.extent(0)); }
 
 private:
-  OctahedralHolePass<Scalar, Mem> hole_;
-  OctahedralSitePass<Scalar, Mem> site_;
+  OctahedralPasses<Scalar, Mem> k_;
+  KernelFamily family_;
+  int slots_ = 0; // the most slots of any row
 };
 
 #define DLM_EXTERN_OCTAHEDRAL_PML(T, S) extern template class OctahedralPml<T, S>;

@@ -9,115 +9,307 @@
 
 namespace dlm {
 
+namespace octahedral {
+// Full unrolling of the points' short loops, so that the host rows' loop
+// over slots is the one vector loop.
+#if defined(__CUDA_ARCH__)
+#define DLM_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__) && !defined(__clang__)
+#define DLM_UNROLL _Pragma("GCC unroll 18")
+#else
+#define DLM_UNROLL
+#endif
+// The host rows' vector loop: GCC vectorises it under ivdep, not under
+// omp simd (with -fopenmp the points stay calls there).
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__CUDACC__)
+#define DLM_ROW_LOOP _Pragma("GCC ivdep")
+#else
+#define DLM_ROW_LOOP _Pragma("omp simd")
+#endif
+// octahedral_neighbours() (lattice/octahedral_form.hpp), for the kernels:
+// 6 faces -x, +x, -y, +y, -z, +z, then 8 corners, x fastest.
+constexpr int kOx[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
+constexpr int kOy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
+constexpr int kOz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+
 // One damped axis at one point: the difference d (3 components) takes 1/s,
 // the split second difference r takes 1/s^2 (two cascaded recursions).
-// Memory m: psi of d, then the two cascades of r. Both passes use it.
+// Memory m (stride apart): psi of d, then the two cascades of r.
 template <class Scalar>
-KOKKOS_FORCEINLINE_FUNCTION void stretch_axis(Scalar *m, Scalar b, Scalar c, Scalar d[3],
-                                              Scalar r[3]) {
+KOKKOS_FORCEINLINE_FUNCTION void stretch_axis(Scalar *m, long stride, Scalar b, Scalar c,
+                                              Scalar d[3], Scalar r[3]) {
+  DLM_UNROLL
   for (int k = 0; k < 3; ++k) {
-    m[k] = b * m[k] + c * d[k];
-    d[k] += m[k];
-    m[3 + k] = b * m[3 + k] + c * r[k];
-    const Scalar r1 = r[k] + m[3 + k];
-    m[6 + k] = b * m[6 + k] + c * r1;
-    r[k] = r1 + m[6 + k];
+    Scalar &p0 = m[k * stride], &p1 = m[(3 + k) * stride], &p2 = m[(6 + k) * stride];
+    p0 = b * p0 + c * d[k];
+    d[k] += p0;
+    p1 = b * p1 + c * r[k];
+    const Scalar r1 = r[k] + p1;
+    p2 = b * p2 + c * r1;
+    r[k] = r1 + p2;
   }
 }
 
+// The memory slot of axis a among the box's damped axes D.
+KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
+  return (a > 0 && (D & 1) ? 1 : 0) + (a > 1 && (D & 2) ? 1 : 0);
+}
+} // namespace octahedral
+
+// What a hole writes (engine/octahedral_pml.hpp): the stretch's change of
+// W and Z, dW_a = sum_b G_ab (D~_b - D_b) u and dZ_a (9 each), and on each
+// damped axis a the whole W~_a and Z~_a (3 each), which the sites' outer
+// stretch takes. Where the memory is zero the change is zero, to the bit.
 template <class Scalar, class Mem>
-KOKKOS_INLINE_FUNCTION void OctahedralHolePass<Scalar, Mem>::operator()(int n) const {
-  const int r0 = ref(n) >> 1, p = ref(n) & 1;
+template <int D>
+DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, int i,
+                                                                    int j, int m, int p) const {
+  const int r0 = L.index(i, j, m);
+  const Scalar *x = ux.data(), *y = uy.data(), *z = uz.data();
   Scalar s[kOctahedralNear][3];
+  DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t) {
-    const int q = r0 + off[p][t];
-    s[t][0] = ux(q);
-    s[t][1] = uy(q);
-    s[t][2] = uz(q);
+    const int q = r0 + hole_off[p][t];
+    s[t][0] = x[q];
+    s[t][1] = y[q];
+    s[t][2] = z[q];
   }
-  Scalar g[3][3], rho[3][3]; // [axis][component]
+  Scalar g[3][3], rho[3][3], dg[3][3], drho[3][3]; // [axis][component]
+  DLM_UNROLL
   for (int k = 0; k < 3; ++k) {
     Scalar face = 0, corner = 0;
+    DLM_UNROLL
     for (int t = 0; t < 6; ++t)
       face += s[t][k];
+    DLM_UNROLL
     for (int t = 6; t < kOctahedralNear; ++t)
       corner += s[t][k];
     const Scalar est = Scalar(0.25) * face - Scalar(0.0625) * corner;
+    DLM_UNROLL
     for (int a = 0; a < 3; ++a) {
       g[a][k] = Scalar(0.5) * (s[2 * a + 1][k] - s[2 * a][k]);
       rho[a][k] = Scalar(0.5) * (s[2 * a + 1][k] + s[2 * a][k]) - est;
     }
   }
+  const int h = b.hole_local(i, j, m);
+  const int coord[3] = {i, j, 2 * (m - 1) + p + 1};
+  DLM_UNROLL
   for (int a = 0; a < 3; ++a) {
-    const int m = mem(3 * n + a);
-    if (m >= 0)
-      stretch_axis(psi.data() + 9 * m, b(3 * n + a), c(3 * n + a), g[a], rho[a]);
+    DLM_UNROLL
+    for (int k = 0; k < 3; ++k)
+      dg[a][k] = drho[a][k] = 0;
+    if (D & (1 << a)) {
+      Scalar g0[3] = {g[a][0], g[a][1], g[a][2]}, r0v[3] = {rho[a][0], rho[a][1], rho[a][2]};
+      const int e = 2 * (a * bc_stride + coord[a] + 2);
+      Scalar *mem = hole_psi.data() + b.hole_mem + 9 * octahedral::slot_of(D, a) * b.n_hole + h;
+      octahedral::stretch_axis(mem, b.n_hole, bc(e), bc(e + 1), g[a], rho[a]);
+      DLM_UNROLL
+      for (int k = 0; k < 3; ++k) {
+        dg[a][k] = g[a][k] - g0[k];
+        drho[a][k] = rho[a][k] - r0v[k];
+      }
+    }
   }
-  for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 3; ++r) {
-      Scalar w = 0;
-      for (int bb = 0; bb < 3; ++bb)
-        for (int k = 0; k < 3; ++k)
-          w += G[(3 * a + bb) * 9 + 3 * r + k] * g[bb][k];
-      W(9 * n + 3 * a + r) = w;
-    }
-  Scalar v[3][3]; // pairs (x, y), (x, z), (y, z)
+  Scalar *w = wz.data() + b.wz + h;
+  const long n = b.n_hole;
   constexpr int pa[3] = {0, 0, 1}, pb[3] = {1, 2, 2};
-  for (int q = 0; q < 3; ++q)
-    for (int r = 0; r < 3; ++r) {
-      Scalar x = 0;
-      for (int k = 0; k < 3; ++k)
-        x += B[9 * q + 3 * r + k] * (rho[pa[q]][k] - rho[pb[q]][k]);
-      v[q][r] = x;
-    }
+  DLM_UNROLL
+  for (int a = 0; a < 3; ++a)
+    DLM_UNROLL
   for (int r = 0; r < 3; ++r) {
-    Z(9 * n + r) = v[0][r] + v[1][r];
-    Z(9 * n + 3 + r) = v[2][r] - v[0][r];
-    Z(9 * n + 6 + r) = -v[1][r] - v[2][r];
+    Scalar dW = 0, W = 0;
+    DLM_UNROLL
+    for (int bb = 0; bb < 3; ++bb)
+      DLM_UNROLL
+    for (int k = 0; k < 3; ++k) {
+      const Scalar Gv = G[(3 * a + bb) * 9 + 3 * r + k];
+      if (D & (1 << bb))
+        dW += Gv * dg[bb][k];
+      if (D & (1 << a))
+        W += Gv * g[bb][k];
+    }
+    w[(3 * a + r) * n] = dW;
+    if (D & (1 << a))
+      w[(18 + 6 * octahedral::slot_of(D, a) + r) * n] = W;
+  }
+  // Per pair (x, y), (x, z), (y, z): B (rho~_a - rho~_b) and its change.
+  Scalar v[3][3], dv[3][3];
+  DLM_UNROLL
+  for (int q = 0; q < 3; ++q)
+    DLM_UNROLL
+  for (int r = 0; r < 3; ++r) {
+    Scalar acc = 0, dacc = 0;
+    const bool on = (D & (1 << pa[q])) || (D & (1 << pb[q]));
+    DLM_UNROLL
+    for (int k = 0; k < 3; ++k) {
+      const Scalar Bv = B[9 * q + 3 * r + k];
+      if (on) {
+        acc += Bv * (rho[pa[q]][k] - rho[pb[q]][k]);
+        dacc += Bv * (drho[pa[q]][k] - drho[pb[q]][k]);
+      }
+    }
+    v[q][r] = acc;
+    dv[q][r] = dacc;
+  }
+  DLM_UNROLL
+  for (int r = 0; r < 3; ++r) {
+    w[(9 + r) * n] = dv[0][r] + dv[1][r];
+    w[(12 + r) * n] = dv[2][r] - dv[0][r];
+    w[(15 + r) * n] = -dv[1][r] - dv[2][r];
+    if (D & 1)
+      w[(18 + 6 * octahedral::slot_of(D, 0) + 3 + r) * n] = v[0][r] + v[1][r];
+    if (D & 2)
+      w[(18 + 6 * octahedral::slot_of(D, 1) + 3 + r) * n] = v[2][r] - v[0][r];
+    if (D & 4)
+      w[(18 + 6 * octahedral::slot_of(D, 2) + 3 + r) * n] = -v[1][r] - v[2][r];
   }
 }
 
+// A site's correction f~ - f from its 14 holes: D_a^T dW_a and rho_a^T dZ_a
+// on every axis (sum_a u_est^T dZ_a = 0: sum_a dZ_a = 0), and on each
+// damped axis a the outer stretch of the whole D_a^T W~_a and
+// rho_a^T Z~_a, less the whole.
 template <class Scalar, class Mem>
-KOKKOS_INLINE_FUNCTION void OctahedralSitePass<Scalar, Mem>::operator()(int t) const {
-  const int s0 = slot(t) >> 1, p = slot(t) & 1;
-  int nb[kOctahedralNear];
-  for (int q = 0; q < kOctahedralNear; ++q)
-    nb[q] = 9 * near(kOctahedralNear * t + q);
-  Scalar h[3][3], tr[3][3]; // D_a^T W_a and rho_a^T Z_a, [axis][component]
-  for (int a = 0; a < 3; ++a)
-    for (int r = 0; r < 3; ++r) {
-      const int e = 3 * a + r;
-      Scalar face = 0, corner = 0;
-      for (int q = 0; q < 6; ++q)
-        face += Z(nb[q] + e);
-      for (int q = 6; q < kOctahedralNear; ++q)
-        corner += Z(nb[q] + e);
-      h[a][r] = Scalar(0.5) * (W(nb[2 * a] + e) - W(nb[2 * a + 1] + e));
-      tr[a][r] = Scalar(0.5) * (Z(nb[2 * a] + e) + Z(nb[2 * a + 1] + e)) - Scalar(0.25) * face +
-                 Scalar(0.0625) * corner;
-    }
+template <int D>
+DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int i,
+                                                                    int j, int m, int p) const {
+  const int s0 = L.index(i, j, m), h0 = b.hole_local(i, j, m);
+  int hn[kOctahedralNear];
+  DLM_UNROLL
+  for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
+    hn[t] = h0 + (octahedral::kOx[t] * b.hj + octahedral::kOy[t]) * b.hm +
+            (p + octahedral::kOz[t] + 1) / 2 - 1;
+  const Scalar *w = wz.data() + b.wz;
+  const long n = b.n_hole;
+  const int coord[3] = {i, j, 2 * (m - 1) + p};
+  const int ls = b.site_local(i, j, m);
+  Scalar d[3] = {0, 0, 0};
+  DLM_UNROLL
   for (int a = 0; a < 3; ++a) {
-    const int m = mem(3 * t + a);
-    if (m >= 0)
-      stretch_axis(psi.data() + 9 * m, b(3 * t + a), c(3 * t + a), h[a], tr[a]);
+    Scalar hw[3], tw[3];
+    DLM_UNROLL
+    for (int r = 0; r < 3; ++r) {
+      const Scalar *dW = w + (3 * a + r) * n, *dZ = w + (9 + 3 * a + r) * n;
+      d[r] -= Scalar(0.5) * (dW[hn[2 * a]] - dW[hn[2 * a + 1]]) +
+              Scalar(2) * Scalar(0.5) * (dZ[hn[2 * a]] + dZ[hn[2 * a + 1]]);
+      if (D & (1 << a)) {
+        const Scalar *W = w + (18 + 6 * octahedral::slot_of(D, a) + r) * n,
+                     *Z = w + (18 + 6 * octahedral::slot_of(D, a) + 3 + r) * n;
+        Scalar face = 0, corner = 0;
+        DLM_UNROLL
+        for (int q = 0; q < 6; ++q)
+          face += Z[hn[q]];
+        DLM_UNROLL
+        for (int q = 6; q < kOctahedralNear; ++q)
+          corner += Z[hn[q]];
+        hw[r] = Scalar(0.5) * (W[hn[2 * a]] - W[hn[2 * a + 1]]);
+        tw[r] = Scalar(0.5) * (Z[hn[2 * a]] + Z[hn[2 * a + 1]]) - Scalar(0.25) * face +
+                Scalar(0.0625) * corner;
+      }
+    }
+    if (D & (1 << a)) {
+      Scalar hs[3] = {hw[0], hw[1], hw[2]}, ts[3] = {tw[0], tw[1], tw[2]};
+      const int e = 2 * (a * bc_stride + coord[a] + 2);
+      Scalar *mem = site_psi.data() + b.site_mem + 9 * octahedral::slot_of(D, a) * b.n_site + ls;
+      octahedral::stretch_axis(mem, b.n_site, bc(e), bc(e + 1), hs, ts);
+      DLM_UNROLL
+      for (int r = 0; r < 3; ++r)
+        d[r] -= (hs[r] - hw[r]) + Scalar(2) * (ts[r] - tw[r]);
+    }
   }
-  // The interior kernel's force (the stencil's), to take back.
-  const Scalar x0 = ux(s0), y0 = uy(s0), z0 = uz(s0);
-  Scalar f[3] = {0, 0, 0};
-  for (int n = 0; n < kStencilCount; ++n) {
-    const int s = s0 + off[p][n];
-    const Scalar dx = ux(s) - x0, dy = uy(s) - y0, dz = uz(s) - z0;
-    for (int r = 0; r < 3; ++r)
-      f[r] -= K[9 * n + 3 * r] * dx + K[9 * n + 3 * r + 1] * dy + K[9 * n + 3 * r + 2] * dz;
-  }
-  Scalar d[3];
-  for (int r = 0; r < 3; ++r)
-    d[r] = -(h[0][r] + h[1][r] + h[2][r]) - Scalar(2) * (tr[0][r] + tr[1][r] + tr[2][r]) - f[r];
-  const Scalar w = Scalar(dt2(t));
-  px(s0) += w * d[0];
-  py(s0) += w * d[1];
-  pz(s0) += w * d[2];
+  px.data()[s0] += dt2 * d[0];
+  py.data()[s0] += dt2 * d[1];
+  pz.data()[s0] += dt2 * d[2];
 }
+
+template <class Scalar, class Mem>
+template <int D>
+void OctahedralPasses<Scalar, Mem>::hole_row(const OctahedralBox &b, int i, int j, int p) const {
+  const int lo = b.mh[p][0], hi = b.mh[p][1];
+  DLM_ROW_LOOP
+  for (int m = lo; m <= hi; ++m)
+    hole_point<D>(b, i, j, m, p);
+}
+
+template <class Scalar, class Mem>
+template <int D>
+void OctahedralPasses<Scalar, Mem>::site_row(const OctahedralBox &b, int i, int j, int p) const {
+  const int lo = b.ms[p][0], hi = b.ms[p][1];
+  DLM_ROW_LOOP
+  for (int m = lo; m <= hi; ++m)
+    site_point<D>(b, i, j, m, p);
+}
+
+// Calls F<D>() for the box's mask D (1-7).
+#define DLM_OCTAHEDRAL_DISPATCH(MASK, CALL)                                                        \
+  switch (MASK) {                                                                                  \
+  case 1:                                                                                          \
+    CALL(1);                                                                                       \
+    break;                                                                                         \
+  case 2:                                                                                          \
+    CALL(2);                                                                                       \
+    break;                                                                                         \
+  case 3:                                                                                          \
+    CALL(3);                                                                                       \
+    break;                                                                                         \
+  case 4:                                                                                          \
+    CALL(4);                                                                                       \
+    break;                                                                                         \
+  case 5:                                                                                          \
+    CALL(5);                                                                                       \
+    break;                                                                                         \
+  case 6:                                                                                          \
+    CALL(6);                                                                                       \
+    break;                                                                                         \
+  default:                                                                                         \
+    CALL(7);                                                                                       \
+    break;                                                                                         \
+  }
+
+template <class Scalar, class Mem>
+KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointTag, int r,
+                                                                      int mm) const {
+  const OctahedralBox &b = boxes(hole_rows(3 * r));
+  const int i = hole_rows(3 * r + 1), j = hole_rows(3 * r + 2), p = FccLayout::parity(i, j);
+  const int m = b.mh[p][0] + mm;
+  if (m > b.mh[p][1])
+    return;
+#define DLM_CALL(D) hole_point<D>(b, i, j, m, p)
+  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+#undef DLM_CALL
+}
+
+template <class Scalar, class Mem>
+KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointTag, int r,
+                                                                      int mm) const {
+  const OctahedralBox &b = boxes(site_rows(3 * r));
+  const int i = site_rows(3 * r + 1), j = site_rows(3 * r + 2), p = FccLayout::parity(i, j);
+  const int m = b.ms[p][0] + mm;
+  if (m > b.ms[p][1])
+    return;
+#define DLM_CALL(D) site_point<D>(b, i, j, m, p)
+  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+#undef DLM_CALL
+}
+
+template <class Scalar, class Mem>
+void OctahedralPasses<Scalar, Mem>::operator()(HoleRowTag, int r) const {
+  const OctahedralBox &b = boxes(hole_rows(3 * r));
+  const int i = hole_rows(3 * r + 1), j = hole_rows(3 * r + 2), p = FccLayout::parity(i, j);
+#define DLM_CALL(D) hole_row<D>(b, i, j, p)
+  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+#undef DLM_CALL
+}
+
+template <class Scalar, class Mem>
+void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
+  const OctahedralBox &b = boxes(site_rows(3 * r));
+  const int i = site_rows(3 * r + 1), j = site_rows(3 * r + 2), p = FccLayout::parity(i, j);
+#define DLM_CALL(D) site_row<D>(b, i, j, p)
+  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+#undef DLM_CALL
+}
+#undef DLM_OCTAHEDRAL_DISPATCH
 
 namespace detail {
 template <class T, class Mem, class V>
@@ -132,65 +324,70 @@ Kokkos::View<T *, Mem> octahedral_upload(const char *name, const std::vector<V> 
 } // namespace detail
 
 template <class Scalar, class Space>
-OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t) {
+OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t,
+                                            KernelFamily family)
+    : family_(family) {
   using detail::octahedral_upload;
-  const FccLayout &L = t.L;
-  hole_.ref = octahedral_upload<int, Mem>("dlm::opml::hole_ref", t.hole_ref);
-  hole_.mem = octahedral_upload<int, Mem>("dlm::opml::hole_mem", t.hole_mem);
-  hole_.b = octahedral_upload<Scalar, Mem>("dlm::opml::hole_b", t.hole_b);
-  hole_.c = octahedral_upload<Scalar, Mem>("dlm::opml::hole_c", t.hole_c);
-  hole_.psi = Kokkos::View<Scalar *, Mem>("dlm::opml::hole_psi", 9 * std::size_t(t.hole_blocks));
-  const std::size_t nh = t.hole_ref.size();
-  hole_.W = Kokkos::View<Scalar *, Mem>("dlm::opml::W", 9 * nh);
-  hole_.Z = Kokkos::View<Scalar *, Mem>("dlm::opml::Z", 9 * nh);
+  if (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible)
+    family_ = KernelFamily::Portable;
+  k_.L = t.L;
+  k_.boxes = octahedral_upload<OctahedralBox, Mem>("dlm::opml::boxes", t.boxes);
+  k_.hole_rows = octahedral_upload<int, Mem>("dlm::opml::hole_rows", t.hole_rows);
+  k_.site_rows = octahedral_upload<int, Mem>("dlm::opml::site_rows", t.site_rows);
+  k_.bc = octahedral_upload<Scalar, Mem>("dlm::opml::bc", t.bc);
+  k_.bc_stride = t.bc_stride;
+  k_.hole_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::hole_psi", std::size_t(t.hole_mem));
+  k_.site_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::site_psi", std::size_t(t.site_mem));
+  k_.wz = Kokkos::View<Scalar *, Mem>("dlm::opml::wz", std::size_t(t.wz));
+  k_.dt2 = Scalar(t.dt2);
   for (int p = 0; p < 2; ++p)
     for (int q = 0; q < kOctahedralNear; ++q)
-      hole_.off[p][q] = t.hole_off[p][q];
+      k_.hole_off[p][q] = t.hole_off[p][q];
   for (int i = 0; i < 81; ++i)
-    hole_.G[i] = Scalar(t.G[i]);
+    k_.G[i] = Scalar(t.G[i]);
   for (int i = 0; i < 27; ++i)
-    hole_.B[i] = Scalar(t.B[i]);
-  site_.slot = octahedral_upload<int, Mem>("dlm::opml::site_slot", t.site_slot);
-  site_.near = octahedral_upload<int, Mem>("dlm::opml::site_near", t.site_near);
-  site_.mem = octahedral_upload<int, Mem>("dlm::opml::site_mem", t.site_mem);
-  site_.b = octahedral_upload<Scalar, Mem>("dlm::opml::site_b", t.site_b);
-  site_.c = octahedral_upload<Scalar, Mem>("dlm::opml::site_c", t.site_c);
-  site_.dt2 = octahedral_upload<double, Mem>("dlm::opml::dt2", t.dt2);
-  site_.psi = Kokkos::View<Scalar *, Mem>("dlm::opml::site_psi", 9 * std::size_t(t.site_blocks));
-  site_.W = hole_.W;
-  site_.Z = hole_.Z;
-  const auto offs = stencil_compact_offsets(L);
-  for (int p = 0; p < 2; ++p)
-    for (int n = 0; n < kStencilCount; ++n)
-      site_.off[p][n] = offs.off[p][n];
-  for (int i = 0; i < 162; ++i)
-    site_.K[i] = Scalar(t.K[i]);
+    k_.B[i] = Scalar(t.B[i]);
+  for (const OctahedralBox &b : t.boxes)
+    for (int p = 0; p < 2; ++p)
+      slots_ = std::max({slots_, b.mh[p][1] - b.mh[p][0] + 1, b.ms[p][1] - b.ms[p][0] + 1});
 }
 
 template <class Scalar, class Space>
 void OctahedralPml<Scalar, Space>::apply(const Field u[3], const Field next[3]) {
-  hole_.ux = u[0];
-  hole_.uy = u[1];
-  hole_.uz = u[2];
-  Kokkos::parallel_for("dlm::octahedral_pml::holes", Kokkos::RangePolicy<Space>(0, holes()), hole_);
-  site_.ux = u[0];
-  site_.uy = u[1];
-  site_.uz = u[2];
-  site_.px = next[0];
-  site_.py = next[1];
-  site_.pz = next[2];
-  Kokkos::parallel_for("dlm::octahedral_pml::sites", Kokkos::RangePolicy<Space>(0, sites()), site_);
+  k_.ux = u[0];
+  k_.uy = u[1];
+  k_.uz = u[2];
+  k_.px = next[0];
+  k_.py = next[1];
+  k_.pz = next[2];
+  const int nh = int(k_.hole_rows.extent(0) / 3), ns = int(k_.site_rows.extent(0) / 3);
+  bool rows = false;
+  if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
+    if (family_ == KernelFamily::Host) {
+      rows = true;
+      Kokkos::parallel_for("dlm::octahedral_pml::hole_rows",
+                           Kokkos::RangePolicy<Space, HoleRowTag>(0, nh), k_);
+      Kokkos::parallel_for("dlm::octahedral_pml::site_rows",
+                           Kokkos::RangePolicy<Space, SiteRowTag>(0, ns), k_);
+    }
+  }
+  if (!rows) {
+    using P2 = Kokkos::Rank<2>;
+    Kokkos::parallel_for("dlm::octahedral_pml::holes",
+                         Kokkos::MDRangePolicy<Space, P2, HolePointTag>({0, 0}, {nh, slots_}), k_);
+    Kokkos::parallel_for("dlm::octahedral_pml::sites",
+                         Kokkos::MDRangePolicy<Space, P2, SitePointTag>({0, 0}, {ns, slots_}), k_);
+  }
   // Drop the references, so the engine's swap of levels owns them alone.
-  hole_.ux = hole_.uy = hole_.uz = {};
-  site_.ux = site_.uy = site_.uz = {};
-  site_.px = site_.py = site_.pz = {};
+  k_.ux = k_.uy = k_.uz = {};
+  k_.px = k_.py = k_.pz = {};
 }
 
 template <class Scalar, class Space>
 std::vector<Scalar> OctahedralPml<Scalar, Space>::memory() const {
   std::vector<Scalar> m(memory_size());
-  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), hole_.psi);
-  auto s = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), site_.psi);
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), k_.hole_psi);
+  auto s = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), k_.site_psi);
   for (std::size_t i = 0; i < h.extent(0); ++i)
     m[i] = h(i);
   for (std::size_t i = 0; i < s.extent(0); ++i)
@@ -204,14 +401,17 @@ void OctahedralPml<Scalar, Space>::set_memory(const std::vector<Scalar> &m) {
     throw std::invalid_argument("the octahedral PML's memory holds " +
                                 std::to_string(memory_size()) + " values, not " +
                                 std::to_string(m.size()));
-  auto h = Kokkos::create_mirror_view(hole_.psi);
-  auto s = Kokkos::create_mirror_view(site_.psi);
+  auto h = Kokkos::create_mirror_view(k_.hole_psi);
+  auto s = Kokkos::create_mirror_view(k_.site_psi);
   for (std::size_t i = 0; i < h.extent(0); ++i)
     h(i) = m[i];
   for (std::size_t i = 0; i < s.extent(0); ++i)
     s(i) = m[h.extent(0) + i];
-  Kokkos::deep_copy(hole_.psi, h);
-  Kokkos::deep_copy(site_.psi, s);
+  Kokkos::deep_copy(k_.hole_psi, h);
+  Kokkos::deep_copy(k_.site_psi, s);
 }
+
+#undef DLM_UNROLL
+#undef DLM_ROW_LOOP
 
 } // namespace dlm

@@ -1,7 +1,7 @@
 // The absorbing layers a scene asks for (boundary.absorber), their defaults
 // and their strength.
 //
-// "sponge" (the default): damping eta(d) = eta_max (d / T)^2 over T sites,
+// "sponge": damping eta(d) = eta_max (d / T)^2 over T sites,
 // with eta_max = strength * v_max / (T a). The default strength is measured
 // by tests/test_boundary.cpp (normal-incidence reflection below 1 %).
 //
@@ -10,8 +10,11 @@
 // octahedral form (engine/octahedral_pml.hpp; one uniform isotropic medium,
 // no free surface, one process; a layer site some 5-12 interior ones) where
 // it runs, else the positive form (engine/perfectly_matched.hpp; some 14-40),
-// else the sponge over the same sites, and the run says so. Not yet the
-// default (README, "Boundaries").
+// else the sponge over the same sites, and the run says so.
+//
+// A scene that gives neither boundary.absorber nor boundary.thickness gets
+// the octahedral PML sized in wavelengths over one uniform isotropic medium
+// without a free surface, else the sponge (scene.cpp, size_default_layers).
 #pragma once
 
 namespace dlm {

@@ -87,6 +87,11 @@ struct AbsorbingSpec {
   int thickness = kDefaultAbsorbingThickness; // sites (the PML's default: kDefaultPmlThickness)
   double strength = 0.0; // the sponge's (and the PML's fallback): 0 default; eta_max * L / v_max
   double reflection = kDefaultPmlReflection; // the PML's profile
+  // Chosen by dlm: neither boundary.absorber nor boundary.thickness given,
+  // so over one uniform isotropic medium the octahedral PML sized in
+  // wavelengths (scene.cpp, size_default_layers), and where that form cannot
+  // run the sponge over the same sites (not the positive form).
+  bool sized = false;
 };
 
 struct ReceiverSpec {
