@@ -26,11 +26,6 @@ namespace octahedral {
 #else
 #define DLM_ROW_LOOP _Pragma("omp simd")
 #endif
-// octahedral_neighbours() (lattice/octahedral_form.hpp), for the kernels:
-// 6 faces -x, +x, -y, +y, -z, +z, then 8 corners, x fastest.
-constexpr int kOx[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
-constexpr int kOy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
-constexpr int kOz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
 
 // One damped axis at one point: the difference d (3 components) takes 1/s,
 // the split second difference r takes 1/s^2 (two cascaded recursions).
@@ -174,11 +169,15 @@ template <int D>
 DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int i,
                                                                     int j, int m, int p) const {
   const int s0 = L.index(i, j, m), h0 = b.hole_local(i, j, m);
+  // octahedral_neighbours() (lattice/octahedral_form.hpp): 6 faces -x, +x,
+  // -y, +y, -z, +z, then 8 corners, x fastest (local: device code reads them).
+  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
+  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
+  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
   int hn[kOctahedralNear];
   DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
-    hn[t] = h0 + (octahedral::kOx[t] * b.hj + octahedral::kOy[t]) * b.hm +
-            (p + octahedral::kOz[t] + 1) / 2 - 1;
+    hn[t] = h0 + (ox[t] * b.hj + oy[t]) * b.hm + (p + oz[t] + 1) / 2 - 1;
   const Scalar *w = wz.data() + b.wz;
   const long n = b.n_hole;
   const int coord[3] = {i, j, 2 * (m - 1) + p};
