@@ -6,6 +6,8 @@
 #include "dlm/lattice/octahedral_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/run/engine_options.hpp"
+#include "dlm/scene/scene.hpp"
 #include "execspaces.hpp"
 
 #include <catch2/catch.hpp>
@@ -284,4 +286,31 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
       CHECK(largest == 0);
     }
   }
+}
+
+// dlm run's memory check counts the octahedral layers' memory (not the
+// positive form's 1.1 KB per position): at least what the tables allocate,
+// at most 3x it. The PML's share is the estimate less that of the same
+// scene with a sponge over the same sites.
+TEST_CASE("the memory estimate holds the octahedral PML's memory", "[run][pml]") {
+  const std::string text = "[grid]\nspacing = 5.0\npoints = [60, 50, 40]\n[time]\nduration = "
+                           "0.1\n[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\n"
+                           "rho = 2000.0\n[[source]]\nposition = [150.0, 125.0, 100.0]\nf0 = 20.0\n";
+  const Scene pml = parse_scene(text, "pml");
+  REQUIRE(pml.absorbing.sized);
+  REQUIRE(pml.absorbing.thickness == 12);
+  const Scene sponge =
+      parse_scene(text + "[boundary]\nthickness = 12\n", "sponge"); // the same sites, no PML
+  const double share = estimated_bytes(pml) - estimated_bytes(sponge);
+  const Medium med = isotropic(3000, 1730, 2000);
+  PmlProfile prof;
+  prof.thickness = {12, 12, 12, 12, 12, 12};
+  prof.d0 = PmlProfile::damping_for(1e-3, 3000, 12, 5.0);
+  prof.alpha_max = M_PI * 20;
+  const auto t =
+      build_octahedral_pml<float>(uniform_site_medium(med, 5.0, {60, 50, 40}), 5e-4, prof);
+  const double actual = double(t.hole_mem + t.site_mem + t.wz) * sizeof(float);
+  INFO("estimated " << share << " bytes, the tables allocate " << actual);
+  CHECK(share >= actual);
+  CHECK(share <= 3 * actual);
 }

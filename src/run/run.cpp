@@ -1010,6 +1010,16 @@ double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
   }
   if (!any)
     return 0;
+  if (points == scene.grid.points && octahedral_pml_fits(scene)) {
+    // The octahedral form (engine/octahedral_pml.hpp): per site within
+    // thickness + 1 of a face, memory, W and Z of 42 (face) to 90 (corner)
+    // scalars and the boxes' shared holes; 72 counted, which holds a small
+    // grid of mostly edges and corners (test_octahedral_pml).
+    const double layer = 0.5 * (all - core); // all - core counted the margins and reach
+    return layer * 72.0 * (scene.precision == "double" ? 8 : 4);
+  }
+  if (scene.absorbing.sized)
+    return 0; // not the octahedral form: the sponge instead
   const double per_position = scene.precision == "double" ? 1850.0 : 1100.0;
   double window = 0;
   if (points != scene.grid.points) {

@@ -654,8 +654,8 @@ void read_boundary(const Tab &root, Scene &s) {
     a.faces[f] = !s.grid.periodic[f / 2];
   const auto *bt = root.table("boundary");
   // dlm sizes the layers unless the scene chose them (a strength is the sponge's)
-  a.sized = !bt || (!bt->contains("absorber") && !bt->contains("thickness") &&
-                    !bt->contains("strength"));
+  a.sized =
+      !bt || (!bt->contains("absorber") && !bt->contains("thickness") && !bt->contains("strength"));
   if (bt) {
     const Tab t(*bt, "boundary");
     t.allow({"free_surface", "absorber", "absorbing", "thickness", "strength", "reflection"});
@@ -726,6 +726,15 @@ void check_layers_fit(const Scene &s) {
   }
 }
 
+} // namespace
+
+bool octahedral_pml_fits(const Scene &s) {
+  return !s.model && s.regions.size() == 1 && !s.free_surface &&
+         is_isotropic(s.regions[0].medium.C, 1e-9);
+}
+
+namespace {
+
 // A scene that chose neither boundary.absorber nor boundary.thickness: over
 // one uniform isotropic medium without a free surface, the octahedral PML
 // (engine/octahedral_pml.hpp), sized in wavelengths: half the S wavelength
@@ -739,8 +748,7 @@ void size_default_layers(const toml::table &doc, Scene &s) {
   if (!a.sized)
     return;
   a.sized = false;
-  if (s.model || s.regions.size() != 1 || s.free_surface ||
-      !is_isotropic(s.regions[0].medium.C, 1e-9))
+  if (!octahedral_pml_fits(s))
     return;
   double f0 = INFINITY;
   if (const auto *src = doc["source"].as_array())

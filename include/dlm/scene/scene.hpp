@@ -150,6 +150,11 @@ struct Scene {
   ParallelSpec parallel;
 };
 
+// The scene fills its grid with one isotropic medium (one region, no
+// [model]) and has no free surface: where the octahedral PML can run
+// (engine/octahedral_pml.hpp), in one process.
+bool octahedral_pml_fits(const Scene &s);
+
 // Parses a TOML file; `overrides` are "dotted.key=value" strings applied
 // before validation (dlm run --set). Throws InputError.
 Scene load_scene(const std::string &path, const std::vector<std::string> &overrides = {});
