@@ -8,7 +8,8 @@
 // for each kernel family (host rows, portable). A layer site's cost in
 // interior sites is 1 + (t - t_periodic) / t_periodic x sites / layer sites
 // (the layer sites: those within T of a face).
-//   dlm_layer_cost [n] [T] [steps] [layers, e.g. periodic,octahedral]
+//   dlm_layer_cost [n] [T] [steps] [layers, e.g. periodic,octahedral] [faces, e.g. 110000]
+// (faces: which of x-, x+, y-, y+, z-, z+ take a layer; the other axes periodic)
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
@@ -28,16 +29,20 @@ int main(int argc, char **argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 62, T = argc > 2 ? std::atoi(argv[2]) : 12,
             steps = argc > 3 ? std::atoi(argv[3]) : 100;
   const std::string only = argc > 4 ? std::string(",") + argv[4] + "," : "";
+  const std::string faces = argc > 5 ? argv[5] : "111111";
   const double a = 5.0;
   const Medium med = isotropic(3000, 1730, 2000);
   const StiffnessInversion inv(a);
   const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
   const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
-  const double all = double(n) * n * n / 2, inner = std::pow(double(n - 2 * T), 3) / 2;
-  std::printf("# %d^3 points, %d-site layers on every face (%.1f %% of the sites), %d steps, "
+  double inner = 0.5;
+  for (int a = 0; a < 3; ++a)
+    inner *= n - T * ((faces[2 * a] == '1') + (faces[2 * a + 1] == '1'));
+  const double all = double(n) * n * n / 2;
+  std::printf("# %d^3 points, %d-site layers on faces %s (%.1f %% of the sites), %d steps, "
               "float, %s x %d\n",
-              n, T, 100 * (all - inner) / all, steps, Kokkos::DefaultExecutionSpace::name(),
-              Kokkos::DefaultExecutionSpace().concurrency());
+              n, T, faces.c_str(), 100 * (all - inner) / all, steps,
+              Kokkos::DefaultExecutionSpace::name(), Kokkos::DefaultExecutionSpace().concurrency());
   std::printf("family,layer,seconds,M_updates_per_s,layer_site_in_interior_sites\n");
   for (KernelFamily fam : {KernelFamily::Host, KernelFamily::Portable}) {
     double t_periodic = 0;
@@ -50,7 +55,10 @@ int main(int argc, char **argv) {
       if (layer == "periodic") {
         opt.periodic = {true, true, true};
       } else {
-        opt.absorbing = {T, T, T, T, T, T};
+        for (int f = 0; f < 6; ++f) {
+          opt.absorbing[f] = faces[f] == '1' ? T : 0;
+          opt.periodic[f / 2] = faces[2 * (f / 2)] != '1' && faces[2 * (f / 2) + 1] != '1';
+        }
         if (layer == "sponge") {
           opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, 3000, a);
         } else {
