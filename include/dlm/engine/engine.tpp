@@ -2,6 +2,7 @@
 // instantiation units (CMakeLists.txt, DLM_INSTANTIATIONS).
 #pragma once
 
+#include "dlm/engine/device_copy.hpp"
 #include "dlm/engine/engine.hpp"
 #include "dlm/engine/host_vector.hpp"
 #include "dlm/engine/owner_blocks.hpp"
@@ -554,17 +555,6 @@ template <class Scalar, class Space> void Engine<Scalar, Space>::exchange_halo(F
   PendingFaces p = begin_halo(f, axis, 0);
   end_halo(f, axis, 0, p);
 }
-
-namespace detail {
-template <class V> V to_device(const std::string &name, const std::vector<double> &h) {
-  V d(name, h.size());
-  auto m = Kokkos::create_mirror_view(d);
-  for (std::size_t i = 0; i < h.size(); ++i)
-    m(i) = typename V::value_type(h[i]);
-  Kokkos::deep_copy(d, m);
-  return d;
-}
-} // namespace detail
 
 template <class Scalar, class Space>
 void Engine<Scalar, Space>::build_medium(const SiteMedium &in) {

@@ -2,6 +2,7 @@
 // per (Scalar, Space) by the generated instantiation units.
 #pragma once
 
+#include "dlm/engine/device_copy.hpp"
 #include "dlm/engine/octahedral_pml.hpp"
 
 #include <stdexcept>
@@ -310,30 +311,17 @@ void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
 }
 #undef DLM_OCTAHEDRAL_DISPATCH
 
-namespace detail {
-template <class T, class Mem, class V>
-Kokkos::View<T *, Mem> octahedral_upload(const char *name, const std::vector<V> &h) {
-  Kokkos::View<T *, Mem> d(std::string(name), h.size());
-  auto m = Kokkos::create_mirror_view(d);
-  for (std::size_t i = 0; i < h.size(); ++i)
-    m(i) = T(h[i]);
-  Kokkos::deep_copy(d, m);
-  return d;
-}
-} // namespace detail
-
 template <class Scalar, class Space>
 OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t,
                                             KernelFamily family)
     : family_(family) {
-  using detail::octahedral_upload;
   if (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible)
     family_ = KernelFamily::Portable;
   k_.L = t.L;
-  k_.boxes = octahedral_upload<OctahedralBox, Mem>("dlm::opml::boxes", t.boxes);
-  k_.hole_rows = octahedral_upload<int, Mem>("dlm::opml::hole_rows", t.hole_rows);
-  k_.site_rows = octahedral_upload<int, Mem>("dlm::opml::site_rows", t.site_rows);
-  k_.bc = octahedral_upload<Scalar, Mem>("dlm::opml::bc", t.bc);
+  k_.boxes = detail::to_device<Kokkos::View<OctahedralBox *, Mem>>("dlm::opml::boxes", t.boxes);
+  k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
+  k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
+  k_.bc = detail::to_device<Kokkos::View<Scalar *, Mem>>("dlm::opml::bc", t.bc);
   k_.bc_stride = t.bc_stride;
   k_.hole_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::hole_psi", std::size_t(t.hole_mem));
   k_.site_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::site_psi", std::size_t(t.site_mem));
