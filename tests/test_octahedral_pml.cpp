@@ -134,8 +134,9 @@ TEST_CASE("the lattice operator at its octahedral holes is the stencil's", "[lat
 // - 2 sum_a (1 + c_a(x))^2 rho_a^T Z~_a with W~_a = sum_b G_ab (1 + c_b(q)) D_b u
 // and Z~ from rho~_a = (1 + c_a(q))^2 rho_a, hole by hole and site by site
 // on the host, without the boxes or the passes' algebra of changes. A rigid
-// box with layers on four faces (edges too) and a periodic axis, both kernel
-// families; with the stretch off (c = 0) the passes add exactly nothing.
+// box with layers on four faces (edges too) and a periodic axis, and one with
+// layers on all six (every kind of box: rows along z and lines along y), both
+// kernel families; with the stretch off (c = 0) the passes add exactly nothing.
 TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched operator",
                         "[engine][pml]", dlm::test::ExecSpaces) {
   using Space = TestType;
@@ -143,10 +144,12 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   using Field = Kokkos::View<double *, Kokkos::LayoutRight, Mem>;
   const double a = 5.0;
   const Medium med = igel1995(3000, 2000, VoigtOrder::Paper);
-  const SiteMedium sites = uniform_site_medium(med, a, {20, 8, 16});
+  const bool all_faces = GENERATE(false, true);
+  const SiteMedium sites = uniform_site_medium(med, a, {20, all_faces ? 14 : 8, 16});
   PmlProfile prof;
-  prof.thickness = {4, 5, 0, 0, 3, 4};
-  prof.periodic = {false, true, false};
+  prof.thickness = {4, 5, all_faces ? 3 : 0, all_faces ? 4 : 0, 3, 4};
+  prof.periodic = {false, !all_faces, false};
+  const bool py = prof.periodic[1];
   prof.d0 = PmlProfile::damping_for(1e-3, 3000, 4, a);
   prof.alpha_max = M_PI * 20;
   prof.alpha_floor = 0.1;
@@ -154,13 +157,13 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   const double dt = 2e-4;
   const FccLayout &L = sites.layout;
   const int n[3] = {L.nx, L.ny, L.nz};
-  // Random displacements; the periodic y halo holds its copy.
+  // Random displacements; a periodic y halo holds its copy.
   auto value = [&](int c, int i, int j, int k) {
     std::mt19937 g2(unsigned(((i * 97 + (j + n[1]) % n[1]) * 131 + k) * 3 + c + 7));
     return std::normal_distribution<double>()(g2);
   };
   auto U = [&](int i, int j, int k) {
-    if (i < 0 || i >= n[0] || k < 0 || k >= n[2])
+    if (i < 0 || i >= n[0] || k < 0 || k >= n[2] || (!py && (j < 0 || j >= n[1])))
       return Vec3(Vec3::Zero()); // the rigid halo
     return Vec3(value(0, i, j, k), value(1, i, j, k), value(2, i, j, k));
   };
@@ -171,7 +174,8 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     const bool stretched = run >= 2;
     const KernelFamily family = run % 2 ? KernelFamily::Portable : KernelFamily::Host;
     OctahedralPmlTables<double> t = build_octahedral_pml<double>(sites, dt, prof);
-    REQUIRE(t.boxes.size() == 8); // x-, x+ faces; z-, z+ faces; 4 xz edges (y periodic)
+    // x-, x+ faces; z-, z+ faces; 4 xz edges (y periodic), or all 26 boxes
+    REQUIRE(t.boxes.size() == (all_faces ? 26u : 8u));
     REQUIRE(t.hole_mem > 0);
     REQUIRE(t.site_mem > 0);
     if (!stretched)
@@ -187,7 +191,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
       next[c] = Field("next", L.padded_size());
       auto h = Kokkos::create_mirror_view(u[c]);
       for (int i = 0; i < L.nx; ++i)
-        for (int j = -2; j < L.ny + 2; ++j)
+        for (int j = py ? -2 : 0; j < L.ny + (py ? 2 : 0); ++j)
           for (int m = 1; m <= L.nz / 2; ++m)
             h(L.index(i, j, m)) = value(c, i, j, FccLayout::k_of(i, j, m));
       Kokkos::deep_copy(u[c], h);
@@ -200,7 +204,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     std::map<std::array<int, 3>, Hole> holes;
     const auto &nb = octahedral_neighbours();
     for (int i = -1; i <= n[0]; ++i)
-      for (int j = 0; j < n[1]; ++j)
+      for (int j = py ? 0 : -1; j < n[1] + (py ? 0 : 1); ++j)
         for (int k = -1; k <= n[2]; ++k) {
           if (((i + j + k) & 1) == 0)
             continue;
@@ -249,7 +253,8 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
         for (int m = 1; m <= n[2] / 2; ++m) {
           const int k = FccLayout::k_of(i, j, m), co[3] = {i, j, k};
           auto hole = [&](int q) -> const Hole & {
-            return holes.at({i + nb[q][0], (j + nb[q][1] + n[1]) % n[1], k + nb[q][2]});
+            const int jq = py ? (j + nb[q][1] + n[1]) % n[1] : j + nb[q][1];
+            return holes.at({i + nb[q][0], jq, k + nb[q][2]});
           };
           Vec3 fs = Vec3::Zero(), f = Vec3::Zero();
           for (int ax = 0; ax < 3; ++ax) {
@@ -275,8 +280,9 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
             largest = std::max(largest, got.cwiseAbs().maxCoeff());
         }
     const double scale = dt * dt * std::pow(3000.0 / a, 2); // dt^2 |K/m| |u|
-    INFO((stretched ? "stretched" : "no stretch")
-         << ", " << to_string(family) << " family: largest correction " << largest
+    INFO((all_faces ? "every face, " : "x and z faces, ")
+         << (stretched ? "stretched" : "no stretch") << ", " << to_string(family)
+         << " family: largest correction " << largest
          << ", largest difference from the direct evaluation " << err << ", dt^2 (v/a)^2 "
          << scale);
     if (stretched) {
@@ -293,9 +299,10 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
 // at most 3x it. The PML's share is the estimate less that of the same
 // scene with a sponge over the same sites.
 TEST_CASE("the memory estimate holds the octahedral PML's memory", "[run][pml]") {
-  const std::string text = "[grid]\nspacing = 5.0\npoints = [60, 50, 40]\n[time]\nduration = "
-                           "0.1\n[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\n"
-                           "rho = 2000.0\n[[source]]\nposition = [150.0, 125.0, 100.0]\nf0 = 20.0\n";
+  const std::string text =
+      "[grid]\nspacing = 5.0\npoints = [60, 50, 40]\n[time]\nduration = "
+      "0.1\n[[medium]]\ntype = \"isotropic\"\nvp = 3000.0\nvs = 1730.0\n"
+      "rho = 2000.0\n[[source]]\nposition = [150.0, 125.0, 100.0]\nf0 = 20.0\n";
   const Scene pml = parse_scene(text, "pml");
   REQUIRE(pml.absorbing.sized);
   REQUIRE(pml.absorbing.thickness == 12);

@@ -107,8 +107,9 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         b.hm0 = std::min(b.mh[0][0], b.mh[1][0]);
         b.hm = std::max(b.mh[0][1], b.mh[1][1]) - b.hm0 + 1;
         b.hj = b.nj + 2;
-        b.n_site = long(b.i1 - b.i0 + 1) * b.nj * b.nm;
-        b.n_hole = long(b.i1 - b.i0 + 3) * b.hj * b.hm;
+        const bool lines = OctahedralBox::by_lines(b.mask); // lines' halves padded to even
+        b.n_site = long(b.i1 - b.i0 + 1) * b.nm * (lines ? 2 * ((b.nj + 1) / 2) : b.nj);
+        b.n_hole = long(b.i1 - b.i0 + 3) * b.hm * (lines ? 2 * ((b.hj + 1) / 2) : b.hj);
         const int axes = (b.mask & 1) + ((b.mask >> 1) & 1) + ((b.mask >> 2) & 1);
         b.site_mem = t.site_mem;
         b.hole_mem = t.hole_mem;
@@ -119,11 +120,27 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         const int id = int(t.boxes.size());
         t.boxes.push_back(b);
         for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
-          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j)
+          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j) {
             t.hole_rows.insert(t.hole_rows.end(), {id, i, j});
+            if (!lines)
+              t.hole_lines.insert(t.hole_lines.end(), {id, i, j, FccLayout::parity(i, j)});
+          }
         for (int i = b.i0; i <= b.i1; ++i)
-          for (int j = b.j0; j <= b.j1; ++j)
+          for (int j = b.j0; j <= b.j1; ++j) {
             t.site_rows.insert(t.site_rows.end(), {id, i, j});
+            if (!lines)
+              t.site_lines.insert(t.site_lines.end(), {id, i, j, FccLayout::parity(i, j)});
+          }
+        if (lines) // along y, one parity each: the host family's vector loop
+          for (int par = 0; par < 2; ++par) {
+            for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
+              for (int m = b.mh[par][0]; m <= b.mh[par][1]; ++m)
+                t.hole_lines.insert(t.hole_lines.end(), {id, i, m, par});
+            for (int i = b.i0; i <= b.i1; ++i)
+              if (b.j0 + (FccLayout::parity(i, b.j0) != par) <= b.j1)
+                for (int m = b.ms[par][0]; m <= b.ms[par][1]; ++m)
+                  t.site_lines.insert(t.site_lines.end(), {id, i, m, par});
+          }
       }
   return t;
 }

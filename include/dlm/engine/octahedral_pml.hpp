@@ -53,20 +53,30 @@ inline constexpr int kOctahedralNear = 14; // sites about a hole, holes about a 
 // One box of the layers: its site rows (i, j) and, per row parity, its row
 // slots m; the rows and slots (of the site q - e_z) of the holes its sites
 // read; the axes it damps; where its memory and hole values start.
+// A box that damps z is a few slots deep along z, the layout's fastest axis,
+// so the host family runs it by lines along y (same-parity sites, every
+// second j) and its memory is stored with those lines contiguous: index
+// ((I nm + M) 2 + (J & 1)) njh + (J >> 1). Other boxes store rows along z:
+// (I nj + J) nm + M. (I, J, M: the point's place in the box.)
 struct OctahedralBox {
   int i0 = 0, i1 = -1, j0 = 0, j1 = -1;    // site rows, inclusive
   int ms[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] site slots
   int mh[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] hole slots (of q - e_z)
   int mask = 0;                            // damped axes: bit a
-  int nj = 0, nm = 0, m0 = 0;              // site local layout: ((i-i0) nj + j-j0) nm + m-m0
-  int hj = 0, hm = 0, hm0 = 0;             // hole local layout, from (i0-1, j0-1)
-  long n_site = 0, n_hole = 0;             // local points
+  int nj = 0, nm = 0, m0 = 0;              // site rows along j, slots, first slot
+  int hj = 0, hm = 0, hm0 = 0;             // holes: the same, from (i0-1, j0-1)
+  long n_site = 0, n_hole = 0;             // local points (with the lines' padding)
   long site_mem = 0, hole_mem = 0, wz = 0; // offsets (scalars) into the arrays
+  KOKKOS_INLINE_FUNCTION static constexpr bool by_lines(int mask) { return (mask & 4) != 0; }
+  KOKKOS_INLINE_FUNCTION static int local(int mask, int I, int J, int M, int nJ, int nM) {
+    return by_lines(mask) ? ((I * nM + M) * 2 + (J & 1)) * ((nJ + 1) / 2) + (J >> 1)
+                          : (I * nJ + J) * nM + M;
+  }
   KOKKOS_INLINE_FUNCTION int site_local(int i, int j, int m) const {
-    return ((i - i0) * nj + (j - j0)) * nm + (m - m0);
+    return local(mask, i - i0, j - j0, m - m0, nj, nm);
   }
   KOKKOS_INLINE_FUNCTION int hole_local(int i, int j, int m) const {
-    return ((i - i0 + 1) * hj + (j - j0 + 1)) * hm + (m - hm0);
+    return local(mask, i - i0 + 1, j - j0 + 1, m - hm0, hj, hm);
   }
 };
 
@@ -74,9 +84,10 @@ struct OctahedralBox {
 template <class Scalar> struct OctahedralPmlTables {
   FccLayout L;
   std::vector<OctahedralBox> boxes;
-  std::vector<int> hole_rows, site_rows; // (box, i, j) per row
-  std::vector<Scalar> bc;                // [axis][coordinate + 2][b, c]
-  int bc_stride = 0;                     // coordinates per axis (largest n + 4)
+  std::vector<int> hole_rows, site_rows;   // (box, i, j) per row: the portable family
+  std::vector<int> hole_lines, site_lines; // (box, i, j or m, parity): the host family
+  std::vector<Scalar> bc;                  // [axis][coordinate + 2][b, c]
+  int bc_stride = 0;                       // coordinates per axis (largest n + 4)
   long hole_mem = 0, site_mem = 0, wz = 0;
   int hole_off[2][kOctahedralNear]{}; // from q - e_z to the 14 sites, per row parity
   double dt2 = 0;
@@ -100,13 +111,21 @@ extern template OctahedralPmlTables<double> build_octahedral_pml(const SiteMediu
 #define DLM_OCTAHEDRAL_POINT KOKKOS_FORCEINLINE_FUNCTION
 #endif
 
+// The local offsets of a site's 14 holes (the same along a row or a line).
+struct HoleDeltas {
+  int d[kOctahedralNear];
+};
+
 struct HoleRowTag {};
 struct HolePointTag {};
 struct SiteRowTag {};
 struct SitePointTag {};
 
-// Both passes, per row (host family) or per slot (portable family); each
-// point's arithmetic is written once (hole_point, site_point).
+// Both passes, per row or line (host family) or per slot (portable family);
+// each point's arithmetic is written once (hole_point, site_point). A point
+// is given its index in u, its local index in the box and its coordinates
+// (k: of the hole, or of the site); a site also the local offsets of its 14
+// holes, the same along a row or a line.
 template <class Scalar, class Mem> struct OctahedralPasses {
   using CV = Kokkos::View<const Scalar *, Mem>;
   using V = Kokkos::View<Scalar *, Mem>;
@@ -114,7 +133,7 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   CV ux, uy, uz;
   V px, py, pz;
   Kokkos::View<const OctahedralBox *, Mem> boxes;
-  Kokkos::View<const int *, Mem> hole_rows, site_rows;
+  Kokkos::View<const int *, Mem> hole_rows, site_rows, hole_lines, site_lines;
   CV bc;
   int bc_stride = 0;
   V hole_psi, site_psi, wz;
@@ -123,11 +142,18 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   Scalar G[81], B[27];
 
   template <int D>
-  DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, int i, int j, int m, int p) const;
+  DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, int r0, int h, int i, int j, int k,
+                                       int p) const;
   template <int D>
-  DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int i, int j, int m, int p) const;
+  DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int s0, int ls, int h0, int i, int j,
+                                       int k, const HoleDeltas &hd) const;
+  // The local offsets of the 14 holes about site (i, j, m) of parity p.
+  KOKKOS_INLINE_FUNCTION static HoleDeltas hole_deltas(const OctahedralBox &b, int i, int j, int m,
+                                                       int p);
   template <int D> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
   template <int D> void site_row(const OctahedralBox &b, int i, int j, int p) const;
+  template <int D> void hole_line(const OctahedralBox &b, int i, int m, int p) const;
+  template <int D> void site_line(const OctahedralBox &b, int i, int m, int p) const;
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;
   void operator()(HoleRowTag, int r) const;

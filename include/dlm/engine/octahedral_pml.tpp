@@ -58,9 +58,9 @@ KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
 // stretch takes. Where the memory is zero the change is zero, to the bit.
 template <class Scalar, class Mem>
 template <int D>
-DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, int i,
-                                                                    int j, int m, int p) const {
-  const int r0 = L.index(i, j, m);
+DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, int r0,
+                                                                    int h, int i, int j, int k,
+                                                                    int p) const {
   const Scalar *x = ux.data(), *y = uy.data(), *z = uz.data();
   Scalar s[kOctahedralNear][3];
   DLM_UNROLL
@@ -87,8 +87,7 @@ DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const Octahe
       rho[a][k] = Scalar(0.5) * (s[2 * a + 1][k] + s[2 * a][k]) - est;
     }
   }
-  const int h = b.hole_local(i, j, m);
-  const int coord[3] = {i, j, 2 * (m - 1) + p + 1};
+  const int coord[3] = {i, j, k};
   DLM_UNROLL
   for (int a = 0; a < 3; ++a) {
     DLM_UNROLL
@@ -167,22 +166,16 @@ DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const Octahe
 // rho_a^T Z~_a, less the whole.
 template <class Scalar, class Mem>
 template <int D>
-DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int i,
-                                                                    int j, int m, int p) const {
-  const int s0 = L.index(i, j, m), h0 = b.hole_local(i, j, m);
-  // octahedral_neighbours() (lattice/octahedral_form.hpp): 6 faces -x, +x,
-  // -y, +y, -z, +z, then 8 corners, x fastest (local: device code reads them).
-  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
-  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
-  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+DLM_OCTAHEDRAL_POINT void
+OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int s0, int ls, int h0, int i,
+                                          int j, int k, const HoleDeltas &hd) const {
   int hn[kOctahedralNear];
   DLM_UNROLL
-  for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
-    hn[t] = h0 + (ox[t] * b.hj + oy[t]) * b.hm + (p + oz[t] + 1) / 2 - 1;
+  for (int t = 0; t < kOctahedralNear; ++t)
+    hn[t] = h0 + hd.d[t];
   const Scalar *w = wz.data() + b.wz;
   const long n = b.n_hole;
-  const int coord[3] = {i, j, 2 * (m - 1) + p};
-  const int ls = b.site_local(i, j, m);
+  const int coord[3] = {i, j, k};
   Scalar d[3] = {0, 0, 0};
   DLM_UNROLL
   for (int a = 0; a < 3; ++a) {
@@ -223,21 +216,69 @@ DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const Octahe
 }
 
 template <class Scalar, class Mem>
+KOKKOS_INLINE_FUNCTION HoleDeltas OctahedralPasses<Scalar, Mem>::hole_deltas(const OctahedralBox &b,
+                                                                             int i, int j, int m,
+                                                                             int p) {
+  // octahedral_neighbours() (lattice/octahedral_form.hpp): 6 faces -x, +x,
+  // -y, +y, -z, +z, then 8 corners, x fastest (local: device code reads them).
+  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
+  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
+  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+  const int h0 = b.hole_local(i, j, m);
+  HoleDeltas hd;
+  for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
+    hd.d[t] = b.hole_local(i + ox[t], j + oy[t], m + (p + oz[t] + 1) / 2 - 1) - h0;
+  return hd;
+}
+
+// A row runs along z (slots m), a line along y (every second j, one parity).
+template <class Scalar, class Mem>
 template <int D>
 void OctahedralPasses<Scalar, Mem>::hole_row(const OctahedralBox &b, int i, int j, int p) const {
   const int lo = b.mh[p][0], hi = b.mh[p][1];
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    hole_point<D>(b, i, j, m, p);
+    hole_point<D>(b, L.index(i, j, m),
+                  OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
+                  2 * m - 1 + p, p);
 }
 
 template <class Scalar, class Mem>
 template <int D>
 void OctahedralPasses<Scalar, Mem>::site_row(const OctahedralBox &b, int i, int j, int p) const {
   const int lo = b.ms[p][0], hi = b.ms[p][1];
+  const HoleDeltas hd = hole_deltas(b, i, j, lo, p);
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    site_point<D>(b, i, j, m, p);
+    site_point<D>(b, L.index(i, j, m),
+                  OctahedralBox::local(D, i - b.i0, j - b.j0, m - b.m0, b.nj, b.nm),
+                  OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
+                  2 * (m - 1) + p, hd);
+}
+
+template <class Scalar, class Mem>
+template <int D>
+void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int m, int p) const {
+  const int j = b.j0 - 1 + (FccLayout::parity(i, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
+  const int r0 = L.index(i, j, m), step = 2 * L.nzh, h = b.hole_local(i, j, m);
+  const int k = 2 * (m - 1) + p + 1;
+  DLM_ROW_LOOP
+  for (int t = 0; t < n; ++t)
+    hole_point<D>(b, r0 + t * step, h + t, i, j + 2 * t, k, p);
+}
+
+template <class Scalar, class Mem>
+template <int D>
+void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int i, int m, int p) const {
+  const int j = b.j0 + (FccLayout::parity(i, b.j0) != p), n = (b.j1 - j) / 2 + 1;
+  if (n <= 0)
+    return;
+  const HoleDeltas hd = hole_deltas(b, i, j, m, p);
+  const int s0 = L.index(i, j, m), step = 2 * L.nzh, ls = b.site_local(i, j, m),
+            h0 = b.hole_local(i, j, m), k = 2 * (m - 1) + p;
+  DLM_ROW_LOOP
+  for (int t = 0; t < n; ++t)
+    site_point<D>(b, s0 + t * step, ls + t, h0 + t, i, j + 2 * t, k, hd);
 }
 
 // Calls F<D>() for the box's mask D (1-7).
@@ -274,7 +315,8 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
   const int m = b.mh[p][0] + mm;
   if (m > b.mh[p][1])
     return;
-#define DLM_CALL(D) hole_point<D>(b, i, j, m, p)
+#define DLM_CALL(D)                                                                                \
+  hole_point<D>(b, L.index(i, j, m), b.hole_local(i, j, m), i, j, 2 * m - 1 + p, p)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
@@ -287,25 +329,28 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointT
   const int m = b.ms[p][0] + mm;
   if (m > b.ms[p][1])
     return;
-#define DLM_CALL(D) site_point<D>(b, i, j, m, p)
+  const HoleDeltas hd = hole_deltas(b, i, j, m, p);
+#define DLM_CALL(D)                                                                                \
+  site_point<D>(b, L.index(i, j, m), b.site_local(i, j, m), b.hole_local(i, j, m), i, j,           \
+                2 * (m - 1) + p, hd)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
 
 template <class Scalar, class Mem>
 void OctahedralPasses<Scalar, Mem>::operator()(HoleRowTag, int r) const {
-  const OctahedralBox &b = boxes(hole_rows(3 * r));
-  const int i = hole_rows(3 * r + 1), j = hole_rows(3 * r + 2), p = FccLayout::parity(i, j);
-#define DLM_CALL(D) hole_row<D>(b, i, j, p)
+  const OctahedralBox &b = boxes(hole_lines(4 * r));
+  const int i = hole_lines(4 * r + 1), c = hole_lines(4 * r + 2), p = hole_lines(4 * r + 3);
+#define DLM_CALL(D) OctahedralBox::by_lines(D) ? hole_line<D>(b, i, c, p) : hole_row<D>(b, i, c, p)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
 
 template <class Scalar, class Mem>
 void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
-  const OctahedralBox &b = boxes(site_rows(3 * r));
-  const int i = site_rows(3 * r + 1), j = site_rows(3 * r + 2), p = FccLayout::parity(i, j);
-#define DLM_CALL(D) site_row<D>(b, i, j, p)
+  const OctahedralBox &b = boxes(site_lines(4 * r));
+  const int i = site_lines(4 * r + 1), c = site_lines(4 * r + 2), p = site_lines(4 * r + 3);
+#define DLM_CALL(D) OctahedralBox::by_lines(D) ? site_line<D>(b, i, c, p) : site_row<D>(b, i, c, p)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
@@ -321,6 +366,12 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
   k_.boxes = detail::to_device<Kokkos::View<OctahedralBox *, Mem>>("dlm::opml::boxes", t.boxes);
   k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
   k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
+  if (family_ == KernelFamily::Host) {
+    k_.hole_lines =
+        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_lines", t.hole_lines);
+    k_.site_lines =
+        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_lines", t.site_lines);
+  }
   k_.bc = detail::to_device<Kokkos::View<Scalar *, Mem>>("dlm::opml::bc", t.bc);
   k_.bc_stride = t.bc_stride;
   k_.hole_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::hole_psi", std::size_t(t.hole_mem));
@@ -352,10 +403,11 @@ void OctahedralPml<Scalar, Space>::apply(const Field u[3], const Field next[3]) 
   if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
     if (family_ == KernelFamily::Host) {
       rows = true;
+      const int lh = int(k_.hole_lines.extent(0) / 4), ls = int(k_.site_lines.extent(0) / 4);
       Kokkos::parallel_for("dlm::octahedral_pml::hole_rows",
-                           Kokkos::RangePolicy<Space, HoleRowTag>(0, nh), k_);
+                           Kokkos::RangePolicy<Space, HoleRowTag>(0, lh), k_);
       Kokkos::parallel_for("dlm::octahedral_pml::site_rows",
-                           Kokkos::RangePolicy<Space, SiteRowTag>(0, ns), k_);
+                           Kokkos::RangePolicy<Space, SiteRowTag>(0, ls), k_);
     }
   }
   if (!rows) {
