@@ -131,6 +131,18 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
             if (!lines)
               t.site_lines.insert(t.site_lines.end(), {id, i, j, FccLayout::parity(i, j)});
           }
+        if (lines) { // the slab the lines of holes read
+          b.sJ = b.j1 - b.j0 + 5;
+          b.sM = b.hm + 1;
+          b.n_slab = long(b.i1 - b.i0 + 5) * b.sM * 2 * ((b.sJ + 1) / 2);
+          b.slab = t.slab;
+          t.slab += 3 * b.n_slab;
+          t.boxes.back() = b;
+          for (int i = b.i0 - 2; i <= b.i1 + 2; ++i)
+            for (int m = b.hm0; m <= b.hm0 + b.hm; ++m)
+              for (int half = 0; half < 2; ++half)
+                t.slab_lines.insert(t.slab_lines.end(), {id, i, m, half});
+        }
         if (lines) // along y, one parity each: the host family's vector loop
           for (int par = 0; par < 2; ++par) {
             for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)

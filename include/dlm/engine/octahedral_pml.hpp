@@ -67,6 +67,11 @@ struct OctahedralBox {
   int hj = 0, hm = 0, hm0 = 0;             // holes: the same, from (i0-1, j0-1)
   long n_site = 0, n_hole = 0;             // local points (with the lines' padding)
   long site_mem = 0, hole_mem = 0, wz = 0; // offsets (scalars) into the arrays
+  // A box run by lines reads u from a copy of its slab (i0-2..i1+2,
+  // j0-2..j1+2, slots hm0..hm0+hm) in the lines' layout, so that the 14
+  // sites about a line of holes are lines too: n_slab points per component.
+  int sJ = 0, sM = 0;
+  long slab = 0, n_slab = 0;
   KOKKOS_INLINE_FUNCTION static constexpr bool by_lines(int mask) { return (mask & 4) != 0; }
   KOKKOS_INLINE_FUNCTION static int local(int mask, int I, int J, int M, int nJ, int nM) {
     return by_lines(mask) ? ((I * nM + M) * 2 + (J & 1)) * ((nJ + 1) / 2) + (J >> 1)
@@ -78,6 +83,9 @@ struct OctahedralBox {
   KOKKOS_INLINE_FUNCTION int hole_local(int i, int j, int m) const {
     return local(mask, i - i0 + 1, j - j0 + 1, m - hm0, hj, hm);
   }
+  KOKKOS_INLINE_FUNCTION int slab_local(int i, int j, int m) const {
+    return local(4, i - i0 + 2, j - j0 + 2, m - hm0, sJ, sM);
+  }
 };
 
 // Built once on the host (double), read by the passes.
@@ -86,6 +94,8 @@ template <class Scalar> struct OctahedralPmlTables {
   std::vector<OctahedralBox> boxes;
   std::vector<int> hole_rows, site_rows;   // (box, i, j) per row: the portable family
   std::vector<int> hole_lines, site_lines; // (box, i, j or m, parity): the host family
+  std::vector<int> slab_lines;             // (box, i, m, j parity): the slabs' copy
+  long slab = 0;                           // points per component in the slabs
   std::vector<Scalar> bc;                  // [axis][coordinate + 2][b, c]
   int bc_stride = 0;                       // coordinates per axis (largest n + 4)
   long hole_mem = 0, site_mem = 0, wz = 0;
@@ -117,6 +127,7 @@ struct HoleDeltas {
 };
 
 struct HoleRowTag {};
+struct SlabLineTag {};
 struct HolePointTag {};
 struct SiteRowTag {};
 struct SitePointTag {};
@@ -133,17 +144,19 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   CV ux, uy, uz;
   V px, py, pz;
   Kokkos::View<const OctahedralBox *, Mem> boxes;
-  Kokkos::View<const int *, Mem> hole_rows, site_rows, hole_lines, site_lines;
+  Kokkos::View<const int *, Mem> hole_rows, site_rows, hole_lines, site_lines, slab_lines;
   CV bc;
   int bc_stride = 0;
-  V hole_psi, site_psi, wz;
+  V hole_psi, site_psi, wz, slab; // slab: x, y, z per box
   Scalar dt2 = 0;
   int hole_off[2][kOctahedralNear];
   Scalar G[81], B[27];
 
+  // A hole reads its 14 sites at x[r0 + off[t]] (u, or a box's slab).
   template <int D>
-  DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, int r0, int h, int i, int j, int k,
-                                       int p) const;
+  DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
+                                       const Scalar *z, int r0, const int *off, int h, int i, int j,
+                                       int k) const;
   template <int D>
   DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int s0, int ls, int h0, int i, int j,
                                        int k, const HoleDeltas &hd) const;
@@ -157,6 +170,7 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;
   void operator()(HoleRowTag, int r) const;
+  void operator()(SlabLineTag, int r) const;
   void operator()(SiteRowTag, int r) const;
 };
 

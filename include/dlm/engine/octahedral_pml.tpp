@@ -58,14 +58,14 @@ KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
 // stretch takes. Where the memory is zero the change is zero, to the bit.
 template <class Scalar, class Mem>
 template <int D>
-DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, int r0,
-                                                                    int h, int i, int j, int k,
-                                                                    int p) const {
-  const Scalar *x = ux.data(), *y = uy.data(), *z = uz.data();
+DLM_OCTAHEDRAL_POINT void
+OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
+                                          const Scalar *z, int r0, const int *off, int h, int i,
+                                          int j, int k) const {
   Scalar s[kOctahedralNear][3];
   DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t) {
-    const int q = r0 + hole_off[p][t];
+    const int q = r0 + off[t];
     s[t][0] = x[q];
     s[t][1] = y[q];
     s[t][2] = z[q];
@@ -238,9 +238,9 @@ void OctahedralPasses<Scalar, Mem>::hole_row(const OctahedralBox &b, int i, int 
   const int lo = b.mh[p][0], hi = b.mh[p][1];
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    hole_point<D>(b, L.index(i, j, m),
+    hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],
                   OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
-                  2 * m - 1 + p, p);
+                  2 * m - 1 + p);
 }
 
 template <class Scalar, class Mem>
@@ -260,11 +260,19 @@ template <class Scalar, class Mem>
 template <int D>
 void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int m, int p) const {
   const int j = b.j0 - 1 + (FccLayout::parity(i, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
-  const int r0 = L.index(i, j, m), step = 2 * L.nzh, h = b.hole_local(i, j, m);
-  const int k = 2 * (m - 1) + p + 1;
+  // The hole q sits at q - e_z = (i, j, m); its sites are q + o (o:
+  // octahedral_neighbours()), moved by (ox, oy, oz + 1) from (i, j, m).
+  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
+  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
+  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+  const int r0 = b.slab_local(i, j, m), h = b.hole_local(i, j, m), k = 2 * (m - 1) + p + 1;
+  HoleDeltas off;
+  for (int t = 0; t < kOctahedralNear; ++t)
+    off.d[t] = b.slab_local(i + ox[t], j + oy[t], m + (oz[t] + 1 + p) / 2) - r0;
+  const Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    hole_point<D>(b, r0 + t * step, h + t, i, j + 2 * t, k, p);
+    hole_point<D>(b, x, y, z, r0 + t, off.d, h + t, i, j + 2 * t, k);
 }
 
 template <class Scalar, class Mem>
@@ -316,7 +324,8 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
   if (m > b.mh[p][1])
     return;
 #define DLM_CALL(D)                                                                                \
-  hole_point<D>(b, L.index(i, j, m), b.hole_local(i, j, m), i, j, 2 * m - 1 + p, p)
+  hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],                 \
+                b.hole_local(i, j, m), i, j, 2 * m - 1 + p)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
@@ -346,6 +355,23 @@ void OctahedralPasses<Scalar, Mem>::operator()(HoleRowTag, int r) const {
 #undef DLM_CALL
 }
 
+// A line of a box's slab (one j parity), copied from u.
+template <class Scalar, class Mem>
+void OctahedralPasses<Scalar, Mem>::operator()(SlabLineTag, int r) const {
+  const OctahedralBox &b = boxes(slab_lines(4 * r));
+  const int i = slab_lines(4 * r + 1), m = slab_lines(4 * r + 2), half = slab_lines(4 * r + 3);
+  const int j = b.j0 - 2 + half, n = (b.sJ - half + 1) / 2, step = 2 * L.nzh;
+  const int s0 = L.index(i, j, m), d0 = b.slab_local(i, j, m);
+  Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
+  const Scalar *ax = ux.data(), *ay = uy.data(), *az = uz.data();
+  DLM_ROW_LOOP
+  for (int t = 0; t < n; ++t) {
+    x[d0 + t] = ax[s0 + t * step];
+    y[d0 + t] = ay[s0 + t * step];
+    z[d0 + t] = az[s0 + t * step];
+  }
+}
+
 template <class Scalar, class Mem>
 void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
   const OctahedralBox &b = boxes(site_lines(4 * r));
@@ -371,6 +397,9 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
         detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_lines", t.hole_lines);
     k_.site_lines =
         detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_lines", t.site_lines);
+    k_.slab_lines =
+        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::slab_lines", t.slab_lines);
+    k_.slab = Kokkos::View<Scalar *, Mem>("dlm::opml::slab", std::size_t(t.slab));
   }
   k_.bc = detail::to_device<Kokkos::View<Scalar *, Mem>>("dlm::opml::bc", t.bc);
   k_.bc_stride = t.bc_stride;
@@ -403,7 +432,10 @@ void OctahedralPml<Scalar, Space>::apply(const Field u[3], const Field next[3]) 
   if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
     if (family_ == KernelFamily::Host) {
       rows = true;
-      const int lh = int(k_.hole_lines.extent(0) / 4), ls = int(k_.site_lines.extent(0) / 4);
+      const int lh = int(k_.hole_lines.extent(0) / 4), ls = int(k_.site_lines.extent(0) / 4),
+                lc = int(k_.slab_lines.extent(0) / 4);
+      Kokkos::parallel_for("dlm::octahedral_pml::slab_lines",
+                           Kokkos::RangePolicy<Space, SlabLineTag>(0, lc), k_);
       Kokkos::parallel_for("dlm::octahedral_pml::hole_rows",
                            Kokkos::RangePolicy<Space, HoleRowTag>(0, lh), k_);
       Kokkos::parallel_for("dlm::octahedral_pml::site_rows",
