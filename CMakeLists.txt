@@ -256,7 +256,8 @@ endif()
 # Benchmarks and verification tables: perf/run_*.sh configure with
 # -DDLM_BUILD_PERF=ON.
 if(DLM_BUILD_PERF)
-  foreach(prog bench accuracy stability arrivals plan_validation layer_cost side_by_side)
+  foreach(prog bench accuracy stability arrivals plan_validation layer_cost side_by_side
+         pml_stability)
     add_executable(dlm_${prog} perf/${prog}.cpp)
     target_link_libraries(dlm_${prog} PRIVATE dlm_run dlm_verify)
     target_compile_options(dlm_${prog} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)

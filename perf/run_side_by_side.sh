@@ -4,10 +4,10 @@
 # sponge, the interior alone (periodic, the cost baseline) and, at h = 5
 # and 4, the echo-free box; one pass, 2 threads (perf/RESULTS.md, "The
 # octahedral PML"). Usage, from the repository root:
-#   perf/run_side_by_side.sh [BUILD_DIR] [spacings] [layers]
+#   perf/run_side_by_side.sh [BUILD_DIR] [spacings] [layers] [dt fraction, default 0.5]
 set -euo pipefail
 B=${1:-build}
 perf/build_perf.sh "$B" dlm_side_by_side >/dev/null
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2} OMP_PROC_BIND=false KOKKOS_DISABLE_WARNINGS=1
 "$B"/dlm_side_by_side --spacings "${2:-5,4,3,2.5,2}" --layers "${3:-periodic,default,sponge:30}" \
-  --csv perf/side_by_side.csv | tee perf/side_by_side.log
+  --dt-fraction "${4:-0.5}" --csv perf/side_by_side.csv | tee perf/side_by_side.log

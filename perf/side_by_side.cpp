@@ -5,6 +5,7 @@
 // relative L2 misfit against Stokes (A&R 4.23) over both receivers; the
 // interior [-100, 300] x [-100, 220]^2 m free of layers, the layers beyond it.
 //   dlm_side_by_side [--spacings 5,4,3,2.5,2] [--layers LIST] [--csv FILE]
+//                    [--dt-fraction F]
 // LIST: comma-separated kinds, each
 //   none            no echo: 300 m more on every side (and a 30-site sponge),
 //                   so that nothing reflected arrives within the window;
@@ -13,7 +14,8 @@
 //                   octahedral: the two PML forms, engine/octahedral_pml.hpp);
 //   default         what a scene with no [boundary] table gets
 //                   (run/engine_options.hpp, scene_engine_options).
-// Float, dt = 0.5 dt_max, the default execution space.
+// Float, dt = F dt_max (default 0.5, the scenes' default), the default
+// execution space.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
@@ -64,7 +66,7 @@ std::string scene_text(double h, const std::array<int, 3> &n, const std::array<d
   return s.str();
 }
 
-Result run(double h, const std::string &kind) {
+Result run(double h, const std::string &kind, double dt_fraction) {
   std::string name = kind;
   int T = 0;
   if (const auto c = kind.find(':'); c != std::string::npos) {
@@ -73,7 +75,7 @@ Result run(double h, const std::string &kind) {
   }
   const Medium med = isotropic(kVp, kVs, kRho);
   const StiffnessInversion inv(h);
-  const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
+  const double dt = dt_fraction * certify(med, inv, inv.solve(med)).dt_max;
   // The interior in sites about the source (index 0), then the layers.
   const int lo = int(std::ceil(100 / h - 1e-9)), hx = int(std::ceil(300 / h - 1e-9)),
             hyz = int(std::ceil(220 / h - 1e-9));
@@ -182,6 +184,7 @@ int main(int argc, char **argv) {
   std::vector<double> spacings{5, 4, 3, 2.5, 2};
   std::vector<std::string> layers{"default", "octahedral:12", "sponge:30", "periodic"};
   std::string csv;
+  double dt_fraction = 0.5;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     auto list = [&](const char *s) {
@@ -199,6 +202,8 @@ int main(int argc, char **argv) {
       layers = list(argv[++i]);
     } else if (a == "--csv") {
       csv = argv[++i];
+    } else if (a == "--dt-fraction") {
+      dt_fraction = std::stod(argv[++i]);
     }
   }
   std::ofstream out;
@@ -208,7 +213,7 @@ int main(int argc, char **argv) {
   }
   for (double h : spacings)
     for (const std::string &l : layers) {
-      const Result r = run(h, l);
+      const Result r = run(h, l, dt_fraction);
       std::printf("h %.2f m %-14s %4d x %4d x %4d points %4ld steps %8.2f s misfit %.4f (%s)\n", h,
                   l.c_str(), r.points[0], r.points[1], r.points[2], r.steps, r.wall_s, r.misfit,
                   r.absorber.c_str());

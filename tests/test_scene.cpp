@@ -412,9 +412,10 @@ TEST_CASE("absorbing layers thicker than the grid", "[scene]") {
 }
 
 // Without boundary.absorber, thickness or strength, over one isotropic
-// medium without a free surface: the PML over half the S wavelength at the
-// lowest Ricker f0 (vs 1730 m/s, 20 Hz: 43.25 m), in sites of the spacing,
-// 12 to 30 of them; anything else keeps the 30-site sponge.
+// medium without a free surface: the PML over a quarter of the S wavelength
+// at the lowest Ricker f0 (vs 1730 m/s, 20 Hz: 43.25 m), half of it where
+// accuracy.target < 0.02, in sites of the spacing, 12 to 30 of them;
+// anything else keeps the 30-site sponge.
 TEST_CASE("dlm sizes the default layers in wavelengths", "[scene]") {
   // 80 points at spacing h (400 m at 5 m), the source in the middle.
   auto scene = [](double h, const std::string &medium, double f0, const std::string &boundary) {
@@ -428,11 +429,16 @@ TEST_CASE("dlm sizes the default layers in wavelengths", "[scene]") {
     const Scene s = parse(scene(h, medium, f0, boundary));
     return std::make_pair(s.absorbing.absorber, s.absorbing.sized ? s.absorbing.thickness : -1);
   };
-  CHECK(sized(5, iso, 20, "") == std::make_pair(Absorber::Pml, 12));   // 8.65 sites: 12
-  CHECK(sized(2.5, iso, 20, "") == std::make_pair(Absorber::Pml, 18)); // 17.3 sites
-  CHECK(sized(2.5, iso, 20, "[boundary]\nabsorbing = [\"x-\"]\n") ==
+  CHECK(sized(5, iso, 20, "") == std::make_pair(Absorber::Pml, 12));   // 2.2 sites: 12
+  CHECK(sized(2.5, iso, 20, "") == std::make_pair(Absorber::Pml, 12)); // 4.3 sites: 12
+  CHECK(sized(2.5, iso, 10, "") == std::make_pair(Absorber::Pml, 18)); // 17.3 sites
+  CHECK(sized(2.5, iso, 10, "[boundary]\nabsorbing = [\"x-\"]\n") ==
         std::make_pair(Absorber::Pml, 18));
-  CHECK(sized(5, iso, 2, "") == std::make_pair(Absorber::Pml, 30)); // 87 sites, capped
+  CHECK(sized(5, iso, 2, "") == std::make_pair(Absorber::Pml, 30)); // 43 sites, capped
+  // A tighter accuracy.target: half the wavelength.
+  CHECK(sized(5, iso, 10, "") == std::make_pair(Absorber::Pml, 12)); // 8.65 sites: 12
+  CHECK(sized(5, iso, 10, "[accuracy]\ntarget = 0.01\n") ==
+        std::make_pair(Absorber::Pml, 18)); // 17.3 sites
   // The scene's own choice: a thickness alone or a strength is the sponge's.
   CHECK(sized(2.5, iso, 20, "[boundary]\nthickness = 5\n") ==
         std::make_pair(Absorber::Sponge, -1));

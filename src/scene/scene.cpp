@@ -737,12 +737,15 @@ namespace {
 
 // A scene that chose neither boundary.absorber nor boundary.thickness: over
 // one uniform isotropic medium without a free surface, the octahedral PML
-// (engine/octahedral_pml.hpp), sized in wavelengths: half the S wavelength
-// at the lowest source f0 (the side-by-side problem's misfit stayed within
-// 1.02x of the echo-free one at 40 m, 0.46 of it: perf/RESULTS.md, "The
-// octahedral PML"), at least kDefaultPmlThickness sites and at most the
-// sponge's default (so every scene that fitted the old default still fits).
-// Elsewhere the default sponge, as before.
+// (engine/octahedral_pml.hpp), sized in wavelengths: a quarter of the S
+// wavelength at the lowest source f0 where accuracy.target >= 0.02, half of
+// it below, at least kDefaultPmlThickness sites and at most the sponge's
+// default (so every scene that fitted the old default still fits).
+// Measured on the side-by-side problem (perf/RESULTS.md, "The octahedral
+// PML"): the echo, sqrt(misfit^2 - echo-free misfit^2), stays under a
+// quarter of the target there (under 0.009 at 12 sites, h = 2 and 2.5 m,
+// against 0.0125; 0.004 at half a wavelength, h = 2 m). Elsewhere the
+// default sponge, as before.
 void size_default_layers(const toml::table &doc, Scene &s) {
   AbsorbingSpec &a = s.absorbing;
   if (!a.sized)
@@ -762,7 +765,8 @@ void size_default_layers(const toml::table &doc, Scene &s) {
   const double vs = std::sqrt(m.C(3, 3) / m.rho);
   int T = kDefaultPmlThickness;
   if (std::isfinite(f0) && f0 > 0)
-    T = std::max(T, int(std::ceil(0.5 * vs / f0 / s.grid.spacing)));
+    T = std::max(T, int(std::ceil((s.accuracy.target >= 0.02 ? 0.25 : 0.5) * vs / f0 /
+                                  s.grid.spacing)));
   a.absorber = Absorber::Pml;
   a.thickness = std::min(T, kDefaultAbsorbingThickness);
   a.sized = true;
@@ -1408,6 +1412,7 @@ Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &b
   read_boundary(root, s);
   read_media(root, s, base_dir);
   read_model(root, s, base_dir);
+  read_accuracy(root, s); // the default layers follow accuracy.target
   size_default_layers(doc, s);
   check_layers_fit(s);
   geo.abs = s.absorbing;
@@ -1427,7 +1432,6 @@ Scene parse_table(toml::table &doc, const std::string &origin, const fs::path &b
   read_receivers(root, s, geo);
   read_snapshots(root, s, geo);
   read_output(root, s, origin);
-  read_accuracy(root, s);
   read_parallel(root, s);
   return s;
 }

@@ -1,0 +1,120 @@
+// The octahedral PML over many steps at a chosen time step (issue 33 point 3;
+// perf/run_pml_stability.sh): a uniform isotropic box of n^3 points
+// (vp 3000, vs 1730, rho 2000, a = 5 m), T-site layers on every face (edges
+// and corners), the layer a scene without [boundary] gets (use_pml at 20 Hz:
+// R 1e-3, the CFS shift of the scene), float, from a smooth random bump at
+// rest. Prints the interior kinetic energy (sites outside the layers, from
+// u - u(t - dt)) every `every` steps and the strict check of
+// tests/test_pml.cpp: the second half under 1e-6 of the peak, the last
+// quarter under the third.
+//   dlm_pml_stability [n] [T] [steps] [dt fractions, e.g. 0.5,0.9] [every]
+#include "dlm/engine/engine.hpp"
+#include "dlm/lattice/certificate.hpp"
+#include "dlm/lattice/stiffness.hpp"
+#include "dlm/scene/absorbing.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace dlm;
+
+int main(int argc, char **argv) {
+  Kokkos::ScopeGuard guard(argc, argv);
+  const int n = argc > 1 ? std::atoi(argv[1]) : 40, T = argc > 2 ? std::atoi(argv[2]) : 12;
+  const long steps = argc > 3 ? std::atol(argv[3]) : 100000;
+  std::vector<double> fractions;
+  std::stringstream fs(argc > 4 ? argv[4] : "0.5,0.9");
+  for (std::string t; std::getline(fs, t, ',');)
+    fractions.push_back(std::stod(t));
+  const long every = argc > 5 ? std::atol(argv[5]) : 10000;
+  const double a = 5.0, vp = 3000, f0 = 20;
+  const Medium med = isotropic(vp, 1730, 2000);
+  const StiffnessInversion inv(a);
+  const double dt_max = certify(med, inv, inv.solve(med)).dt_max;
+  const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
+  std::printf("# %d^3 points, %d-site octahedral PML on every face, float, %s x %d\n", n, T,
+              Kokkos::DefaultExecutionSpace::name(), Kokkos::DefaultExecutionSpace().concurrency());
+  for (double fr : fractions) {
+    EngineOptions opt;
+    opt.dt = fr * dt_max;
+    opt.absorbing = {T, T, T, T, T, T};
+    opt.use_pml(T, kDefaultPmlReflection, vp, a, f0);
+    opt.pml_form = PmlForm::Octahedral;
+    opt.pml_multiaxial = 0;
+    Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
+    const FccLayout &L = eng.layout();
+    auto hx = Kokkos::create_mirror_view(eng.state().ux);
+    auto hp = Kokkos::create_mirror_view(eng.state().px);
+    std::mt19937 gen(3);
+    std::normal_distribution<double> nd;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int m = 1; m <= n / 2; ++m) {
+          const int k = FccLayout::k_of(i, j, m);
+          const double r2 =
+              std::pow(i - n / 2.0, 2) + std::pow(j - n / 2.0, 2) + std::pow(k - n / 2.0, 2);
+          hx(L.index(i, j, m)) = hp(L.index(i, j, m)) =
+              float(std::exp(-r2 / 8.0) * (1 + 0.1 * nd(gen)));
+        }
+    Kokkos::deep_copy(eng.state().ux, hx);
+    Kokkos::deep_copy(eng.state().px, hp);
+    auto energy = [&] {
+      const auto &s = eng.state();
+      auto ux = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux);
+      auto px = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.px);
+      auto uy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uy);
+      auto py = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.py);
+      auto uz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uz);
+      auto pz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.pz);
+      double e = 0;
+      for (int i = T; i < n - T; ++i)
+        for (int j = T; j < n - T; ++j)
+          for (int m = 1; m <= n / 2; ++m) {
+            const int k = FccLayout::k_of(i, j, m);
+            if (k < T || k >= n - T)
+              continue;
+            const int q = L.index(i, j, m);
+            e += std::pow(double(ux(q)) - px(q), 2) + std::pow(double(uy(q)) - py(q), 2) +
+                 std::pow(double(uz(q)) - pz(q), 2);
+          }
+      return e;
+    };
+    double peak = 0, late = 0, third = 0, last = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long s = 1; s <= steps; ++s) {
+      eng.step();
+      if (s % 100 == 0) {
+        const double e = energy();
+        peak = std::max(peak, e);
+        if (s > steps / 2)
+          late = std::max(late, e);
+        if (s > 3 * steps / 4)
+          last = std::max(last, e);
+        else if (s > steps / 2)
+          third = std::max(third, e);
+        if (s % every == 0)
+          std::printf("dt %.2f dt_max step %ld interior energy %.3e\n", fr, s, e);
+        if (!std::isfinite(e) || e > 1e6 * std::max(peak, 1e-300)) {
+          std::printf("dt %.2f dt_max step %ld interior energy %.3e: grows, stopped\n", fr, s, e);
+          break;
+        }
+      }
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool strict = late < 1e-6 * peak && last <= third;
+    std::printf("dt %.2f dt_max: peak %.3e, second half %.3e, last quarter %.3e (third %.3e): "
+                "strict check %s, %.0f s\n",
+                fr, peak, late, last, third, strict ? "passes" : "FAILS", wall);
+    std::fflush(stdout);
+  }
+}
