@@ -12,6 +12,7 @@
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
 #include "dlm/scene/absorbing.hpp"
+#include "dlm/verify/initial_field.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -20,7 +21,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -52,21 +52,7 @@ int main(int argc, char **argv) {
     opt.pml_multiaxial = 0;
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     const FccLayout &L = eng.layout();
-    auto hx = Kokkos::create_mirror_view(eng.state().ux);
-    auto hp = Kokkos::create_mirror_view(eng.state().px);
-    std::mt19937 gen(3);
-    std::normal_distribution<double> nd;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        for (int m = 1; m <= n / 2; ++m) {
-          const int k = FccLayout::k_of(i, j, m);
-          const double r2 =
-              std::pow(i - n / 2.0, 2) + std::pow(j - n / 2.0, 2) + std::pow(k - n / 2.0, 2);
-          hx(L.index(i, j, m)) = hp(L.index(i, j, m)) =
-              float(std::exp(-r2 / 8.0) * (1 + 0.1 * nd(gen)));
-        }
-    Kokkos::deep_copy(eng.state().ux, hx);
-    Kokkos::deep_copy(eng.state().px, hp);
+    start_from_bump(eng, n);
     auto energy = [&] {
       const auto &s = eng.state();
       auto ux = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux);

@@ -316,7 +316,8 @@ TEST_CASE("the memory estimate holds the octahedral PML's memory", "[run][pml]")
   prof.alpha_max = M_PI * 20;
   const auto t =
       build_octahedral_pml<float>(uniform_site_medium(med, 5.0, {60, 50, 40}), 5e-4, prof);
-  const double actual = double(t.hole_mem + t.site_mem + t.wz) * sizeof(float);
+  // The memory, the holes' values and the host family's slabs of u.
+  const double actual = double(t.hole_mem + t.site_mem + t.wz + t.slab) * sizeof(float);
   INFO("estimated " << share << " bytes, the tables allocate " << actual);
   CHECK(share >= actual);
   CHECK(share <= 3 * actual);

@@ -15,6 +15,7 @@
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/scene.hpp"
 #include "dlm/scene/source.hpp"
+#include "dlm/verify/initial_field.hpp"
 #include "execspaces.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -414,21 +415,7 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   }
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   const FccLayout &L = eng.layout();
-  auto hx = Kokkos::create_mirror_view(eng.state().ux);
-  auto hp = Kokkos::create_mirror_view(eng.state().px);
-  std::mt19937 gen(3);
-  std::normal_distribution<double> nd;
-  // Smooth random field in the interior, at rest.
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int m = 1; m <= n / 2; ++m) {
-        const int k = FccLayout::k_of(i, j, m);
-        const double r2 =
-            std::pow(i - n / 2.0, 2) + std::pow(j - n / 2.0, 2) + std::pow(k - n / 2.0, 2);
-        hx(L.index(i, j, m)) = hp(L.index(i, j, m)) = std::exp(-r2 / 8.0) * (1 + 0.1 * nd(gen));
-      }
-  Kokkos::deep_copy(eng.state().ux, hx);
-  Kokkos::deep_copy(eng.state().px, hp);
+  start_from_bump(eng, n); // smooth random field in the interior, at rest
   auto interior_energy = [&] {
     // Kinetic energy of the sites outside the layers, from u - u(t - dt).
     auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
