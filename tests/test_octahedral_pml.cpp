@@ -143,7 +143,9 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   using Mem = typename Space::memory_space;
   using Field = Kokkos::View<double *, Kokkos::LayoutRight, Mem>;
   const double a = 5.0;
-  const Medium med = igel1995(3000, 2000, VoigtOrder::Paper);
+  // Igel's medium: every coefficient; isotropic: the orthotropic ones only.
+  const bool iso = GENERATE(false, true);
+  const Medium med = iso ? isotropic(3000, 1730, 2000) : igel1995(3000, 2000, VoigtOrder::Paper);
   const bool all_faces = GENERATE(false, true);
   const SiteMedium sites = uniform_site_medium(med, a, {20, all_faces ? 14 : 8, 16});
   PmlProfile prof;
@@ -176,6 +178,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     OctahedralPmlTables<double> t = build_octahedral_pml<double>(sites, dt, prof);
     // x-, x+ faces; z-, z+ faces; 4 xz edges (y periodic), or all 26 boxes
     REQUIRE(t.boxes.size() == (all_faces ? 26u : 8u));
+    REQUIRE(t.ortho == iso);
     REQUIRE(t.hole_mem > 0);
     REQUIRE(t.site_mem > 0);
     if (!stretched)
@@ -280,7 +283,8 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
             largest = std::max(largest, got.cwiseAbs().maxCoeff());
         }
     const double scale = dt * dt * std::pow(3000.0 / a, 2); // dt^2 |K/m| |u|
-    INFO((all_faces ? "every face, " : "x and z faces, ")
+    INFO((iso ? "isotropic, " : "Igel, ")
+         << (all_faces ? "every face, " : "x and z faces, ")
          << (stretched ? "stretched" : "no stretch") << ", " << to_string(family)
          << " family: largest correction " << largest
          << ", largest difference from the direct evaluation " << err << ", dt^2 (v/a)^2 "

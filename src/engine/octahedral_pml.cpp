@@ -41,6 +41,25 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
       for (int c = 0; c < 3; ++c)
         t.B[std::size_t(9 * q + 3 * r + c)] = form.B[q](r, c) / m;
   t.dt2 = dt * dt;
+  {
+    double largest = 0, outside = 0;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            const double v = std::abs(t.G[std::size_t((3 * a + b) * 9 + 3 * r + c)]);
+            largest = std::max(largest, v);
+            const bool in = a == b ? r == c : (r == a && c == b) || (r == b && c == a);
+            if (!in)
+              outside = std::max(outside, v);
+          }
+    for (int q = 0; q < 3; ++q)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          if (r != c)
+            outside = std::max(outside, std::abs(t.B[std::size_t(9 * q + 3 * r + c)]));
+    t.ortho = outside <= 1e-13 * largest;
+  }
   const auto &nbr = octahedral_neighbours();
   for (int par = 0; par < 2; ++par)
     for (int q = 0; q < kOctahedralNear; ++q)

@@ -103,6 +103,9 @@ template <class Scalar> struct OctahedralPmlTables {
   double dt2 = 0;
   std::array<double, 81> G{}; // G[a][b] (3x3, row-major) / m
   std::array<double, 27> B{}; // B[pair] / m
+  // G and B zero outside the pattern of an orthotropic medium aligned with
+  // the axes (isotropic ones among them): the holes then read only that.
+  bool ortho = false;
 };
 
 // Throws PmlUnavailable where this form cannot run (see above).
@@ -149,11 +152,12 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   int bc_stride = 0;
   V hole_psi, site_psi, wz, slab; // slab: x, y, z per box
   Scalar dt2 = 0;
+  int ortho = 0; // 8 where G and B have the orthotropic pattern (OctahedralPmlTables)
   int hole_off[2][kOctahedralNear];
   Scalar G[81], B[27];
 
   // A hole reads its 14 sites at x[r0 + off[t]] (u, or a box's slab).
-  template <int D>
+  template <int DO> // DO: the damped axes, + 8 for the orthotropic coefficients only
   DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
                                        const Scalar *z, int r0, const int *off, int h, int i, int j,
                                        int k) const;
@@ -163,9 +167,9 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   // The local offsets of the 14 holes about site (i, j, m) of parity p.
   KOKKOS_INLINE_FUNCTION static HoleDeltas hole_deltas(const OctahedralBox &b, int i, int j, int m,
                                                        int p);
-  template <int D> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
+  template <int DO> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
   template <int D> void site_row(const OctahedralBox &b, int i, int j, int p) const;
-  template <int D> void hole_line(const OctahedralBox &b, int i, int m, int p) const;
+  template <int DO> void hole_line(const OctahedralBox &b, int i, int m, int p) const;
   template <int D> void site_line(const OctahedralBox &b, int i, int m, int p) const;
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;

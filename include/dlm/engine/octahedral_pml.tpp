@@ -46,6 +46,15 @@ KOKKOS_FORCEINLINE_FUNCTION void stretch_axis(Scalar *m, long stride, Scalar b, 
   }
 }
 
+// Which coefficients a point reads: all, or (O: an orthotropic medium
+// aligned with the axes, isotropic ones among them) only those that can be
+// nonzero there: G_aa diagonal, G_ab (a != b) at (a, b) and (b, a), B diagonal.
+// The fully unrolled loops fold these to constants.
+KOKKOS_INLINE_FUNCTION constexpr bool g_used(bool O, int a, int b, int r, int c) {
+  return !O || (a == b ? r == c : (r == a && c == b) || (r == b && c == a));
+}
+KOKKOS_INLINE_FUNCTION constexpr bool b_used(bool O, int r, int c) { return !O || r == c; }
+
 // The memory slot of axis a among the box's damped axes D.
 KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
   return (a > 0 && (D & 1) ? 1 : 0) + (a > 1 && (D & 2) ? 1 : 0);
@@ -57,11 +66,13 @@ KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
 // damped axis a the whole W~_a and Z~_a (3 each), which the sites' outer
 // stretch takes. Where the memory is zero the change is zero, to the bit.
 template <class Scalar, class Mem>
-template <int D>
+template <int DO>
 DLM_OCTAHEDRAL_POINT void
 OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
                                           const Scalar *z, int r0, const int *off, int h, int i,
                                           int j, int k) const {
+  constexpr int D = DO & 7;         // the damped axes
+  constexpr bool O = (DO & 8) != 0; // the orthotropic coefficients only
   Scalar s[kOctahedralNear][3];
   DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t) {
@@ -117,6 +128,8 @@ OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *
     for (int bb = 0; bb < 3; ++bb)
       DLM_UNROLL
     for (int k = 0; k < 3; ++k) {
+      if (!octahedral::g_used(O, a, bb, r, k))
+        continue;
       const Scalar Gv = G[(3 * a + bb) * 9 + 3 * r + k];
       if (D & (1 << bb))
         dW += Gv * dg[bb][k];
@@ -138,7 +151,7 @@ OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *
     DLM_UNROLL
     for (int k = 0; k < 3; ++k) {
       const Scalar Bv = B[9 * q + 3 * r + k];
-      if (on) {
+      if (on && octahedral::b_used(O, r, k)) {
         acc += Bv * (rho[pa[q]][k] - rho[pb[q]][k]);
         dacc += Bv * (drho[pa[q]][k] - drho[pb[q]][k]);
       }
@@ -233,14 +246,15 @@ KOKKOS_INLINE_FUNCTION HoleDeltas OctahedralPasses<Scalar, Mem>::hole_deltas(con
 
 // A row runs along z (slots m), a line along y (every second j, one parity).
 template <class Scalar, class Mem>
-template <int D>
+template <int DO>
 void OctahedralPasses<Scalar, Mem>::hole_row(const OctahedralBox &b, int i, int j, int p) const {
+  constexpr int D = DO & 7;
   const int lo = b.mh[p][0], hi = b.mh[p][1];
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],
-                  OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
-                  2 * m - 1 + p);
+    hole_point<DO>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],
+                   OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
+                   2 * m - 1 + p);
 }
 
 template <class Scalar, class Mem>
@@ -257,7 +271,7 @@ void OctahedralPasses<Scalar, Mem>::site_row(const OctahedralBox &b, int i, int 
 }
 
 template <class Scalar, class Mem>
-template <int D>
+template <int DO>
 void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int m, int p) const {
   const int j = b.j0 - 1 + (FccLayout::parity(i, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
   // The hole q sits at q - e_z = (i, j, m); its sites are q + o (o:
@@ -272,7 +286,7 @@ void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int
   const Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    hole_point<D>(b, x, y, z, r0 + t, off.d, h + t, i, j + 2 * t, k);
+    hole_point<DO>(b, x, y, z, r0 + t, off.d, h + t, i, j + 2 * t, k);
 }
 
 template <class Scalar, class Mem>
@@ -289,29 +303,41 @@ void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int i, int
     site_point<D>(b, s0 + t * step, ls + t, h0 + t, i, j + 2 * t, k, hd);
 }
 
-// Calls F<D>() for the box's mask D (1-7).
+// Calls CALL(D) for the box's mask D (1-7); the holes' pass also for D + 8
+// (9-15: the orthotropic coefficients only, OctahedralPasses::ortho).
+#define DLM_OCTAHEDRAL_CASE(V, CALL)                                                               \
+  case V:                                                                                          \
+    CALL(V);                                                                                       \
+    break;
 #define DLM_OCTAHEDRAL_DISPATCH(MASK, CALL)                                                        \
   switch (MASK) {                                                                                  \
-  case 1:                                                                                          \
-    CALL(1);                                                                                       \
-    break;                                                                                         \
-  case 2:                                                                                          \
-    CALL(2);                                                                                       \
-    break;                                                                                         \
-  case 3:                                                                                          \
-    CALL(3);                                                                                       \
-    break;                                                                                         \
-  case 4:                                                                                          \
-    CALL(4);                                                                                       \
-    break;                                                                                         \
-  case 5:                                                                                          \
-    CALL(5);                                                                                       \
-    break;                                                                                         \
-  case 6:                                                                                          \
-    CALL(6);                                                                                       \
-    break;                                                                                         \
+    DLM_OCTAHEDRAL_CASE(1, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(2, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(3, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(4, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(5, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(6, CALL)                                                                   \
   default:                                                                                         \
     CALL(7);                                                                                       \
+    break;                                                                                         \
+  }
+#define DLM_OCTAHEDRAL_DISPATCH_HOLES(MASK, CALL)                                                  \
+  switch (MASK) {                                                                                  \
+    DLM_OCTAHEDRAL_CASE(1, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(2, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(3, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(4, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(5, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(6, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(7, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(9, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(10, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(11, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(12, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(13, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(14, CALL)                                                                  \
+  default:                                                                                         \
+    CALL(15);                                                                                      \
     break;                                                                                         \
   }
 
@@ -326,7 +352,7 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
 #define DLM_CALL(D)                                                                                \
   hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],                 \
                 b.hole_local(i, j, m), i, j, 2 * m - 1 + p)
-  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
 #undef DLM_CALL
 }
 
@@ -351,7 +377,7 @@ void OctahedralPasses<Scalar, Mem>::operator()(HoleRowTag, int r) const {
   const OctahedralBox &b = boxes(hole_lines(4 * r));
   const int i = hole_lines(4 * r + 1), c = hole_lines(4 * r + 2), p = hole_lines(4 * r + 3);
 #define DLM_CALL(D) OctahedralBox::by_lines(D) ? hole_line<D>(b, i, c, p) : hole_row<D>(b, i, c, p)
-  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
 #undef DLM_CALL
 }
 
@@ -381,6 +407,8 @@ void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
 #undef DLM_CALL
 }
 #undef DLM_OCTAHEDRAL_DISPATCH
+#undef DLM_OCTAHEDRAL_DISPATCH_HOLES
+#undef DLM_OCTAHEDRAL_CASE
 
 template <class Scalar, class Space>
 OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t,
@@ -407,6 +435,7 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
   k_.site_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::site_psi", std::size_t(t.site_mem));
   k_.wz = Kokkos::View<Scalar *, Mem>("dlm::opml::wz", std::size_t(t.wz));
   k_.dt2 = Scalar(t.dt2);
+  k_.ortho = t.ortho ? 8 : 0;
   for (int p = 0; p < 2; ++p)
     for (int q = 0; q < kOctahedralNear; ++q)
       k_.hole_off[p][q] = t.hole_off[p][q];
