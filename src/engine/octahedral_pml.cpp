@@ -49,14 +49,13 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
           for (int c = 0; c < 3; ++c) {
             const double v = std::abs(t.G[std::size_t((3 * a + b) * 9 + 3 * r + c)]);
             largest = std::max(largest, v);
-            const bool in = a == b ? r == c : (r == a && c == b) || (r == b && c == a);
-            if (!in)
+            if (!octahedral::g_used(true, a, b, r, c))
               outside = std::max(outside, v);
           }
     for (int q = 0; q < 3; ++q)
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c)
-          if (r != c)
+          if (!octahedral::b_used(true, r, c))
             outside = std::max(outside, std::abs(t.B[std::size_t(9 * q + 3 * r + c)]));
     t.ortho = outside <= 1e-13 * largest;
   }
@@ -136,6 +135,13 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         t.site_mem += 9L * axes * b.n_site;
         t.hole_mem += 9L * axes * b.n_hole;
         t.wz += (18L + 6L * axes) * b.n_hole; // dW, dZ; W~_a, Z~_a per damped axis
+        if (lines) {                          // the slab the lines of holes read
+          b.sJ = b.j1 - b.j0 + 5;
+          b.sM = b.hm + 1;
+          b.n_slab = long(b.i1 - b.i0 + 5) * b.sM * 2 * ((b.sJ + 1) / 2);
+          b.slab = t.slab;
+          t.slab += 3 * b.n_slab;
+        }
         const int id = int(t.boxes.size());
         t.boxes.push_back(b);
         for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
@@ -150,19 +156,11 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
             if (!lines)
               t.site_lines.insert(t.site_lines.end(), {id, i, j, FccLayout::parity(i, j)});
           }
-        if (lines) { // the slab the lines of holes read
-          b.sJ = b.j1 - b.j0 + 5;
-          b.sM = b.hm + 1;
-          b.n_slab = long(b.i1 - b.i0 + 5) * b.sM * 2 * ((b.sJ + 1) / 2);
-          b.slab = t.slab;
-          t.slab += 3 * b.n_slab;
-          t.boxes.back() = b;
+        if (lines) { // along y, one parity each: the host family's vector loop
           for (int i = b.i0 - 2; i <= b.i1 + 2; ++i)
             for (int m = b.hm0; m <= b.hm0 + b.hm; ++m)
               for (int half = 0; half < 2; ++half)
                 t.slab_lines.insert(t.slab_lines.end(), {id, i, m, half});
-        }
-        if (lines) // along y, one parity each: the host family's vector loop
           for (int par = 0; par < 2; ++par) {
             for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
               for (int m = b.mh[par][0]; m <= b.mh[par][1]; ++m)
@@ -172,6 +170,7 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
                 for (int m = b.ms[par][0]; m <= b.ms[par][1]; ++m)
                   t.site_lines.insert(t.site_lines.end(), {id, i, m, par});
           }
+        }
       }
   return t;
 }

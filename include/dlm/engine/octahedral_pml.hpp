@@ -88,6 +88,18 @@ struct OctahedralBox {
   }
 };
 
+namespace octahedral {
+// Which coefficients a hole reads: all, or (O: an orthotropic medium aligned
+// with the axes, isotropic ones among them) only those that can be nonzero
+// there: G_aa diagonal, G_ab (a != b) at (a, b) and (b, a), B diagonal. The
+// passes' fully unrolled loops fold these to constants; the tables' builder
+// checks the medium against them.
+KOKKOS_INLINE_FUNCTION constexpr bool g_used(bool O, int a, int b, int r, int c) {
+  return !O || (a == b ? r == c : (r == a && c == b) || (r == b && c == a));
+}
+KOKKOS_INLINE_FUNCTION constexpr bool b_used(bool O, int r, int c) { return !O || r == c; }
+} // namespace octahedral
+
 // Built once on the host (double), read by the passes.
 template <class Scalar> struct OctahedralPmlTables {
   FccLayout L;

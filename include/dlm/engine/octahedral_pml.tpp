@@ -46,14 +46,15 @@ KOKKOS_FORCEINLINE_FUNCTION void stretch_axis(Scalar *m, long stride, Scalar b, 
   }
 }
 
-// Which coefficients a point reads: all, or (O: an orthotropic medium
-// aligned with the axes, isotropic ones among them) only those that can be
-// nonzero there: G_aa diagonal, G_ab (a != b) at (a, b) and (b, a), B diagonal.
-// The fully unrolled loops fold these to constants.
-KOKKOS_INLINE_FUNCTION constexpr bool g_used(bool O, int a, int b, int r, int c) {
-  return !O || (a == b ? r == c : (r == a && c == b) || (r == b && c == a));
+// Axis `axis` of octahedral_neighbours()[t] (lattice/octahedral_form.hpp):
+// 6 faces -x, +x, -y, +y, -z, +z, then 8 corners, x fastest (local arrays:
+// device code reads them).
+KOKKOS_INLINE_FUNCTION constexpr int near(int t, int axis) {
+  constexpr int o[3][kOctahedralNear] = {{-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1},
+                                         {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1},
+                                         {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1}};
+  return o[axis][t];
 }
-KOKKOS_INLINE_FUNCTION constexpr bool b_used(bool O, int r, int c) { return !O || r == c; }
 
 // The memory slot of axis a among the box's damped axes D.
 KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
@@ -232,15 +233,11 @@ template <class Scalar, class Mem>
 KOKKOS_INLINE_FUNCTION HoleDeltas OctahedralPasses<Scalar, Mem>::hole_deltas(const OctahedralBox &b,
                                                                              int i, int j, int m,
                                                                              int p) {
-  // octahedral_neighbours() (lattice/octahedral_form.hpp): 6 faces -x, +x,
-  // -y, +y, -z, +z, then 8 corners, x fastest (local: device code reads them).
-  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
-  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
-  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+  using octahedral::near;
   const int h0 = b.hole_local(i, j, m);
   HoleDeltas hd;
   for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
-    hd.d[t] = b.hole_local(i + ox[t], j + oy[t], m + (p + oz[t] + 1) / 2 - 1) - h0;
+    hd.d[t] = b.hole_local(i + near(t, 0), j + near(t, 1), m + (p + near(t, 2) + 1) / 2 - 1) - h0;
   return hd;
 }
 
@@ -274,15 +271,13 @@ template <class Scalar, class Mem>
 template <int DO>
 void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int m, int p) const {
   const int j = b.j0 - 1 + (FccLayout::parity(i, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
-  // The hole q sits at q - e_z = (i, j, m); its sites are q + o (o:
-  // octahedral_neighbours()), moved by (ox, oy, oz + 1) from (i, j, m).
-  constexpr int ox[kOctahedralNear] = {-1, 1, 0, 0, 0, 0, -1, 1, -1, 1, -1, 1, -1, 1};
-  constexpr int oy[kOctahedralNear] = {0, 0, -1, 1, 0, 0, -1, -1, 1, 1, -1, -1, 1, 1};
-  constexpr int oz[kOctahedralNear] = {0, 0, 0, 0, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
+  // The hole q sits at q - e_z = (i, j, m); its sites are q + o, moved by
+  // o + e_z from (i, j, m).
+  using octahedral::near;
   const int r0 = b.slab_local(i, j, m), h = b.hole_local(i, j, m), k = 2 * (m - 1) + p + 1;
   HoleDeltas off;
   for (int t = 0; t < kOctahedralNear; ++t)
-    off.d[t] = b.slab_local(i + ox[t], j + oy[t], m + (oz[t] + 1 + p) / 2) - r0;
+    off.d[t] = b.slab_local(i + near(t, 0), j + near(t, 1), m + (near(t, 2) + 1 + p) / 2) - r0;
   const Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
