@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 using namespace dlm;
@@ -43,7 +44,7 @@ int main(int argc, char **argv) {
               "float, %s x %d\n",
               n, T, faces.c_str(), 100 * (all - inner) / all, steps,
               Kokkos::DefaultExecutionSpace::name(), Kokkos::DefaultExecutionSpace().concurrency());
-  std::printf("family,layer,seconds,M_updates_per_s,layer_site_in_interior_sites\n");
+  std::printf("family,layer,seconds,M_updates_per_s,layer_site_in_interior_sites,cpu_seconds\n");
   for (KernelFamily fam : {KernelFamily::Host, KernelFamily::Portable}) {
     double t_periodic = 0;
     for (const std::string layer : {"periodic", "sponge", "positive", "octahedral"}) {
@@ -72,16 +73,18 @@ int main(int argc, char **argv) {
         eng.step();
       Kokkos::fence();
       const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
       for (int s = 0; s < steps; ++s)
         eng.step();
       Kokkos::fence();
       const double sec =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
       if (layer == "periodic")
         t_periodic = sec;
       const double cost = 1 + (sec - t_periodic) / t_periodic * all / (all - inner);
-      std::printf("%s,%s,%.3f,%.1f,%.2f\n", to_string(fam), layer.c_str(), sec,
-                  all * steps / sec / 1e6, layer == "periodic" ? 1.0 : cost);
+      std::printf("%s,%s,%.3f,%.1f,%.2f,%.3f\n", to_string(fam), layer.c_str(), sec,
+                  all * steps / sec / 1e6, layer == "periodic" ? 1.0 : cost, cpu);
       std::fflush(stdout);
     }
   }

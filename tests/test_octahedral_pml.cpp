@@ -12,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -320,8 +321,10 @@ TEST_CASE("the memory estimate holds the octahedral PML's memory", "[run][pml]")
   prof.alpha_max = M_PI * 20;
   const auto t =
       build_octahedral_pml<float>(uniform_site_medium(med, 5.0, {60, 50, 40}), 5e-4, prof);
-  // The memory, the holes' values and the host family's slabs of u.
-  const double actual = double(t.hole_mem + t.site_mem + t.wz + t.slab) * sizeof(float);
+  // The memory and the holes' values: in memory (the portable family) or in
+  // rings of planes beside the slabs of u (the host family).
+  const double actual =
+      double(t.hole_mem + t.site_mem + std::max(t.wz, t.ring + t.slab)) * sizeof(float);
   INFO("estimated " << share << " bytes, the tables allocate " << actual);
   CHECK(share >= actual);
   CHECK(share <= 3 * actual);

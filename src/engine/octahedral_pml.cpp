@@ -134,44 +134,36 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         b.wz = t.wz;
         t.site_mem += 9L * axes * b.n_site;
         t.hole_mem += 9L * axes * b.n_hole;
-        t.wz += (18L + 6L * axes) * b.n_hole; // dW, dZ; W~_a, Z~_a per damped axis
-        if (lines) {                          // the slab the lines of holes read
+        t.wz += long(OctahedralBox::hole_values(b.mask)) * b.n_hole;
+        // The host family's planes: across the box's longer axis of i and j
+        // (a box by lines runs its lines along j, so its planes are of i).
+        b.stream = !lines && b.i1 - b.i0 < b.j1 - b.j0;
+        b.ring_plane =
+            b.stream ? (b.i1 - b.i0 + 3) * b.hm : b.hm * (lines ? 2 * ((b.hj + 1) / 2) : b.hj);
+        b.ring = t.ring;
+        t.ring += 4L * b.ring_plane * OctahedralBox::hole_values(b.mask);
+        if (lines) { // the slab the lines of holes read
           b.sJ = b.j1 - b.j0 + 5;
           b.sM = b.hm + 1;
-          b.n_slab = long(b.i1 - b.i0 + 5) * b.sM * 2 * ((b.sJ + 1) / 2);
+          b.n_slab = 4L * b.sM * 2 * ((b.sJ + 1) / 2); // a ring of 4 planes
           b.slab = t.slab;
           t.slab += 3 * b.n_slab;
         }
         const int id = int(t.boxes.size());
         t.boxes.push_back(b);
         for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
-          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j) {
+          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j)
             t.hole_rows.insert(t.hole_rows.end(), {id, i, j});
-            if (!lines)
-              t.hole_lines.insert(t.hole_lines.end(), {id, i, j, FccLayout::parity(i, j)});
-          }
         for (int i = b.i0; i <= b.i1; ++i)
-          for (int j = b.j0; j <= b.j1; ++j) {
+          for (int j = b.j0; j <= b.j1; ++j)
             t.site_rows.insert(t.site_rows.end(), {id, i, j});
-            if (!lines)
-              t.site_lines.insert(t.site_lines.end(), {id, i, j, FccLayout::parity(i, j)});
-          }
-        if (lines) { // along y, one parity each: the host family's vector loop
-          for (int i = b.i0 - 2; i <= b.i1 + 2; ++i)
-            for (int m = b.hm0; m <= b.hm0 + b.hm; ++m)
-              for (int half = 0; half < 2; ++half)
-                t.slab_lines.insert(t.slab_lines.end(), {id, i, m, half});
-          for (int par = 0; par < 2; ++par) {
-            for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
-              for (int m = b.mh[par][0]; m <= b.mh[par][1]; ++m)
-                t.hole_lines.insert(t.hole_lines.end(), {id, i, m, par});
-            for (int i = b.i0; i <= b.i1; ++i)
-              if (b.j0 + (FccLayout::parity(i, b.j0) != par) <= b.j1)
-                for (int m = b.ms[par][0]; m <= b.ms[par][1]; ++m)
-                  t.site_lines.insert(t.site_lines.end(), {id, i, m, par});
-          }
-        }
       }
+  // The host family's teams take the largest boxes first.
+  for (int id = 0; id < int(t.boxes.size()); ++id)
+    t.host_order.push_back(id);
+  std::stable_sort(t.host_order.begin(), t.host_order.end(), [&t](int x, int y) {
+    return t.boxes[std::size_t(x)].n_site > t.boxes[std::size_t(y)].n_site;
+  });
   return t;
 }
 

@@ -24,8 +24,10 @@
 //      rho_a^T Z_a, with the outer stretch on the box's axes: f~ - f, which,
 //      times dt^2 / m, is added to u(t+dt). Where every memory variable is
 //      zero it adds zero, to the bit.
-// The host family loops over a row's slots as the vector loop; the portable
-// one runs a thread per slot. Cost model and targets:
+// The host family streams each box plane by plane, a team per box, the
+// holes' values in a ring of 4 planes that stays in cache, and loops over a
+// row's slots (or a line's sites) as the vector loop; the portable one runs
+// a thread per slot, the holes' values in memory. Cost model and targets:
 // docs/design/octahedral_pml.md.
 //
 // Limits of this form (PmlUnavailable, so the engine runs the positive form
@@ -56,8 +58,9 @@ inline constexpr int kOctahedralNear = 14; // sites about a hole, holes about a 
 // A box that damps z is a few slots deep along z, the layout's fastest axis,
 // so the host family runs it by lines along y (same-parity sites, every
 // second j) and its memory is stored with those lines contiguous: index
-// ((I nm + M) 2 + (J & 1)) njh + (J >> 1). Other boxes store rows along z:
-// (I nj + J) nm + M. (I, J, M: the point's place in the box.)
+// ((I nm + M) 2 + (J & 1)) njh + (J >> 1). Other boxes store rows along z,
+// in the order of the host family's planes (`stream`): (I nj + J) nm + M,
+// or (J ni + I) nm + M. (I, J, M: the point's place in the box.)
 struct OctahedralBox {
   int i0 = 0, i1 = -1, j0 = 0, j1 = -1;    // site rows, inclusive
   int ms[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] site slots
@@ -69,22 +72,44 @@ struct OctahedralBox {
   long site_mem = 0, hole_mem = 0, wz = 0; // offsets (scalars) into the arrays
   // A box run by lines reads u from a copy of its slab (i0-2..i1+2,
   // j0-2..j1+2, slots hm0..hm0+hm) in the lines' layout, so that the 14
-  // sites about a line of holes are lines too: n_slab points per component.
+  // sites about a line of holes are lines too: n_slab points per component,
+  // a ring of 4 planes of i (the holes of plane c read planes c - 1 .. c + 1).
   int sJ = 0, sM = 0;
   long slab = 0, n_slab = 0;
+  // The host family streams a box plane by plane (planes of constant i, or
+  // of constant j where the box is by rows and thinner in i), the sites of
+  // plane c right after the holes of plane c + 1: the holes' values then
+  // live in a ring of 4 planes (ring_plane points each, at `ring`), read
+  // back from cache, never from memory.
+  int stream = 0; // 0: planes of constant i; 1: of constant j
+  int ring_plane = 0;
+  long ring = 0;
   KOKKOS_INLINE_FUNCTION static constexpr bool by_lines(int mask) { return (mask & 4) != 0; }
-  KOKKOS_INLINE_FUNCTION static int local(int mask, int I, int J, int M, int nJ, int nM) {
+  KOKKOS_INLINE_FUNCTION static int local(int mask, int stream, int I, int J, int M, int nI, int nJ,
+                                          int nM) {
     return by_lines(mask) ? ((I * nM + M) * 2 + (J & 1)) * ((nJ + 1) / 2) + (J >> 1)
+           : stream       ? (J * nI + I) * nM + M
                           : (I * nJ + J) * nM + M;
   }
   KOKKOS_INLINE_FUNCTION int site_local(int i, int j, int m) const {
-    return local(mask, i - i0, j - j0, m - m0, nj, nm);
+    return local(mask, stream, i - i0, j - j0, m - m0, i1 - i0 + 1, nj, nm);
   }
   KOKKOS_INLINE_FUNCTION int hole_local(int i, int j, int m) const {
-    return local(mask, i - i0 + 1, j - j0 + 1, m - hm0, hj, hm);
+    return local(mask, stream, i - i0 + 1, j - j0 + 1, m - hm0, i1 - i0 + 3, hj, hm);
   }
   KOKKOS_INLINE_FUNCTION int slab_local(int i, int j, int m) const {
-    return local(4, i - i0 + 2, j - j0 + 2, m - hm0, sJ, sM);
+    return local(4, 0, (i - i0 + 2) & 3, j - j0 + 2, m - hm0, 0, sJ, sM);
+  }
+  // A hole's place in the ring (host family): its plane modulo 4, then its
+  // place in the plane.
+  KOKKOS_INLINE_FUNCTION int ring_local(int i, int j, int m) const {
+    const int I = i - i0 + 1, J = j - j0 + 1, M = m - hm0;
+    return stream ? (J & 3) * ring_plane + I * hm + M
+                  : (I & 3) * ring_plane + local(mask, 0, 0, J, M, 0, hj, hm);
+  }
+  // The components of the holes' values: dW, dZ, then W~, Z~ per damped axis.
+  KOKKOS_INLINE_FUNCTION static constexpr int hole_values(int mask) {
+    return 18 + 6 * ((mask & 1) + ((mask >> 1) & 1) + ((mask >> 2) & 1));
   }
 };
 
@@ -105,13 +130,13 @@ template <class Scalar> struct OctahedralPmlTables {
   FccLayout L;
   std::vector<OctahedralBox> boxes;
   std::vector<int> hole_rows, site_rows;   // (box, i, j) per row: the portable family
-  std::vector<int> hole_lines, site_lines; // (box, i, j or m, parity): the host family
-  std::vector<int> slab_lines;             // (box, i, m, j parity): the slabs' copy
-  long slab = 0;                           // points per component in the slabs
+  std::vector<int> host_order;             // the boxes, largest first: the host family
+  long slab = 0;                           // scalars in the slabs (host family)
+  long ring = 0;                           // scalars in the rings (host family)
   std::vector<Scalar> bc;                  // [axis][coordinate + 2][b, c]
   int bc_stride = 0;                       // coordinates per axis (largest n + 4)
-  long hole_mem = 0, site_mem = 0, wz = 0;
-  int hole_off[2][kOctahedralNear]{}; // from q - e_z to the 14 sites, per row parity
+  long hole_mem = 0, site_mem = 0, wz = 0; // wz: the holes' values (portable family)
+  int hole_off[2][kOctahedralNear]{};      // from q - e_z to the 14 sites, per row parity
   double dt2 = 0;
   std::array<double, 81> G{}; // G[a][b] (3x3, row-major) / m
   std::array<double, 27> B{}; // B[pair] / m
@@ -141,10 +166,8 @@ struct HoleDeltas {
   int d[kOctahedralNear];
 };
 
-struct HoleRowTag {};
-struct SlabLineTag {};
+struct BoxStreamTag {};
 struct HolePointTag {};
-struct SiteRowTag {};
 struct SitePointTag {};
 
 // Both passes, per row or line (host family) or per slot (portable family);
@@ -159,35 +182,40 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   CV ux, uy, uz;
   V px, py, pz;
   Kokkos::View<const OctahedralBox *, Mem> boxes;
-  Kokkos::View<const int *, Mem> hole_rows, site_rows, hole_lines, site_lines, slab_lines;
+  Kokkos::View<const int *, Mem> hole_rows, site_rows, host_order;
   CV bc;
   int bc_stride = 0;
-  V hole_psi, site_psi, wz, slab; // slab: x, y, z per box
+  V hole_psi, site_psi, wz, slab, ring; // slab: x, y, z per box
   Scalar dt2 = 0;
   int ortho = 0; // 8 where G and B have the orthotropic pattern (OctahedralPmlTables)
   int hole_off[2][kOctahedralNear];
   Scalar G[81], B[27];
 
-  // A hole reads its 14 sites at x[r0 + off[t]] (u, or a box's slab).
+  // A hole reads its 14 sites at x[r0 + off[t]] (u, or a box's slab) and
+  // writes its values at w[c * n] (c: the component); a site reads its
+  // holes' values at w[c * n + h0 + hd.d[t]].
   template <int DO> // DO: the damped axes, + 8 for the orthotropic coefficients only
   DLM_OCTAHEDRAL_POINT void hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
-                                       const Scalar *z, int r0, const int *off, int h, int i, int j,
-                                       int k) const;
+                                       const Scalar *z, int r0, const int *off, int h, Scalar *w,
+                                       long n, int i, int j, int k) const;
   template <int D>
-  DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int s0, int ls, int h0, int i, int j,
-                                       int k, const HoleDeltas &hd) const;
-  // The local offsets of the 14 holes about site (i, j, m) of parity p.
+  DLM_OCTAHEDRAL_POINT void site_point(const OctahedralBox &b, int s0, int ls, const Scalar *w,
+                                       long n, int h0, int i, int j, int k,
+                                       const HoleDeltas &hd) const;
+  // The offsets of the 14 holes' values about site (i, j, m) of parity p:
+  // in the box's values (portable family) or in its ring (host family).
+  template <bool Ring>
   KOKKOS_INLINE_FUNCTION static HoleDeltas hole_deltas(const OctahedralBox &b, int i, int j, int m,
                                                        int p);
   template <int DO> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
   template <int D> void site_row(const OctahedralBox &b, int i, int j, int p) const;
   template <int DO> void hole_line(const OctahedralBox &b, int i, int m, int p) const;
   template <int D> void site_line(const OctahedralBox &b, int i, int m, int p) const;
+  void slab_line(const OctahedralBox &b, int i, int m, int half) const;
+  template <int D, class Team> void stream_box(const Team &team, const OctahedralBox &b) const;
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;
-  void operator()(HoleRowTag, int r) const;
-  void operator()(SlabLineTag, int r) const;
-  void operator()(SiteRowTag, int r) const;
+  template <class Team> void operator()(BoxStreamTag, const Team &team) const;
 };
 
 template <class Scalar, class Space> class OctahedralPml : public LayerPasses<Scalar, Space> {
@@ -206,7 +234,8 @@ public:
 private:
   OctahedralPasses<Scalar, Mem> k_;
   KernelFamily family_;
-  int slots_ = 0; // the most slots of any row
+  int slots_ = 0;     // the most slots of any row
+  int team_size_ = 1; // threads per box streamed (host family)
 };
 
 #define DLM_EXTERN_OCTAHEDRAL_PML(T, S) extern template class OctahedralPml<T, S>;

@@ -70,8 +70,8 @@ template <class Scalar, class Mem>
 template <int DO>
 DLM_OCTAHEDRAL_POINT void
 OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
-                                          const Scalar *z, int r0, const int *off, int h, int i,
-                                          int j, int k) const {
+                                          const Scalar *z, int r0, const int *off, int h, Scalar *w,
+                                          long n, int i, int j, int k) const {
   constexpr int D = DO & 7;         // the damped axes
   constexpr bool O = (DO & 8) != 0; // the orthotropic coefficients only
   Scalar s[kOctahedralNear][3];
@@ -117,8 +117,6 @@ OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *
       }
     }
   }
-  Scalar *w = wz.data() + b.wz + h;
-  const long n = b.n_hole;
   constexpr int pa[3] = {0, 0, 1}, pb[3] = {1, 2, 2};
   DLM_UNROLL
   for (int a = 0; a < 3; ++a)
@@ -180,15 +178,14 @@ OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *
 // rho_a^T Z~_a, less the whole.
 template <class Scalar, class Mem>
 template <int D>
-DLM_OCTAHEDRAL_POINT void
-OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int s0, int ls, int h0, int i,
-                                          int j, int k, const HoleDeltas &hd) const {
+DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int s0,
+                                                                    int ls, const Scalar *w, long n,
+                                                                    int h0, int i, int j, int k,
+                                                                    const HoleDeltas &hd) const {
   int hn[kOctahedralNear];
   DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t)
     hn[t] = h0 + hd.d[t];
-  const Scalar *w = wz.data() + b.wz;
-  const long n = b.n_hole;
   const int coord[3] = {i, j, k};
   Scalar d[3] = {0, 0, 0};
   DLM_UNROLL
@@ -230,14 +227,18 @@ OctahedralPasses<Scalar, Mem>::site_point(const OctahedralBox &b, int s0, int ls
 }
 
 template <class Scalar, class Mem>
+template <bool Ring>
 KOKKOS_INLINE_FUNCTION HoleDeltas OctahedralPasses<Scalar, Mem>::hole_deltas(const OctahedralBox &b,
                                                                              int i, int j, int m,
                                                                              int p) {
   using octahedral::near;
-  const int h0 = b.hole_local(i, j, m);
+  auto at = [&b](int i, int j, int m) {
+    return Ring ? b.ring_local(i, j, m) : b.hole_local(i, j, m);
+  };
+  const int h0 = at(i, j, m);
   HoleDeltas hd;
   for (int t = 0; t < kOctahedralNear; ++t) // the hole q = x + o sits at q - e_z
-    hd.d[t] = b.hole_local(i + near(t, 0), j + near(t, 1), m + (p + near(t, 2) + 1) / 2 - 1) - h0;
+    hd.d[t] = at(i + near(t, 0), j + near(t, 1), m + (p + near(t, 2) + 1) / 2 - 1) - h0;
   return hd;
 }
 
@@ -245,12 +246,13 @@ KOKKOS_INLINE_FUNCTION HoleDeltas OctahedralPasses<Scalar, Mem>::hole_deltas(con
 template <class Scalar, class Mem>
 template <int DO>
 void OctahedralPasses<Scalar, Mem>::hole_row(const OctahedralBox &b, int i, int j, int p) const {
-  constexpr int D = DO & 7;
   const int lo = b.mh[p][0], hi = b.mh[p][1];
+  const int r0 = L.index(i, j, lo) - lo, h0 = b.hole_local(i, j, lo) - lo;
+  Scalar *w = ring.data() + b.ring + b.ring_local(i, j, lo) - lo;
+  const long n = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    hole_point<DO>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],
-                   OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
+    hole_point<DO>(b, ux.data(), uy.data(), uz.data(), r0 + m, hole_off[p], h0 + m, w + m, n, i, j,
                    2 * m - 1 + p);
 }
 
@@ -258,13 +260,14 @@ template <class Scalar, class Mem>
 template <int D>
 void OctahedralPasses<Scalar, Mem>::site_row(const OctahedralBox &b, int i, int j, int p) const {
   const int lo = b.ms[p][0], hi = b.ms[p][1];
-  const HoleDeltas hd = hole_deltas(b, i, j, lo, p);
+  const HoleDeltas hd = hole_deltas<true>(b, i, j, lo, p);
+  const int s0 = L.index(i, j, lo) - lo, l0 = b.site_local(i, j, lo) - lo,
+            h0 = b.ring_local(i, j, lo) - lo;
+  const Scalar *w = ring.data() + b.ring;
+  const long n = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int m = lo; m <= hi; ++m)
-    site_point<D>(b, L.index(i, j, m),
-                  OctahedralBox::local(D, i - b.i0, j - b.j0, m - b.m0, b.nj, b.nm),
-                  OctahedralBox::local(D, i - b.i0 + 1, j - b.j0 + 1, m - b.hm0, b.hj, b.hm), i, j,
-                  2 * (m - 1) + p, hd);
+    site_point<D>(b, s0 + m, l0 + m, w, n, h0 + m, i, j, 2 * (m - 1) + p, hd);
 }
 
 template <class Scalar, class Mem>
@@ -279,9 +282,11 @@ void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int
   for (int t = 0; t < kOctahedralNear; ++t)
     off.d[t] = b.slab_local(i + near(t, 0), j + near(t, 1), m + (near(t, 2) + 1 + p) / 2) - r0;
   const Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
+  Scalar *w = ring.data() + b.ring + b.ring_local(i, j, m);
+  const long nw = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    hole_point<DO>(b, x, y, z, r0 + t, off.d, h + t, i, j + 2 * t, k);
+    hole_point<DO>(b, x, y, z, r0 + t, off.d, h + t, w + t, nw, i, j + 2 * t, k);
 }
 
 template <class Scalar, class Mem>
@@ -290,12 +295,14 @@ void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int i, int
   const int j = b.j0 + (FccLayout::parity(i, b.j0) != p), n = (b.j1 - j) / 2 + 1;
   if (n <= 0)
     return;
-  const HoleDeltas hd = hole_deltas(b, i, j, m, p);
+  const HoleDeltas hd = hole_deltas<true>(b, i, j, m, p);
   const int s0 = L.index(i, j, m), step = 2 * L.nzh, ls = b.site_local(i, j, m),
-            h0 = b.hole_local(i, j, m), k = 2 * (m - 1) + p;
+            h0 = b.ring_local(i, j, m), k = 2 * (m - 1) + p;
+  const Scalar *w = ring.data() + b.ring;
+  const long nw = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    site_point<D>(b, s0 + t * step, ls + t, h0 + t, i, j + 2 * t, k, hd);
+    site_point<D>(b, s0 + t * step, ls + t, w, nw, h0 + t, i, j + 2 * t, k, hd);
 }
 
 // Calls CALL(D) for the box's mask D (1-7); the holes' pass also for D + 8
@@ -344,9 +351,10 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
   const int m = b.mh[p][0] + mm;
   if (m > b.mh[p][1])
     return;
+  const int h = b.hole_local(i, j, m);
 #define DLM_CALL(D)                                                                                \
-  hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p],                 \
-                b.hole_local(i, j, m), i, j, 2 * m - 1 + p)
+  hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p], h,              \
+                wz.data() + b.wz + h, b.n_hole, i, j, 2 * m - 1 + p)
   DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
 #undef DLM_CALL
 }
@@ -359,28 +367,18 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointT
   const int m = b.ms[p][0] + mm;
   if (m > b.ms[p][1])
     return;
-  const HoleDeltas hd = hole_deltas(b, i, j, m, p);
+  const HoleDeltas hd = hole_deltas<false>(b, i, j, m, p);
 #define DLM_CALL(D)                                                                                \
-  site_point<D>(b, L.index(i, j, m), b.site_local(i, j, m), b.hole_local(i, j, m), i, j,           \
-                2 * (m - 1) + p, hd)
+  site_point<D>(b, L.index(i, j, m), b.site_local(i, j, m), wz.data() + b.wz, b.n_hole,            \
+                b.hole_local(i, j, m), i, j, 2 * (m - 1) + p, hd)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
-#undef DLM_CALL
-}
-
-template <class Scalar, class Mem>
-void OctahedralPasses<Scalar, Mem>::operator()(HoleRowTag, int r) const {
-  const OctahedralBox &b = boxes(hole_lines(4 * r));
-  const int i = hole_lines(4 * r + 1), c = hole_lines(4 * r + 2), p = hole_lines(4 * r + 3);
-#define DLM_CALL(D) OctahedralBox::by_lines(D) ? hole_line<D>(b, i, c, p) : hole_row<D>(b, i, c, p)
-  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
 #undef DLM_CALL
 }
 
 // A line of a box's slab (one j parity), copied from u.
 template <class Scalar, class Mem>
-void OctahedralPasses<Scalar, Mem>::operator()(SlabLineTag, int r) const {
-  const OctahedralBox &b = boxes(slab_lines(4 * r));
-  const int i = slab_lines(4 * r + 1), m = slab_lines(4 * r + 2), half = slab_lines(4 * r + 3);
+void OctahedralPasses<Scalar, Mem>::slab_line(const OctahedralBox &b, int i, int m,
+                                              int half) const {
   const int j = b.j0 - 2 + half, n = (b.sJ - half + 1) / 2, step = 2 * L.nzh;
   const int s0 = L.index(i, j, m), d0 = b.slab_local(i, j, m);
   Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
@@ -393,11 +391,71 @@ void OctahedralPasses<Scalar, Mem>::operator()(SlabLineTag, int r) const {
   }
 }
 
+// One box, plane by plane (host family): the holes of plane c, then the
+// sites of plane c - 1, whose holes (planes c - 2 .. c) are then all in the
+// ring of 4 planes; the holes of plane c + 1 overwrite plane c - 3, which no
+// site still reads. A box run by lines first copies its slab's plane c + 1
+// (also a ring of 4 planes) from u.
 template <class Scalar, class Mem>
-void OctahedralPasses<Scalar, Mem>::operator()(SiteRowTag, int r) const {
-  const OctahedralBox &b = boxes(site_lines(4 * r));
-  const int i = site_lines(4 * r + 1), c = site_lines(4 * r + 2), p = site_lines(4 * r + 3);
-#define DLM_CALL(D) OctahedralBox::by_lines(D) ? site_line<D>(b, i, c, p) : site_row<D>(b, i, c, p)
+template <int D, class Team>
+void OctahedralPasses<Scalar, Mem>::stream_box(const Team &team, const OctahedralBox &b) const {
+  const bool lines = OctahedralBox::by_lines(D);
+  const int c0 = (b.stream ? b.j0 : b.i0) - 1, c1 = (b.stream ? b.j1 : b.i1) + 1;
+  const int nh[2] = {b.mh[0][1] - b.mh[0][0] + 1, b.mh[1][1] - b.mh[1][0] + 1},
+            ns[2] = {b.ms[0][1] - b.ms[0][0] + 1, b.ms[1][1] - b.ms[1][0] + 1};
+  auto copy_slab = [&](int i) {
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 2 * (b.hm + 1)),
+                         [&](int r) { slab_line(b, i, b.hm0 + r / 2, r % 2); });
+  };
+  if (lines) {
+    copy_slab(c0 - 1);
+    copy_slab(c0);
+  }
+  for (int c = c0; c <= c1; ++c) {
+    if (lines) {
+      copy_slab(c + 1);
+      team.team_barrier();
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, nh[0] + nh[1]), [&](int r) {
+        const int p = r >= nh[0], m = b.mh[p][0] + r - p * nh[0];
+        if (ortho)
+          hole_line<D | 8>(b, c, m, p);
+        else
+          hole_line<D>(b, c, m, p);
+      });
+    } else {
+      const int lo = b.stream ? b.i0 - 1 : b.j0 - 1, n = b.stream ? b.i1 - b.i0 + 3 : b.hj;
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
+        const int i = b.stream ? lo + r : c, j = b.stream ? c : lo + r;
+        if (ortho)
+          hole_row<D | 8>(b, i, j, FccLayout::parity(i, j));
+        else
+          hole_row<D>(b, i, j, FccLayout::parity(i, j));
+      });
+    }
+    team.team_barrier();
+    if (c < c0 + 2)
+      continue;
+    const int cs = c - 1; // the sites' plane
+    if (lines) {
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, ns[0] + ns[1]), [&](int r) {
+        const int p = r >= ns[0];
+        site_line<D>(b, cs, b.ms[p][0] + r - p * ns[0], p);
+      });
+    } else {
+      const int lo = b.stream ? b.i0 : b.j0, n = b.stream ? b.i1 - b.i0 + 1 : b.nj;
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
+        const int i = b.stream ? lo + r : cs, j = b.stream ? cs : lo + r;
+        site_row<D>(b, i, j, FccLayout::parity(i, j));
+      });
+    }
+  }
+}
+
+template <class Scalar, class Mem>
+template <class Team>
+void OctahedralPasses<Scalar, Mem>::operator()(BoxStreamTag, const Team &team) const {
+  const OctahedralBox &b = boxes(host_order(team.league_rank()));
+#define DLM_CALL(D) stream_box<D>(team, b)
   DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
 #undef DLM_CALL
 }
@@ -413,22 +471,22 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
     family_ = KernelFamily::Portable;
   k_.L = t.L;
   k_.boxes = detail::to_device<Kokkos::View<OctahedralBox *, Mem>>("dlm::opml::boxes", t.boxes);
-  k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
-  k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
   if (family_ == KernelFamily::Host) {
-    k_.hole_lines =
-        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_lines", t.hole_lines);
-    k_.site_lines =
-        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_lines", t.site_lines);
-    k_.slab_lines =
-        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::slab_lines", t.slab_lines);
+    k_.host_order =
+        detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::host_order", t.host_order);
     k_.slab = Kokkos::View<Scalar *, Mem>("dlm::opml::slab", std::size_t(t.slab));
+    k_.ring = Kokkos::View<Scalar *, Mem>("dlm::opml::ring", std::size_t(t.ring));
+    // A team per box; more threads than big boxes (6 faces) share a box.
+    team_size_ = std::max(1, Space().concurrency() / 6);
+  } else {
+    k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
+    k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
+    k_.wz = Kokkos::View<Scalar *, Mem>("dlm::opml::wz", std::size_t(t.wz));
   }
   k_.bc = detail::to_device<Kokkos::View<Scalar *, Mem>>("dlm::opml::bc", t.bc);
   k_.bc_stride = t.bc_stride;
   k_.hole_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::hole_psi", std::size_t(t.hole_mem));
   k_.site_psi = Kokkos::View<Scalar *, Mem>("dlm::opml::site_psi", std::size_t(t.site_mem));
-  k_.wz = Kokkos::View<Scalar *, Mem>("dlm::opml::wz", std::size_t(t.wz));
   k_.dt2 = Scalar(t.dt2);
   k_.ortho = t.ortho ? 8 : 0;
   for (int p = 0; p < 2; ++p)
@@ -451,22 +509,20 @@ void OctahedralPml<Scalar, Space>::apply(const Field u[3], const Field next[3]) 
   k_.px = next[0];
   k_.py = next[1];
   k_.pz = next[2];
-  const int nh = int(k_.hole_rows.extent(0) / 3), ns = int(k_.site_rows.extent(0) / 3);
-  bool rows = false;
+  bool streamed = false;
   if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
     if (family_ == KernelFamily::Host) {
-      rows = true;
-      const int lh = int(k_.hole_lines.extent(0) / 4), ls = int(k_.site_lines.extent(0) / 4),
-                lc = int(k_.slab_lines.extent(0) / 4);
-      Kokkos::parallel_for("dlm::octahedral_pml::slab_lines",
-                           Kokkos::RangePolicy<Space, SlabLineTag>(0, lc), k_);
-      Kokkos::parallel_for("dlm::octahedral_pml::hole_rows",
-                           Kokkos::RangePolicy<Space, HoleRowTag>(0, lh), k_);
-      Kokkos::parallel_for("dlm::octahedral_pml::site_rows",
-                           Kokkos::RangePolicy<Space, SiteRowTag>(0, ls), k_);
+      streamed = true;
+      using Policy = Kokkos::TeamPolicy<Space, BoxStreamTag, Kokkos::Schedule<Kokkos::Dynamic>>;
+      const int nb = int(k_.host_order.extent(0));
+      Policy policy(nb, 1);
+      const int most = policy.team_size_max(k_, Kokkos::ParallelForTag());
+      Kokkos::parallel_for("dlm::octahedral_pml::boxes",
+                           Policy(nb, std::min(team_size_, std::max(1, most))), k_);
     }
   }
-  if (!rows) {
+  if (!streamed) {
+    const int nh = int(k_.hole_rows.extent(0) / 3), ns = int(k_.site_rows.extent(0) / 3);
     using P2 = Kokkos::Rank<2>;
     Kokkos::parallel_for("dlm::octahedral_pml::holes",
                          Kokkos::MDRangePolicy<Space, P2, HolePointTag>({0, 0}, {nh, slots_}), k_);
