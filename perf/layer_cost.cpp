@@ -9,7 +9,10 @@
 // interior sites is 1 + (t - t_periodic) / t_periodic x sites / layer sites
 // (the layer sites: those within T of a face).
 //   dlm_layer_cost [n] [T] [steps] [layers, e.g. periodic,octahedral] [faces, e.g. 110000]
-// (faces: which of x-, x+, y-, y+, z-, z+ take a layer; the other axes periodic)
+//                  [families: host, portable or both]
+// (faces: which of x-, x+, y-, y+, z-, z+ take a layer; the other axes periodic).
+// cpu_seconds is the process's CPU time: on one thread, a time that a busy
+// host's time slicing does not inflate.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
@@ -31,6 +34,7 @@ int main(int argc, char **argv) {
             steps = argc > 3 ? std::atoi(argv[3]) : 100;
   const std::string only = argc > 4 ? std::string(",") + argv[4] + "," : "";
   const std::string faces = argc > 5 ? argv[5] : "111111";
+  const std::string families = argc > 6 ? argv[6] : "both";
   const double a = 5.0;
   const Medium med = isotropic(3000, 1730, 2000);
   const StiffnessInversion inv(a);
@@ -46,6 +50,8 @@ int main(int argc, char **argv) {
               Kokkos::DefaultExecutionSpace::name(), Kokkos::DefaultExecutionSpace().concurrency());
   std::printf("family,layer,seconds,M_updates_per_s,layer_site_in_interior_sites,cpu_seconds\n");
   for (KernelFamily fam : {KernelFamily::Host, KernelFamily::Portable}) {
+    if (families != "both" && families != to_string(fam))
+      continue;
     double t_periodic = 0;
     for (const std::string layer : {"periodic", "sponge", "positive", "octahedral"}) {
       if (!only.empty() && only.find("," + layer + ",") == std::string::npos)

@@ -125,9 +125,16 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         b.hm0 = std::min(b.mh[0][0], b.mh[1][0]);
         b.hm = std::max(b.mh[0][1], b.mh[1][1]) - b.hm0 + 1;
         b.hj = b.nj + 2;
-        const bool lines = OctahedralBox::by_lines(b.mask); // lines' halves padded to even
-        b.n_site = long(b.i1 - b.i0 + 1) * b.nm * (lines ? 2 * ((b.nj + 1) / 2) : b.nj);
-        b.n_hole = long(b.i1 - b.i0 + 3) * b.hm * (lines ? 2 * ((b.hj + 1) / 2) : b.hj);
+        const bool lines = OctahedralBox::by_lines(b.mask);
+        // The host family's planes: across the longer of i and j (a box by
+        // lines runs its lines along that axis).
+        const int di = b.i1 - b.i0, dj = b.j1 - b.j0;
+        b.stream = lines ? di > dj : di < dj;
+        const int ni = b.i1 - b.i0 + 1;
+        auto even = [](int n) { return 2 * ((n + 1) / 2); }; // lines' halves padded to even
+        const bool pad_i = lines && b.stream, pad_j = lines && !b.stream;
+        b.n_site = long(pad_i ? even(ni) : ni) * b.nm * (pad_j ? even(b.nj) : b.nj);
+        b.n_hole = long(pad_i ? even(ni + 2) : ni + 2) * b.hm * (pad_j ? even(b.hj) : b.hj);
         const int axes = (b.mask & 1) + ((b.mask >> 1) & 1) + ((b.mask >> 2) & 1);
         b.site_mem = t.site_mem;
         b.hole_mem = t.hole_mem;
@@ -135,17 +142,16 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         t.site_mem += 9L * axes * b.n_site;
         t.hole_mem += 9L * axes * b.n_hole;
         t.wz += long(OctahedralBox::hole_values(b.mask)) * b.n_hole;
-        // The host family's planes: across the box's longer axis of i and j
-        // (a box by lines runs its lines along j, so its planes are of i).
-        b.stream = !lines && b.i1 - b.i0 < b.j1 - b.j0;
-        b.ring_plane =
-            b.stream ? (b.i1 - b.i0 + 3) * b.hm : b.hm * (lines ? 2 * ((b.hj + 1) / 2) : b.hj);
+        b.ring_plane = b.hm * (b.stream ? (pad_i ? even(ni + 2) : ni + 2)
+                               : pad_j  ? even(b.hj)
+                                        : b.hj);
         b.ring = t.ring;
         t.ring += 4L * b.ring_plane * OctahedralBox::hole_values(b.mask);
         if (lines) { // the slab the lines of holes read
+          b.sI = b.i1 - b.i0 + 5;
           b.sJ = b.j1 - b.j0 + 5;
           b.sM = b.hm + 1;
-          b.n_slab = 4L * b.sM * 2 * ((b.sJ + 1) / 2); // a ring of 4 planes
+          b.n_slab = 4L * b.sM * even(b.stream ? b.sI : b.sJ); // a ring of 4 planes
           b.slab = t.slab;
           t.slab += 3 * b.n_slab;
         }

@@ -56,11 +56,12 @@ inline constexpr int kOctahedralNear = 14; // sites about a hole, holes about a 
 // slots m; the rows and slots (of the site q - e_z) of the holes its sites
 // read; the axes it damps; where its memory and hole values start.
 // A box that damps z is a few slots deep along z, the layout's fastest axis,
-// so the host family runs it by lines along y (same-parity sites, every
-// second j) and its memory is stored with those lines contiguous: index
-// ((I nm + M) 2 + (J & 1)) njh + (J >> 1). Other boxes store rows along z,
-// in the order of the host family's planes (`stream`): (I nj + J) nm + M,
-// or (J ni + I) nm + M. (I, J, M: the point's place in the box.)
+// so the host family runs it by lines along y or x, whichever is longer
+// (same-parity sites, every second j or i), and its memory is stored with
+// those lines contiguous: ((I nm + M) 2 + (J & 1)) njh + (J >> 1), or the
+// same with I and J swapped. Other boxes store rows along z: (I nj + J) nm + M,
+// or (J ni + I) nm + M, in the order of the host family's planes (`stream`).
+// (I, J, M: the point's place in the box.)
 struct OctahedralBox {
   int i0 = 0, i1 = -1, j0 = 0, j1 = -1;    // site rows, inclusive
   int ms[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] site slots
@@ -73,23 +74,24 @@ struct OctahedralBox {
   // A box run by lines reads u from a copy of its slab (i0-2..i1+2,
   // j0-2..j1+2, slots hm0..hm0+hm) in the lines' layout, so that the 14
   // sites about a line of holes are lines too: n_slab points per component,
-  // a ring of 4 planes of i (the holes of plane c read planes c - 1 .. c + 1).
-  int sJ = 0, sM = 0;
+  // a ring of 4 planes (the holes of plane c read planes c - 1 .. c + 1).
+  int sI = 0, sJ = 0, sM = 0;
   long slab = 0, n_slab = 0;
   // The host family streams a box plane by plane (planes of constant i, or
-  // of constant j where the box is by rows and thinner in i), the sites of
-  // plane c right after the holes of plane c + 1: the holes' values then
-  // live in a ring of 4 planes (ring_plane points each, at `ring`), read
-  // back from cache, never from memory.
-  int stream = 0; // 0: planes of constant i; 1: of constant j
+  // of constant j where the box is thinner in j: its lines then run along
+  // i), the sites of plane c right after the holes of plane c + 1: the holes'
+  // values then live in a ring of 4 planes (ring_plane points each, at
+  // `ring`), read back from cache, never from memory.
+  int stream = 0; // 0: planes of constant i (lines along j); 1: of constant j (lines along i)
   int ring_plane = 0;
   long ring = 0;
   KOKKOS_INLINE_FUNCTION static constexpr bool by_lines(int mask) { return (mask & 4) != 0; }
   KOKKOS_INLINE_FUNCTION static int local(int mask, int stream, int I, int J, int M, int nI, int nJ,
                                           int nM) {
-    return by_lines(mask) ? ((I * nM + M) * 2 + (J & 1)) * ((nJ + 1) / 2) + (J >> 1)
-           : stream       ? (J * nI + I) * nM + M
-                          : (I * nJ + J) * nM + M;
+    if (by_lines(mask))
+      return stream ? ((J * nM + M) * 2 + (I & 1)) * ((nI + 1) / 2) + (I >> 1)
+                    : ((I * nM + M) * 2 + (J & 1)) * ((nJ + 1) / 2) + (J >> 1);
+    return stream ? (J * nI + I) * nM + M : (I * nJ + J) * nM + M;
   }
   KOKKOS_INLINE_FUNCTION int site_local(int i, int j, int m) const {
     return local(mask, stream, i - i0, j - j0, m - m0, i1 - i0 + 1, nj, nm);
@@ -98,13 +100,15 @@ struct OctahedralBox {
     return local(mask, stream, i - i0 + 1, j - j0 + 1, m - hm0, i1 - i0 + 3, hj, hm);
   }
   KOKKOS_INLINE_FUNCTION int slab_local(int i, int j, int m) const {
-    return local(4, 0, (i - i0 + 2) & 3, j - j0 + 2, m - hm0, 0, sJ, sM);
+    const int I = i - i0 + 2, J = j - j0 + 2;
+    return stream ? local(4, 1, I, J & 3, m - hm0, sI, 0, sM)
+                  : local(4, 0, I & 3, J, m - hm0, 0, sJ, sM);
   }
   // A hole's place in the ring (host family): its plane modulo 4, then its
   // place in the plane.
   KOKKOS_INLINE_FUNCTION int ring_local(int i, int j, int m) const {
     const int I = i - i0 + 1, J = j - j0 + 1, M = m - hm0;
-    return stream ? (J & 3) * ring_plane + I * hm + M
+    return stream ? (J & 3) * ring_plane + local(mask, 1, I, 0, M, i1 - i0 + 3, 0, hm)
                   : (I & 3) * ring_plane + local(mask, 0, 0, J, M, 0, hj, hm);
   }
   // The components of the holes' values: dW, dZ, then W~, Z~ per damped axis.
@@ -209,9 +213,10 @@ template <class Scalar, class Mem> struct OctahedralPasses {
                                                        int p);
   template <int DO> void hole_row(const OctahedralBox &b, int i, int j, int p) const;
   template <int D> void site_row(const OctahedralBox &b, int i, int j, int p) const;
-  template <int DO> void hole_line(const OctahedralBox &b, int i, int m, int p) const;
-  template <int D> void site_line(const OctahedralBox &b, int i, int m, int p) const;
-  void slab_line(const OctahedralBox &b, int i, int m, int half) const;
+  // Lines in plane c (of i, or of j: OctahedralBox::stream).
+  template <int DO> void hole_line(const OctahedralBox &b, int c, int m, int p) const;
+  template <int D> void site_line(const OctahedralBox &b, int c, int m, int p) const;
+  void slab_line(const OctahedralBox &b, int c, int m, int half) const;
   template <int D, class Team> void stream_box(const Team &team, const OctahedralBox &b) const;
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;

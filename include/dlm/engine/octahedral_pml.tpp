@@ -272,8 +272,15 @@ void OctahedralPasses<Scalar, Mem>::site_row(const OctahedralBox &b, int i, int 
 
 template <class Scalar, class Mem>
 template <int DO>
-void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int m, int p) const {
-  const int j = b.j0 - 1 + (FccLayout::parity(i, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
+void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int c, int m, int p) const {
+  // The line in plane c: along j (b.stream 0, c = i) or along i (1, c = j).
+  int i = c, j = b.j0 - 1 + (FccLayout::parity(c, b.j0 - 1) != p), n = (b.j1 + 1 - j) / 2 + 1;
+  if (b.stream) {
+    j = c;
+    i = b.i0 - 1 + (FccLayout::parity(b.i0 - 1, c) != p);
+    n = (b.i1 + 1 - i) / 2 + 1;
+  }
+  const int si = b.stream ? 2 : 0, sj = 2 - si;
   // The hole q sits at q - e_z = (i, j, m); its sites are q + o, moved by
   // o + e_z from (i, j, m).
   using octahedral::near;
@@ -286,23 +293,29 @@ void OctahedralPasses<Scalar, Mem>::hole_line(const OctahedralBox &b, int i, int
   const long nw = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    hole_point<DO>(b, x, y, z, r0 + t, off.d, h + t, w + t, nw, i, j + 2 * t, k);
+    hole_point<DO>(b, x, y, z, r0 + t, off.d, h + t, w + t, nw, i + si * t, j + sj * t, k);
 }
 
 template <class Scalar, class Mem>
 template <int D>
-void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int i, int m, int p) const {
-  const int j = b.j0 + (FccLayout::parity(i, b.j0) != p), n = (b.j1 - j) / 2 + 1;
+void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int c, int m, int p) const {
+  int i = c, j = b.j0 + (FccLayout::parity(c, b.j0) != p), n = (b.j1 - j) / 2 + 1;
+  if (b.stream) {
+    j = c;
+    i = b.i0 + (FccLayout::parity(b.i0, c) != p);
+    n = (b.i1 - i) / 2 + 1;
+  }
   if (n <= 0)
     return;
+  const int si = b.stream ? 2 : 0, sj = 2 - si;
   const HoleDeltas hd = hole_deltas<true>(b, i, j, m, p);
-  const int s0 = L.index(i, j, m), step = 2 * L.nzh, ls = b.site_local(i, j, m),
-            h0 = b.ring_local(i, j, m), k = 2 * (m - 1) + p;
+  const int s0 = L.index(i, j, m), step = L.index(si, sj, 0) - L.index(0, 0, 0),
+            ls = b.site_local(i, j, m), h0 = b.ring_local(i, j, m), k = 2 * (m - 1) + p;
   const Scalar *w = ring.data() + b.ring;
   const long nw = 4L * b.ring_plane;
   DLM_ROW_LOOP
   for (int t = 0; t < n; ++t)
-    site_point<D>(b, s0 + t * step, ls + t, w, nw, h0 + t, i, j + 2 * t, k, hd);
+    site_point<D>(b, s0 + t * step, ls + t, w, nw, h0 + t, i + si * t, j + sj * t, k, hd);
 }
 
 // Calls CALL(D) for the box's mask D (1-7); the holes' pass also for D + 8
@@ -377,9 +390,11 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointT
 
 // A line of a box's slab (one j parity), copied from u.
 template <class Scalar, class Mem>
-void OctahedralPasses<Scalar, Mem>::slab_line(const OctahedralBox &b, int i, int m,
+void OctahedralPasses<Scalar, Mem>::slab_line(const OctahedralBox &b, int c, int m,
                                               int half) const {
-  const int j = b.j0 - 2 + half, n = (b.sJ - half + 1) / 2, step = 2 * L.nzh;
+  const int i = b.stream ? b.i0 - 2 + half : c, j = b.stream ? c : b.j0 - 2 + half,
+            n = ((b.stream ? b.sI : b.sJ) - half + 1) / 2,
+            step = L.index(b.stream ? 2 : 0, b.stream ? 0 : 2, 0) - L.index(0, 0, 0);
   const int s0 = L.index(i, j, m), d0 = b.slab_local(i, j, m);
   Scalar *x = slab.data() + b.slab, *y = x + b.n_slab, *z = y + b.n_slab;
   const Scalar *ax = ux.data(), *ay = uy.data(), *az = uz.data();
