@@ -157,12 +157,15 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
         }
         const int id = int(t.boxes.size());
         t.boxes.push_back(b);
-        for (int i = b.i0 - 1; i <= b.i1 + 1; ++i)
-          for (int j = b.j0 - 1; j <= b.j1 + 1; ++j)
-            t.hole_rows.insert(t.hole_rows.end(), {id, i, j});
-        for (int i = b.i0; i <= b.i1; ++i)
-          for (int j = b.j0; j <= b.j1; ++j)
-            t.site_rows.insert(t.site_rows.end(), {id, i, j});
+        // The portable family's rows, in the order of the box's memory.
+        auto rows = [&](std::vector<int> &out, int h) {
+          for (int u = 0; u <= (b.stream ? dj : di) + 2 * h; ++u)
+            for (int v = 0; v <= (b.stream ? di : dj) + 2 * h; ++v)
+              out.insert(out.end(),
+                         {id, b.i0 - h + (b.stream ? v : u), b.j0 - h + (b.stream ? u : v)});
+        };
+        rows(t.hole_rows, 1);
+        rows(t.site_rows, 0);
       }
   // The host family's teams take the largest boxes first.
   for (int id = 0; id < int(t.boxes.size()); ++id)

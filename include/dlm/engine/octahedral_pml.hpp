@@ -187,6 +187,7 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   V px, py, pz;
   Kokkos::View<const OctahedralBox *, Mem> boxes;
   Kokkos::View<const int *, Mem> hole_rows, site_rows, host_order;
+  Kokkos::View<const HoleDeltas *, Mem> site_deltas; // [box][parity][line parity] (portable)
   CV bc;
   int bc_stride = 0;
   V hole_psi, site_psi, wz, slab, ring; // slab: x, y, z per box

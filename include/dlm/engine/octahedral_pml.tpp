@@ -375,12 +375,13 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
 template <class Scalar, class Mem>
 KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointTag, int r,
                                                                       int mm) const {
-  const OctahedralBox &b = boxes(site_rows(3 * r));
+  const int id = site_rows(3 * r);
+  const OctahedralBox &b = boxes(id);
   const int i = site_rows(3 * r + 1), j = site_rows(3 * r + 2), p = FccLayout::parity(i, j);
   const int m = b.ms[p][0] + mm;
   if (m > b.ms[p][1])
     return;
-  const HoleDeltas hd = hole_deltas<false>(b, i, j, m, p);
+  const HoleDeltas &hd = site_deltas(4 * id + 2 * p + ((b.stream ? i - b.i0 : j - b.j0) & 1));
 #define DLM_CALL(D)                                                                                \
   site_point<D>(b, L.index(i, j, m), b.site_local(i, j, m), wz.data() + b.wz, b.n_hole,            \
                 b.hole_local(i, j, m), i, j, 2 * (m - 1) + p, hd)
@@ -497,6 +498,18 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
     k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
     k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
     k_.wz = Kokkos::View<Scalar *, Mem>("dlm::opml::wz", std::size_t(t.wz));
+    // The holes' offsets about a site depend on the box, the row parity and,
+    // in a box by lines, the parity along its lines: 4 per box, once here.
+    std::vector<HoleDeltas> deltas;
+    for (const OctahedralBox &b : t.boxes)
+      for (int p = 0; p < 2; ++p)
+        for (int q = 0; q < 2; ++q) {
+          const int i = b.stream ? b.i0 + q : b.i0 + ((p + b.i0 + b.j0 + q) & 1),
+                    j = b.stream ? b.j0 + ((p + b.i0 + b.j0 + q) & 1) : b.j0 + q;
+          deltas.push_back(k_.template hole_deltas<false>(b, i, j, b.ms[p][0], p));
+        }
+    k_.site_deltas =
+        detail::to_device<Kokkos::View<HoleDeltas *, Mem>>("dlm::opml::site_deltas", deltas);
   }
   k_.bc = detail::to_device<Kokkos::View<Scalar *, Mem>>("dlm::opml::bc", t.bc);
   k_.bc_stride = t.bc_stride;
