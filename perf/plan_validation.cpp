@@ -102,7 +102,7 @@ int main(int argc, char **argv) {
     std::vector<double> measured, energy;
     std::vector<std::array<int, 3>> offs;
     Vec3 force = Vec3::UnitZ();
-    double a = c.spacing, f0 = c.f0, wall = 0, total = 0;
+    double a = c.spacing, f0 = c.f0, wall = 0, total = 0, dt = 0;
     if (c.kind == "stokes") {
       StokesCase sc;
       sc.vp = c.vp;
@@ -118,6 +118,7 @@ int main(int argc, char **argv) {
       energy = r.receiver_energy;
       offs = r.receiver_offset;
       f0 = r.f0;
+      dt = r.dt;
       wall = r.wall_s;
       total = r.misfit;
     } else {
@@ -136,13 +137,15 @@ int main(int argc, char **argv) {
       energy = r.receiver_energy;
       offs = r.receiver_offset;
       force = r.force;
+      dt = r.dt;
       wall = r.wall_s;
       total = r.misfit;
     }
     const Scene s = scene_of(m, a, f0, force, offs);
     const PlanMedia media(s);
     const double width = c.kind == "continuum" ? ContinuumCase{}.sigma : 0.0;
-    const AccuracyPlan plan = plan_accuracy(media, a, planned_dt(media, a), {}, width);
+    // At the run's own dt (the verify library's dt_fraction, not the scenes' plan).
+    const AccuracyPlan plan = plan_accuracy(media, a, dt, {}, width);
     // The run's misfit weighs receivers by the reference's energy: the prediction likewise.
     double pn = 0, pd = 0;
     for (std::size_t i = 0; i < offs.size(); ++i) {

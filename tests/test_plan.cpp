@@ -2,13 +2,17 @@
 // Ricker, closed-form VTI velocities, the verify library's lattice dispersion
 // (a secant on D(k), another code path) and the certificate's phase errors.
 #include "dlm/lattice/certificate.hpp"
+#include "dlm/lattice/springs.hpp"
+#include "dlm/lattice/stiffness.hpp"
 #include "dlm/plan/accuracy_plan.hpp"
 #include "dlm/scene/source.hpp"
 #include "dlm/verify/group_velocity.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 using namespace dlm;
 
@@ -175,9 +179,10 @@ TEST_CASE("a receiver's predicted misfit is the spectral misfit of the lattice's
   // Reference: the verify library's LatticeDispersion (Verlet included) and
   // its Ricker spectrum, Simpson's rule, a force along z seen along x (pure S).
   const double a = 8.5, f0 = 20, R = 127.5;
-  const Scene s = iso_scene(a, f0, R);
+  Scene s = iso_scene(a, f0, R);
+  s.time.dt_fraction = 0.5; // the dt this check was written at
   const PlanMedia media(s);
-  const double dt = planned_dt(media, a);
+  const double dt = plan_time_step(media, a, s.accuracy.target).dt;
   CHECK(dt == Approx(0.5 * 1.069 * a / 3000).epsilon(1e-3));
   const AccuracyPlan plan = plan_accuracy(media, a, dt);
   REQUIRE(plan.receivers.size() == 1);
@@ -209,22 +214,31 @@ TEST_CASE("the predicted misfit falls as a^2 and the recommended spacing meets t
           "[plan]") {
   const Scene s = iso_scene(4, 20, 200);
   const PlanMedia media(s);
-  // Second order in space and time (dt follows a): a quarter of the misfit at half the spacing.
-  const double m4 = plan_accuracy(media, 4, planned_dt(media, 4)).predicted_misfit;
-  const double m2 = plan_accuracy(media, 2, planned_dt(media, 2)).predicted_misfit;
-  CHECK(m4 / m2 == Approx(4).epsilon(0.1));
+  {
+    // Second order in space and time (dt follows a): a quarter of the misfit at half the
+    // spacing, at the dt_fraction this check was written at.
+    Scene half = s;
+    half.time.dt_fraction = 0.5;
+    const PlanMedia m(half);
+    const double goal = s.accuracy.target;
+    const double m4 = plan_accuracy(m, 4, plan_time_step(m, 4, goal).dt).predicted_misfit;
+    const double m2 = plan_accuracy(m, 2, plan_time_step(m, 2, goal).dt).predicted_misfit;
+    CHECK(m4 / m2 == Approx(4).epsilon(0.1));
+  }
+  // The recommended spacing with the planned time step.
   for (double target : {0.02, 0.05, 0.2}) {
     const double a = recommended_spacing(media, target);
     INFO("target " << target << ": a = " << a);
-    CHECK(plan_accuracy(media, a, planned_dt(media, a)).predicted_misfit <= target);
-    CHECK(plan_accuracy(media, 1.02 * a, planned_dt(media, 1.02 * a)).predicted_misfit > target);
+    CHECK(plan_accuracy(media, a, plan_time_step(media, a, target).dt).predicted_misfit <= target);
+    CHECK(plan_accuracy(media, 1.02 * a, plan_time_step(media, 1.02 * a, target).dt)
+              .predicted_misfit > target);
   }
 }
 
 TEST_CASE("the 400 Hz Ricker of issue 16 is reported unsampled", "[plan]") {
   const Scene s = iso_scene(5, 400, 100);
   const PlanMedia media(s);
-  const AccuracyPlan plan = plan_accuracy(media, 5, planned_dt(media, 5));
+  const AccuracyPlan plan = plan_accuracy(media, 5, plan_time_step(media, 5, s.accuracy.target).dt);
   CHECK_FALSE(plan.sources[0].dt_samples);
   CHECK(plan.media[0].ppw < 1.0);
   CHECK(plan.predicted_misfit > 0.9);
@@ -281,4 +295,151 @@ TEST_CASE("accuracy keys and grid.spacing = \"auto\" are read and checked", "[pl
   points.replace(points.find("extent = [100.0, 100.0, 100.0]"), 30, "points = [20, 20, 20]");
   CHECK_THROWS_WITH(parse_scene(points, "t.toml", {"grid.spacing=\"auto\""}),
                     Catch::Contains("\"auto\" without grid.extent"));
+}
+
+// The planned time step (plan_time_step) against the lattice's own waves.
+namespace {
+
+// Reference misfit of the S wave polarised along z that a z force sends
+// along n (n.z = 0) to distance R, from the dynamical matrix itself: by the
+// lattice's mirror symmetry z -> -z, e_z is an eigenvector of D(k n), so a
+// wave of frequency omega has D_zz(k n) = m (2/dt sin(omega dt / 2))^2
+// (solved for k by bisection). Simpson's rule over the Ricker's spectrum.
+double z_shear_misfit(const Medium &m, double a, double dt, const Vec3 &n, double R, double f0) {
+  const StiffnessInversion inv(a);
+  const Stencil st = build_stencil(inv.springs(), inv.solve(m));
+  const double mass = m.rho * inv.springs().volume_per_particle(),
+               vs = std::sqrt(m.C(3, 3) / m.rho);
+  auto dzz = [&](double k) { return dynamical_matrix(st, a, k * n)(2, 2).real() / mass; };
+  const double k_top = 0.8 * M_PI / a; // inside the zone along every n
+  const int steps = 2000;
+  const double wmax = 2 * M_PI * 4.5 * f0, h = wmax / steps;
+  double num = 0, den = 0;
+  for (int i = 1; i < steps; ++i) {
+    const double w = i * h, p = std::pow(ricker_spectrum(w, f0), 2) * (i % 2 ? 4 : 2);
+    const double W2 = std::pow(2 / dt * std::sin(w * dt / 2), 2);
+    double phi = NAN;
+    if (w * dt < M_PI && W2 < dzz(k_top)) {
+      double lo = 0, hi = k_top;
+      for (int it = 0; it < 100; ++it)
+        (dzz(0.5 * (lo + hi)) < W2 ? lo : hi) = 0.5 * (lo + hi);
+      phi = R * (0.5 * (lo + hi) - w / vs); // omega R (1 / v_lattice - 1 / vs)
+    }
+    num += p * (std::isnan(phi) ? 1 : 2 - 2 * std::cos(phi));
+    den += p;
+  }
+  return std::sqrt(num / den);
+}
+
+std::vector<double> candidate_fractions() {
+  std::vector<double> f;
+  for (int i = 0; kDtMargin - i * kDtFractionStep > kDtFractionLowest - 1e-9; ++i)
+    f.push_back(kDtMargin - i * kDtFractionStep);
+  return f;
+}
+
+// dt_max of vp 3000, vs 1700 at spacing a: the certified Courant number
+// vp dt_max / a = 1.069 (perf/RESULTS.md, the stability runs' dt group).
+double iso_dt_max(double a) { return 1.069 * a / 3000; }
+
+} // namespace
+
+TEST_CASE("the planned time step: the margin where the plan meets the target there", "[plan][dt]") {
+  const double a = 3, f0 = 20, R = 150;
+  const Scene s = iso_scene(a, f0, R); // a z force seen along x: S polarised along z
+  REQUIRE_FALSE(s.time.dt);
+  REQUIRE_FALSE(s.time.dt_fraction);
+  const double target = s.accuracy.target;
+  const double m =
+      z_shear_misfit(s.regions[0].medium, a, kDtMargin * iso_dt_max(a), Vec3::UnitX(), R, f0);
+  INFO("reference misfit at the margin " << m);
+  REQUIRE(m < 0.8 * target);
+  const PlanMedia media(s);
+  const TimeStep t = plan_time_step(media, a, target);
+  CHECK(t.rule == TimeStep::Rule::Planned);
+  CHECK(t.dt == Approx(kDtMargin * iso_dt_max(a)).epsilon(1e-3));
+  CHECK(t.fraction == Approx(kDtMargin).epsilon(1e-12));
+  // The planner's tables hold the lattice's phase error to about 2e-4 (above).
+  CHECK(t.predicted_misfit == Approx(m).epsilon(0.02));
+  CHECK_THAT(describe_time_step(t), Catch::Contains("0.900 of the stability limit") &&
+                                        Catch::Contains("the certified dt_max") &&
+                                        Catch::Contains("planned"));
+}
+
+TEST_CASE("the planned time step: the largest candidate that meets the target", "[plan][dt]") {
+  // A z force seen along [110] in the xy plane: the lattice hardly delays
+  // that S wave, so Verlet's error (too fast) dominates and the misfit
+  // grows with dt from 0.3 dt_max on.
+  const double a = 4, f0 = 20, R = 200;
+  Scene s = iso_scene(a, f0, R);
+  const Vec3 n = Vec3(1, 1, 0).normalized();
+  s.receivers[0].position = {500 + R * n[0], 500 + R * n[1], 500};
+  const std::vector<double> f = candidate_fractions();
+  std::vector<double> ref;
+  for (double x : f)
+    ref.push_back(z_shear_misfit(s.regions[0].medium, a, x * iso_dt_max(a), n, R, f0));
+  // The target between the references at 0.55 and 0.60: then 0.55 is the
+  // largest candidate that meets it.
+  const auto at = [&](double x) {
+    return ref[std::size_t(std::lround((kDtMargin - x) / kDtFractionStep))];
+  };
+  const double target = std::sqrt(at(0.55) * at(0.60));
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    INFO("fraction " << f[i] << " reference misfit " << ref[i] << " target " << target);
+    CHECK((ref[i] <= target) == (f[i] < 0.575));
+  }
+  REQUIRE(at(0.60) > 1.1 * at(0.55));
+  const PlanMedia media(s);
+  const TimeStep t = plan_time_step(media, a, target);
+  CHECK(t.rule == TimeStep::Rule::Planned);
+  CHECK(t.fraction == Approx(0.55).epsilon(1e-12));
+  CHECK(t.dt == Approx(0.55 * iso_dt_max(a)).epsilon(1e-3));
+  // The planner's own prediction at the chosen and the next candidate.
+  CHECK(plan_accuracy(media, a, t.dt).predicted_misfit <= target);
+  CHECK(plan_accuracy(media, a, 0.60 * t.limit).predicted_misfit > target);
+  CHECK(t.predicted_misfit == Approx(at(0.55)).epsilon(5e-3));
+
+  // A target no candidate meets: the one with the smallest misfit.
+  const std::size_t best = std::size_t(std::min_element(ref.begin(), ref.end()) - ref.begin());
+  INFO("smallest reference misfit " << ref[best] << " at " << f[best]);
+  const TimeStep c = plan_time_step(media, a, 0.1 * ref[best]);
+  CHECK(c.rule == TimeStep::Rule::Closest);
+  CHECK(c.fraction == Approx(f[best]).epsilon(1e-12));
+  CHECK(c.predicted_misfit == Approx(ref[best]).epsilon(0.05));
+  CHECK_THAT(describe_time_step(c), Catch::Contains("no fraction in 0.30-0.90"));
+}
+
+TEST_CASE("time.dt and time.dt_fraction override the planned time step", "[plan][dt]") {
+  const double a = 4;
+  Scene s = iso_scene(a, 20, 200);
+  s.time.dt_fraction = 0.5;
+  {
+    const PlanMedia media(s);
+    const TimeStep t = plan_time_step(media, a, s.accuracy.target);
+    CHECK(t.rule == TimeStep::Rule::Fraction);
+    CHECK(t.dt == Approx(0.5 * iso_dt_max(a)).epsilon(1e-3));
+    CHECK(t.fraction == 0.5);
+    CHECK_THAT(describe_time_step(t), Catch::Contains("time.dt_fraction given"));
+    // Under a lower (assembled operator's) limit: the fraction of that one.
+    const PlanMedia het(s, {0.4 * iso_dt_max(a), true});
+    const TimeStep h = plan_time_step(het, a, s.accuracy.target);
+    CHECK(h.dt == Approx(0.5 * 0.4 * iso_dt_max(a)).epsilon(1e-3));
+    CHECK_THAT(describe_time_step(h), Catch::Contains("the assembled operator's limit"));
+    // Unplanned, the margin of that limit.
+    s.time.dt_fraction.reset();
+    const TimeStep p = plan_time_step(PlanMedia(s, {0.4 * iso_dt_max(a), true}), a, 0.5);
+    CHECK(p.dt == Approx(kDtMargin * 0.4 * iso_dt_max(a)).epsilon(1e-3));
+  }
+  s.time.dt = 1e-4;
+  s.time.dt_fraction = 0.7; // dt wins
+  const PlanMedia media(s);
+  const TimeStep t = plan_time_step(media, a, s.accuracy.target);
+  CHECK(t.rule == TimeStep::Rule::Given);
+  CHECK(t.dt == 1e-4);
+  CHECK(t.fraction == Approx(1e-4 / iso_dt_max(a)).epsilon(1e-3));
+  CHECK_THAT(describe_time_step(t), Catch::Contains("time.dt given"));
+  // At a spacing whose limit lies below time.dt (a trade-off row): the fraction.
+  const TimeStep fine = plan_time_step(media, 0.1, s.accuracy.target);
+  CHECK(fine.rule == TimeStep::Rule::Fraction);
+  CHECK(fine.dt == Approx(0.7 * iso_dt_max(0.1)).epsilon(1e-3));
 }

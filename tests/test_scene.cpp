@@ -147,7 +147,7 @@ receiver_every = 2
   CHECK(s.time.duration == 0.3);
   REQUIRE(s.time.dt);
   CHECK(*s.time.dt == 2e-4);
-  CHECK(s.time.dt_fraction == 0.5);
+  CHECK_FALSE(s.time.dt_fraction); // planned (plan_time_step)
 
   REQUIRE(s.regions.size() == 3);
   CHECK(s.regions[0].name == "background");

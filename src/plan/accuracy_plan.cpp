@@ -8,6 +8,8 @@
 #include "dlm/scene/source.hpp"
 #include "dlm/scene/thrust_fold.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -231,7 +233,14 @@ struct PlanMedia::ModelSampler {
   }
 };
 
-PlanMedia::PlanMedia(const Scene &scene) : scene_(scene) {
+PlanMedia::PlanMedia(const Scene &scene, const StabilityLimit &limit) : scene_(scene) {
+  init();
+  limit_per_m_ = limit.dt > 0 ? limit.dt / scene.grid.spacing : dt_max_per_m_;
+  assembled_limit_ = limit.dt > 0 && limit.assembled;
+}
+
+void PlanMedia::init() {
+  const Scene &scene = scene_;
   const StiffnessInversion inv(1.0);
   auto dt_max_per_m = [&](const Medium &m, const std::string &field) {
     validate(m, field);
@@ -575,12 +584,79 @@ Vec3 as_vec(const std::array<double, 3> &x) { return Vec3(x[0], x[1], x[2]); }
 
 } // namespace
 
-double planned_dt(const PlanMedia &media, double spacing) {
+TimeStep plan_time_step(const PlanMedia &media, double a, double target,
+                        const std::vector<int> &only) {
   const TimeSpec &t = media.scene().time;
-  const double dt_max = media.dt_max(spacing);
-  if (t.dt && *t.dt <= dt_max)
-    return *t.dt;
-  return t.dt_fraction * dt_max;
+  TimeStep ts;
+  ts.limit = media.dt_limit(a);
+  ts.target = target;
+  ts.assembled_limit = media.assembled_limit();
+  auto misfit = [&](double dt) { return plan_accuracy(media, a, dt, only).predicted_misfit; };
+  auto take = [&](TimeStep::Rule rule, double dt, double m) {
+    ts.rule = rule;
+    ts.dt = dt;
+    ts.fraction = dt / ts.limit;
+    ts.predicted_misfit = m;
+    return ts;
+  };
+  // Overrides. A time.dt above the limit (at a finer spacing than the
+  // scene's: the run refuses it at its own) falls back to the rules below.
+  if (t.dt && *t.dt <= ts.limit)
+    return take(TimeStep::Rule::Given, *t.dt, misfit(*t.dt));
+  if (t.dt_fraction)
+    return take(TimeStep::Rule::Fraction, *t.dt_fraction * ts.limit,
+                misfit(*t.dt_fraction * ts.limit));
+  // From the margin down: the first candidate that meets the target is the
+  // largest. An unpredictable misfit (NaN) counts as missing the target.
+  const int n = int(std::lround((kDtMargin - kDtFractionLowest) / kDtFractionStep));
+  double best_f = kDtMargin, best_m = INFINITY;
+  for (int i = 0; i <= n; ++i) {
+    const double f = kDtMargin - i * kDtFractionStep, m = misfit(f * ts.limit);
+    if (m <= target)
+      return take(TimeStep::Rule::Planned, f * ts.limit, m);
+    if (m < best_m) // ties keep the larger (cheaper) candidate
+      best_f = f, best_m = m;
+  }
+  return take(TimeStep::Rule::Closest, best_f * ts.limit,
+              std::isfinite(best_m) ? best_m : misfit(best_f * ts.limit));
+}
+
+const char *rule_name(TimeStep::Rule rule) {
+  switch (rule) {
+  case TimeStep::Rule::Given:
+    return "time.dt";
+  case TimeStep::Rule::Fraction:
+    return "time.dt_fraction";
+  case TimeStep::Rule::Planned:
+    return "planned";
+  case TimeStep::Rule::Closest:
+    break;
+  }
+  return "closest";
+}
+
+std::string describe_time_step(const TimeStep &t) {
+  const std::string limit = fmt::format(
+      "{} ({:.6g} s)",
+      t.assembled_limit ? "the assembled operator's limit" : "the certified dt_max", t.limit);
+  const std::string head = fmt::format(
+      "time step: dt = {:.6g} s, {:.3f} of the stability limit, {}: ", t.dt, t.fraction, limit);
+  switch (t.rule) {
+  case TimeStep::Rule::Given:
+    return head + "time.dt given (an override of the plan)";
+  case TimeStep::Rule::Fraction:
+    return head + "time.dt_fraction given (an override of the plan)";
+  case TimeStep::Rule::Planned:
+    return head + fmt::format("planned: the largest of the fractions {:.2f}-{:.2f} whose "
+                              "predicted misfit ({:.3g}) meets accuracy.target = {:g}",
+                              kDtFractionLowest, kDtMargin, t.predicted_misfit, t.target);
+  case TimeStep::Rule::Closest:
+    break;
+  }
+  return head + fmt::format("planned: no fraction in {:.2f}-{:.2f} is predicted to meet "
+                            "accuracy.target = {:g}; this one has the smallest predicted "
+                            "misfit ({:.3g})",
+                            kDtFractionLowest, kDtMargin, t.target, t.predicted_misfit);
 }
 
 AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
@@ -663,7 +739,7 @@ AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
 
 double recommended_spacing(const PlanMedia &media, double target) {
   const double a0 = media.scene().grid.spacing;
-  const AccuracyPlan full = plan_accuracy(media, a0, planned_dt(media, a0));
+  const AccuracyPlan full = plan_accuracy(media, a0, plan_time_step(media, a0, target).dt);
   // The search follows the receivers worst at the scene's spacing.
   std::vector<int> order(full.receivers.size());
   for (std::size_t i = 0; i < order.size(); ++i)
@@ -674,9 +750,7 @@ double recommended_spacing(const PlanMedia &media, double target) {
   order.resize(std::min<std::size_t>(order.size(), 4));
   if (!full.receivers_given)
     order.clear();
-  auto misfit = [&](double a) {
-    return plan_accuracy(media, a, planned_dt(media, a), order).predicted_misfit;
-  };
+  auto misfit = [&](double a) { return plan_time_step(media, a, target, order).predicted_misfit; };
   // Bracket [lo, hi] with misfit(lo) <= target < misfit(hi), then bisect in log a.
   double lo = a0, hi = a0;
   if (full.predicted_misfit <= target) {

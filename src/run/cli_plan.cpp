@@ -55,7 +55,8 @@ std::string percent(double e) {
 template <class Scalar> double time_kernel(const Scene &small) {
   using Space = Kokkos::DefaultExecutionSpace;
   const SceneMedium sm = build_scene_medium(small);
-  const double dt = small.time.dt_fraction * sm.dt_max;
+  // The rate hardly depends on dt (it only sets the layers' coefficients).
+  const double dt = small.time.dt_fraction.value_or(kDtMargin) * sm.dt_max;
   Engine<Scalar, Space> eng(sm.sites, scene_engine_options(small, sm.vp_max, dt));
   for (int s = 0; s < 3; ++s)
     eng.step();
@@ -87,8 +88,9 @@ double measure_update_rate(const Scene &scene) {
 TradeoffRow tradeoff_row(const PlanMedia &media, double a, double rate) {
   TradeoffRow r;
   r.spacing = a;
-  r.dt = planned_dt(media, a);
-  r.predicted_misfit = plan_accuracy(media, a, r.dt).predicted_misfit;
+  const TimeStep ts = plan_time_step(media, a, media.scene().accuracy.target);
+  r.dt = ts.dt;
+  r.predicted_misfit = ts.predicted_misfit;
   Scene s = media.scene();
   s.grid.points = points_at(s.grid, a);
   s.grid.spacing = a;
@@ -174,7 +176,8 @@ std::string check_accuracy(const Scene &scene, const AccuracyPlan &plan, const P
         "accuracy.require: the predicted misfit {:.3g} (at receiver {}) exceeds {}; allowed: a "
         "scene predicted to meet it, e.g. grid.spacing = {:.4g} m (dt {:.4g} s), or a larger "
         "accuracy.require",
-        m, where, *scene.accuracy.require, a, planned_dt(media, a)));
+        m, where, *scene.accuracy.require, a,
+        plan_time_step(media, a, *scene.accuracy.require).dt));
   }
   if (m > scene.accuracy.warn) {
     const double a = recommended_spacing(media, scene.accuracy.warn);
@@ -191,30 +194,35 @@ std::string check_accuracy(const Scene &scene, const AccuracyPlan &plan, const P
 int run_plan(const PlanOptions &opt, std::ostream &out) {
   double chosen = 0;
   const Scene scene = load_planned_scene(opt.scene, opt.overrides, &chosen);
-  const PlanMedia media(scene);
+  // The run's own limit (the assembled operator's included) and dt; the
+  // trade-off rows scale that limit with the spacing.
+  std::ostringstream limit_log;
+  const SceneMedium sm = build_scene_medium(scene);
+  const PlanMedia media(scene, scene_dt_limit(scene, sm, limit_log));
   const double a = scene.grid.spacing;
-  // The run's own dt (the assembled operator's limit included), not only the
-  // certified one the trade-off rows use.
-  std::ostringstream dt_log;
-  const double dt = scene_time_step(scene, build_scene_medium(scene), dt_log);
-  const AccuracyPlan plan = plan_accuracy(media, a, dt);
   const double target = scene.accuracy.target;
+  const TimeStep ts = plan_time_step(media, a, target);
+  const double dt = ts.dt;
+  const AccuracyPlan plan = plan_accuracy(media, a, dt);
   const double rec = recommended_spacing(media, target);
+  const double rec_dt = plan_time_step(media, rec, target).dt;
   const double rate = measure_update_rate(scene);
   std::vector<TradeoffRow> rows;
   for (double f : {0.5, 0.7, 1.0, 1.4, 2.0})
     rows.push_back(tradeoff_row(media, a * f, rate));
-  // The scene's own row: the run's dt.
-  rows[2].dt = dt;
-  rows[2].predicted_misfit = plan.predicted_misfit;
-  rows[2].steps = std::ceil(scene.time.duration / dt - 1e-9);
-  rows[2].wall_s = rate > 0 ? rows[2].particles * rows[2].steps / rate : NAN;
-  const TradeoffRow here = rows[2];
+  const TradeoffRow here = rows[2]; // the scene's own: the run's dt
   if (opt.json) {
     std::string o = "{\n";
     o += fmt::format("  \"scene\": {},\n  \"spacing_m\": {},\n  \"spacing_auto\": {},\n  "
                      "\"dt_s\": {},\n",
                      json_string(scene.path), jnum(a), chosen > 0 ? "true" : "false", jnum(dt));
+    o += fmt::format("  \"time_step\": {{\"dt_s\": {}, \"fraction_of_limit\": {}, \"limit_s\": "
+                     "{}, \"limit\": \"{}\", \"dt_max_s\": {}, \"rule\": \"{}\", "
+                     "\"margin\": {}, \"target\": {}, \"predicted_misfit\": {}, \"why\": {}}},\n",
+                     jnum(dt), jnum(ts.fraction), jnum(ts.limit),
+                     ts.assembled_limit ? "assembled operator" : "certified dt_max",
+                     jnum(sm.dt_max), rule_name(ts.rule), jnum(kDtMargin), jnum(ts.target),
+                     jnum(ts.predicted_misfit), json_string(describe_time_step(ts)));
     o += "  \"media\": [";
     for (std::size_t q = 0; q < plan.media.size(); ++q) {
       const auto &m = plan.media[q];
@@ -256,9 +264,8 @@ int run_plan(const PlanOptions &opt, std::ostream &out) {
                      "\"wall_s\": {}}},\n  \"tradeoff\": [",
                      jnum(plan.predicted_misfit),
                      plan.worst >= 0 ? json_string(plan.receivers[plan.worst].name) : "null",
-                     jnum(target), jnum(rec), jnum(planned_dt(media, rec)), jnum(rate),
-                     jnum(here.particles), jnum(here.steps), jnum(here.memory_bytes),
-                     jnum(here.wall_s));
+                     jnum(target), jnum(rec), jnum(rec_dt), jnum(rate), jnum(here.particles),
+                     jnum(here.steps), jnum(here.memory_bytes), jnum(here.wall_s));
     for (std::size_t i = 0; i < rows.size(); ++i)
       o += fmt::format("{}\n    {{\"spacing_m\": {}, \"dt_s\": {}, \"predicted_misfit\": {}, "
                        "\"particles\": {}, \"steps\": {}, \"memory_bytes\": {}, \"wall_s\": {}}}",
@@ -272,9 +279,10 @@ int run_plan(const PlanOptions &opt, std::ostream &out) {
       out << fmt::format("grid.spacing = \"auto\": {:.4g} m, the coarsest spacing predicted to "
                          "meet accuracy.target = {}\n",
                          chosen, target);
+    out << describe_time_step(ts) << "\n";
     out << format_plan(plan);
     out << fmt::format("recommended spacing for a misfit of {}: {:.4g} m (dt {:.4g} s)\n", target,
-                       rec, planned_dt(media, rec));
+                       rec, rec_dt);
     out << fmt::format("cost at a = {:.4g} m: {:.4g} particles, {:.0f} steps, {:.3g} GiB, about "
                        "{:.3g} s on this machine ({:.3g} M particle updates/s measured)\n",
                        a, here.particles, here.steps, here.memory_bytes / 1073741824.0, here.wall_s,

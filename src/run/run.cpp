@@ -1077,13 +1077,19 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
     say << "\n";
   // Collective with a subdomain; its input errors follow from global values,
   // so every rank throws alike.
-  double dt = scene_time_step(scene, sm, say);
+  const StabilityLimit limit = scene_dt_limit(scene, sm, say);
+  double dt = 0;
   AccuracyPlan plan;
   std::string warning, error;
   if (root) {
     try {
-      // Before anything is written: the accuracy to expect, and its checks.
-      const PlanMedia media(scene);
+      // Before anything is written: the time step, the accuracy to expect, and its checks.
+      const PlanMedia media(scene, limit);
+      const TimeStep ts = plan_time_step(media, scene.grid.spacing, scene.accuracy.target);
+      dt = ts.dt;
+      say << fmt::format("dt = {:.6g} s ({:.3f} of the certified dt_max = {:.6g} s)\n", dt,
+                         dt / sm.dt_max, sm.dt_max)
+          << describe_time_step(ts) << "\n";
       plan = plan_accuracy(media, scene.grid.spacing, dt);
       warning = check_accuracy(scene, plan, media, say);
     } catch (const InputError &e) {
@@ -1096,7 +1102,7 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
     broadcast_string(error, 0);
     if (!error.empty())
       throw InputError(error);
-    // The same on every rank by construction; rank 0's, to be sure of it.
+    // Planned on rank 0 alone.
     dt = broadcast_double(dt, 0);
   }
   if (scene.precision == "double")
@@ -1104,10 +1110,10 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
   return run_with<float>(scene, sm, dt, say, restart, stop_after_step, plan, warning);
 }
 
-double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &log) {
+StabilityLimit scene_dt_limit(const Scene &scene, const SceneMedium &sm, std::ostream &log) {
   // Heterogeneous media: the assembled operator's limit (it can lie below
-  // every medium's own); the default dt is dt_fraction of the smaller.
-  double dt_cap = sm.dt_max;
+  // every medium's own); the time step is planned under the smaller.
+  StabilityLimit limit{sm.dt_max, false};
   if (sm.sites.rep != Representation::Uniform) {
     const OperatorLimit lim = scene.precision == "double" ? scene_operator_limit<double>(scene, sm)
                                                           : scene_operator_limit<float>(scene, sm);
@@ -1121,17 +1127,15 @@ double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &
                                    "operator's stability limit; allowed: 0 < dt <= {:.6g} s "
                                    "(Lanczos estimate of its top eigenvalue, {:.0f} % margin)",
                                    *scene.time.dt, lim.dt_limit, 100 * (kOperatorMargin - 1)));
-    dt_cap = std::min(dt_cap, lim.dt_limit);
+    if (lim.dt_limit < limit.dt)
+      limit = {lim.dt_limit, true};
   }
-  double dt = scene.time.dt ? *scene.time.dt : scene.time.dt_fraction * dt_cap;
   if (scene.time.dt && *scene.time.dt > sm.dt_max)
     throw InputError(fmt::format("time.dt: {:.6g} s is above the certified stability limit; "
                                  "allowed: 0 < dt <= dt_max = {:.6g} s (fastest qP {:.0f} m/s, a = "
                                  "{} m)",
                                  *scene.time.dt, sm.dt_max, sm.vp_max, scene.grid.spacing));
-  log << fmt::format("dt = {:.6g} s ({:.3f} of the certified dt_max = {:.6g} s)\n", dt,
-                     dt / sm.dt_max, sm.dt_max);
-  return dt;
+  return limit;
 }
 
 } // namespace dlm

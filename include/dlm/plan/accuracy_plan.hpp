@@ -18,6 +18,7 @@
 #include "dlm/scene/scene.hpp"
 
 #include <array>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <string>
@@ -127,14 +128,26 @@ struct AccuracyPlan {
   double predicted_misfit = 0.0; // there
 };
 
+// The run's stability limit at the scene's spacing (scene_dt_limit, run.hpp).
+struct StabilityLimit {
+  double dt = 0.0;        // s; 0: not known, PlanMedia's certified dt_max
+  bool assembled = false; // the assembled heterogeneous operator's, below the certified dt_max
+};
+
 // The scene's media reduced to what the planner needs, built once: distinct
 // media (regions: each region's; [model]: the base, scaled per site) and the
 // certified Courant number vp_max dt_max / a of the scene.
 class PlanMedia {
 public:
-  explicit PlanMedia(const Scene &scene);
+  // limit: the run's own (the time step is planned under it); by default the
+  // certified dt_max.
+  explicit PlanMedia(const Scene &scene, const StabilityLimit &limit = {});
   // The time-step limit at spacing a (s): the certificate's dt_max scales with a.
   double dt_max(double spacing) const { return dt_max_per_m_ * spacing; }
+  // The stability limit the time step is planned under at spacing a (s):
+  // the run's, scaled with a like dt_max.
+  double dt_limit(double spacing) const { return limit_per_m_ * spacing; }
+  bool assembled_limit() const { return assembled_limit_; }
   const Scene &scene() const { return scene_; }
 
   struct Piece {
@@ -162,6 +175,7 @@ public:
   const DirectionalDispersion &sample_table(int medium, int sample) const;
 
 private:
+  void init();
   int medium_at(const Vec3 &x, double *sigma) const;
   int isotropic_medium(double vs_over_vp) const; // [model] mode isotropic: one per ratio
   Scene scene_;
@@ -171,6 +185,8 @@ private:
   std::vector<int> region_medium_; // region -> media_ index
   double vp_base_ = 1.0;           // [model] scale: sqrt(C33 / rho) of the base
   double dt_max_per_m_ = 0.0;
+  double limit_per_m_ = 0.0;
+  bool assembled_limit_ = false;
   struct ModelSampler;
   std::shared_ptr<const ModelSampler> model_;
   mutable std::vector<Vec3> samples_;
@@ -185,11 +201,49 @@ private:
 // wave's spectrum by exp(-(k w)^2 / 2), k = omega / v.
 AccuracyPlan plan_accuracy(const PlanMedia &media, double spacing, double dt,
                            const std::vector<int> &receivers = {}, double source_width = 0.0);
-// dt the scene would get at spacing a: its time.dt if given and below
-// dt_max(a), else time.dt_fraction * dt_max(a).
-double planned_dt(const PlanMedia &media, double spacing);
+// The planned time step never exceeds this fraction of the stability limit.
+// Verlet's phase error (waves too fast) partly cancels the lattice's (too
+// slow), so the largest stable dt is usually both the cheapest and the most
+// accurate (issue 34: misfit 0.0891 at 0.5, 0.0698 at 0.9). 0.9 keeps 10 %
+// below the limit, for the float round-off of media near the certificate's
+// refusal and for the assembled operator's Lanczos estimate; its safety is
+// measured by perf/run_stability.sh --groups margin (perf/RESULTS.md, "The
+// planned time step's margin").
+inline constexpr double kDtMargin = 0.9;
+// The candidates the plan scans: kDtMargin down to kDtFractionLowest of the
+// limit in steps of kDtFractionStep.
+inline constexpr double kDtFractionLowest = 0.30;
+inline constexpr double kDtFractionStep = 0.05;
+
+struct TimeStep {
+  enum class Rule {
+    Given,    // time.dt
+    Fraction, // time.dt_fraction
+    Planned,  // the largest candidate predicted to meet the target
+    Closest,  // no candidate meets it: the smallest prediction
+  } rule = Rule::Planned;
+  double dt = 0.0;               // s
+  double limit = 0.0;            // s, PlanMedia::dt_limit at the spacing
+  double fraction = 0.0;         // dt / limit
+  double target = 0.0;           // the misfit it was planned for
+  double predicted_misfit = NAN; // at dt (over the receivers asked for)
+  bool assembled_limit = false;  // the limit is the assembled operator's
+};
+// The time step at spacing a: time.dt if given and within dt_limit(a), else
+// time.dt_fraction * dt_limit(a) if given; else the largest candidate
+// fraction (kDtMargin down to kDtFractionLowest) whose predicted misfit at
+// spacing a is at most target, else the candidate with the smallest
+// prediction. dlm run, dlm plan and grid.spacing = "auto" all take it.
+// receivers: as for plan_accuracy (empty: all).
+TimeStep plan_time_step(const PlanMedia &media, double spacing, double target,
+                        const std::vector<int> &receivers = {});
+// One line: the dt, its fraction of the limit and why it was chosen.
+std::string describe_time_step(const TimeStep &t);
+// "time.dt", "time.dt_fraction", "planned", "closest" (dlm plan --json).
+const char *rule_name(TimeStep::Rule rule);
 // The coarsest spacing (m) whose predicted misfit is at most target, with
-// dt = planned_dt (bisection in log a; 1 % resolution).
+// the time step plan_time_step gives there for that target (bisection in
+// log a; 1 % resolution).
 double recommended_spacing(const PlanMedia &media, double target);
 
 } // namespace dlm

@@ -2,6 +2,7 @@
 // receivers, snapshots, output, progress. `dlm run SCENE` calls run_scene.
 #pragma once
 
+#include "dlm/plan/accuracy_plan.hpp"
 #include "dlm/scene/scene.hpp"
 
 #include <iosfwd>
@@ -43,10 +44,11 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
 
 struct SceneMedium;
 
-// The run's dt: time.dt (checked against the limits), or dt_fraction of the
-// smaller of the certified dt_max and, for heterogeneous media, the assembled
-// operator's Lanczos limit. Logs how it was chosen. dlm run and dlm plan both
-// take it, so the plan predicts the run's own dt.
-double scene_time_step(const Scene &scene, const SceneMedium &sm, std::ostream &log);
+// The run's stability limit: the certified dt_max, or for heterogeneous media
+// the smaller assembled operator's Lanczos limit (logged). Refuses a time.dt
+// above either. Collective with a subdomain. dlm run and dlm plan both give
+// it to PlanMedia, whose plan_time_step chooses the dt under it, so the plan
+// predicts the run's own dt.
+StabilityLimit scene_dt_limit(const Scene &scene, const SceneMedium &sm, std::ostream &log);
 
 } // namespace dlm

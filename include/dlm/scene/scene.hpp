@@ -29,10 +29,12 @@ struct GridSpec {
   double extent(int axis) const { return spacing * (points[axis] - 1); }
 };
 
+// Without dt or dt_fraction the time step is planned (plan_time_step,
+// include/dlm/plan/accuracy_plan.hpp); either one overrides the plan.
 struct TimeSpec {
-  std::optional<double> dt; // s; default: dt_fraction * certified dt_max
-  double dt_fraction = 0.5; // of the certified dt_max when dt is not given
-  double duration = 0.0;    // s
+  std::optional<double> dt;          // s
+  std::optional<double> dt_fraction; // of the stability limit, used when dt is not given
+  double duration = 0.0;             // s
 };
 
 // One medium applied to a region. Later regions override earlier ones.
