@@ -2,6 +2,7 @@
 // certificate's verdict: the data of "Stability where methods fail" in
 // perf/RESULTS.md.
 //   dlm_stability [--csv FILE] [--groups dt,poisson,aniso,contrast,drift,precision]
+//   dlm_stability [--csv FILE] --groups margin   (the planned time step's margin)
 //
 // Every box run starts from random displacements at rest in a periodic box (no
 // sources, no absorbing layers). Verlet conserves its discrete energy E exactly
@@ -11,6 +12,8 @@
 // start), and E / E0 - 1 is the rounding of the conservation law.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
+#include "dlm/plan/accuracy_plan.hpp"
+#include "dlm/run/operator_limit.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/verify/verify.hpp"
 
@@ -630,32 +633,43 @@ void group_poisson(Table &t) {
   }
 }
 
-void group_aniso(Table &t) {
-  const std::array<int, 3> n{32, 32, 32};
-  struct Seq {
-    const char *name;
-    double vs0;
-    bool eps, delta, gamma; // which of epsilon, delta, gamma take the value
-    std::vector<double> values;
-  };
+// The aniso group's Thomsen VTI sequences (vp0 3000, rho 2400), toward the
+// certificate's refusal.
+struct AnisoSeq {
+  const char *name;
+  double vs0;
+  bool eps, delta, gamma; // which of epsilon, delta, gamma take the value
+  std::vector<double> values;
+  Medium medium(double v) const {
+    return vti_thomsen(3000, vs0, 2400, eps ? v : 0, delta ? v : 0, gamma ? v : 0);
+  }
+  std::string label(double v) const {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s=%g", name, v);
+    return b;
+  }
+};
+std::vector<AnisoSeq> aniso_sequences() {
   // Thresholds found by bisection on the certificate: vs0 = 1000, eps only:
   // 0.347222; vs0 = 1000, eps = gamma: 1.125; vs0 = 600, eps = gamma:
   // 0.301471; vs0 = 1700, eps only: 0.767222. Values just above them give
   // small negative eigenvalues, i.e. slow growth.
   const std::vector<double> eps_1000{0, 0.1, 0.2, 0.3, 0.3472, 0.3473, 0.35, 0.4, 0.6};
-  const Seq seqs[] = {
+  return {
       {"vs0=1000 eps", 1000, true, false, false, eps_1000},
       {"vs0=1000 eps=gamma", 1000, true, false, true, {0.4, 1.0, 1.12, 1.13, 1.5}},
       {"vs0=600 eps=gamma", 600, true, false, true, {0.2, 0.3, 0.302, 0.35, 0.6}},
       {"vs0=1700 eps", 1700, true, false, false, {0.6, 0.76, 0.78, 1.0}},
       {"vs0=1700 delta", 1700, false, true, false, {-0.3, 0.6, 0.8}},
   };
-  for (const auto &s : seqs)
+}
+
+void group_aniso(Table &t) {
+  const std::array<int, 3> n{32, 32, 32};
+  for (const auto &s : aniso_sequences())
     for (double v : s.values) {
-      const Medium med =
-          vti_thomsen(3000, s.vs0, 2400, s.eps ? v : 0, s.delta ? v : 0, s.gamma ? v : 0);
-      char label[64];
-      std::snprintf(label, sizeof label, "%s=%g", s.name, v);
+      const Medium med = s.medium(v);
+      const std::string label = s.label(v);
       try {
         validate(med);
       } catch (const InputError &e) {
@@ -680,17 +694,25 @@ void group_aniso(Table &t) {
     }
 }
 
+// The contrast group's two half-spaces: below, isotropic vp 3000, vs 1700,
+// rho 2400; above, its density x Z (same velocities) or its velocities x Z.
+const std::array<int, 3> kContrastBox{8, 8, 32};
+constexpr double kContrastSpacing = 10;
+Medium contrast_lower() { return isotropic(3000, 1700, 2400); }
+Medium contrast_upper(bool density, double z) {
+  return density ? isotropic(3000, 1700, 2400 * z) : isotropic(3000 * z, 1700 * z, 2400);
+}
+
 void group_contrast(Table &t) {
-  const std::array<int, 3> n{8, 8, 32};
-  const double a = 10;
-  const Medium m1 = isotropic(3000, 1700, 2400);
+  const std::array<int, 3> n = kContrastBox;
+  const double a = kContrastSpacing;
+  const Medium m1 = contrast_lower();
   const StiffnessInversion inv(a);
   const Certificate c1 = certify(m1, inv, inv.solve(m1));
   for (const char *kind : {"density", "velocity"})
     for (double z : {1.0, 2.0, 5.0, 10.0, 30.0, 100.0}) {
       const bool dens = std::string(kind) == "density";
-      const Medium m2 =
-          dens ? isotropic(3000, 1700, 2400 * z) : isotropic(3000 * z, 1700 * z, 2400);
+      const Medium m2 = contrast_upper(dens, z);
       const Certificate c2 = certify(m2, inv, inv.solve(m2));
       const SiteMedium sm = two_half_spaces(m1, m2, a, n);
       Row r;
@@ -787,6 +809,96 @@ void group_precision(Table &t) {
   t.add(r);
 }
 
+// The planned time step's margin (kDtMargin, include/dlm/plan/accuracy_plan.hpp)
+// and 0.95 beside it, over 100 000 steps in float and double: the dt group's
+// isotropic medium, Igel in both orders, the aniso group's last certified
+// medium of each sequence that the certificate refuses further on (the
+// fragile VTI at the refusal edge), VTI tilted by 30 and 60 degrees (the
+// tests' TTI; the other groups have no tilted medium) on the 24^3 box, and
+// the contrast group's density contrasts of 30 and 100 at the fraction of
+// the limit dlm run plans under: the assembled operator's (operator_limit,
+// the run's own Lanczos estimate, in the run's precision).
+template <class Scalar> double assembled_limit(const SiteMedium &sm, double dt_max) {
+  EngineOptions opt;
+  opt.dt = dt_max;
+  opt.periodic = {true, true, true};
+  Engine<Scalar, Space> eng(sm, opt);
+  return std::min(dt_max, operator_limit(eng).dt_limit);
+}
+
+void group_margin(Table &t) {
+  const std::array<int, 3> n{24, 24, 24}; // the drift group's 100 000-step box
+  const double ratios[] = {kDtMargin, 0.95};
+  std::vector<std::pair<std::string, Medium>> media{
+      {"isotropic", isotropic(3000, 1700, 2400)},
+      {"igel1995 voigt", igel1995(3000, 2400, VoigtOrder::Standard)},
+      {"igel1995 paper", igel1995(3000, 2400, VoigtOrder::Paper)}};
+  const StiffnessInversion inv(10.0);
+  // 1 certified, 0 refused by the certificate, -1 not a valid medium.
+  auto verdict = [&](const Medium &m) {
+    try {
+      validate(m);
+    } catch (const InputError &) {
+      return -1;
+    }
+    return certify(m, inv, inv.solve(m)).stable ? 1 : 0;
+  };
+  for (const auto &q : aniso_sequences()) {
+    std::vector<int> v;
+    for (double x : q.values)
+      v.push_back(verdict(q.medium(x)));
+    for (std::size_t i = 0; i + 1 < v.size(); ++i)
+      if (v[i] == 1 && v[i + 1] == 0)
+        media.emplace_back(q.label(q.values[i]), q.medium(q.values[i]));
+  }
+  for (double tilt : {30.0, 60.0})
+    media.emplace_back("tti " + std::to_string(int(tilt)),
+                       vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, tilt, 20));
+  for (const auto &[name, med] : media)
+    for (double ratio : ratios) {
+      t.add(uniform_row<float>("margin", name, med, ratio, n, 100000, 0, 1000));
+      t.add(uniform_row<double>("margin", name, med, ratio, n, 100000, 0, 1000));
+    }
+
+  const double a = kContrastSpacing;
+  const Medium m1 = contrast_lower();
+  const Certificate c1 = certify(m1, inv, inv.solve(m1));
+  for (double z : {30.0, 100.0}) {
+    const Medium m2 = contrast_upper(true, z);
+    const Certificate c2 = certify(m2, inv, inv.solve(m2));
+    const SiteMedium sm = two_half_spaces(m1, m2, a, kContrastBox);
+    const double dt_max = std::min(c1.dt_max, c2.dt_max);
+    EngineOptions lo;
+    lo.dt = dt_max;
+    lo.periodic = {true, true, true};
+    Engine<double, Space> leng(sm, lo);
+    const double lanczos_dt_max = 2.0 / std::sqrt(lanczos_extremes(leng, 150, 7).lambda_max);
+    for (int scalar = 0; scalar < 2; ++scalar) {
+      const double limit =
+          scalar == 0 ? assembled_limit<float>(sm, dt_max) : assembled_limit<double>(sm, dt_max);
+      for (double ratio : ratios) {
+        Row r;
+        r.group = "margin";
+        r.label = "density Z2/Z1=" + Table::fmt(z);
+        r.scalar = scalar == 0 ? "float" : "double";
+        r.box = box_name(kContrastBox);
+        r.cert_stable = c1.stable && c2.stable ? 1 : 0;
+        r.min_eig_ratio = std::min(c1.min_eig_ratio, c2.min_eig_ratio);
+        r.dt_max = dt_max;
+        r.courant = std::max(c1.courant, c2.courant);
+        r.dt = ratio * limit;
+        r.dt_ratio = r.dt / dt_max;
+        r.run = scalar == 0 ? run_box<float>(sm, r.dt, 100000, 0, 1000)
+                            : run_box<double>(sm, r.dt, 100000, 0, 1000);
+        r.has_run = true;
+        r.notes = kv("limit_fraction", ratio) + kv("assembled_limit_over_dt_max", limit / dt_max) +
+                  kv("dt_over_lanczos150_dt_max", r.dt / lanczos_dt_max);
+        t.add(r);
+      }
+    }
+  }
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
@@ -818,6 +930,8 @@ int main(int argc, char **argv) {
       group_drift(t);
     else if (g == "precision")
       group_precision(t);
+    else if (g == "margin")
+      group_margin(t);
     else {
       std::fprintf(stderr, "dlm_stability: unknown group '%s'\n", g.c_str());
       return 2;
