@@ -34,4 +34,4 @@ command="perf/run_stability.sh${args[*]:+ ${args[*]}}"
 PY=/usr/bin/python3
 [[ -x $PY ]] || PY=python3
 $PY perf/table_stability.py "$stem.csv" perf/RESULTS.md "$command" \
-  "machine: $cpu, $(nproc) cores, OpenMP $threads threads; build Release -O3 -march=native -mno-avx512f, GCC 12, Kokkos 3.4.01 OpenMP; commit $(git rev-parse --short HEAD); date $(date -u +%F); wall time ${wall} s"
+  "machine: $cpu, $(nproc --all) cores, OpenMP $threads threads; build Release -O3 -march=native -mno-avx512f, GCC 12, Kokkos 3.4.01 OpenMP; commit $(git rev-parse --short HEAD); date $(date -u +%F); wall time ${wall} s"
