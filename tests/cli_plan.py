@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """`dlm plan --json` keys and consistency, accuracy.warn (stderr and the HDF5
 root attribute), accuracy.require (exit 2, the spacing that meets it), bad
-accuracy values, the 400 Hz Ricker of issue 16, and grid.spacing = "auto"."""
+accuracy values, the 400 Hz Ricker of issue 16, grid.spacing = "auto", and the
+time step (planned without time.dt_fraction, the fraction given, the assembled
+operator's limit): dlm plan and dlm run choose the same and say why."""
 import json
 import os
 import subprocess
@@ -12,8 +14,8 @@ dlm, scene = sys.argv[1], sys.argv[2]
 failures = []
 
 
-def plan(*sets):
-    args = [dlm, "plan", scene, "--json"]
+def plan(*sets, path=scene):
+    args = [dlm, "plan", path, "--json"]
     for s in sets:
         args += ["--set", s]
     p = subprocess.run(args, capture_output=True, text=True)
@@ -67,6 +69,47 @@ check(rc == 0 and d and d["spacing_auto"] is True, f"auto: rc={rc} {err}")
 if d:
     check(d["predicted_misfit"] <= 0.1, f"auto: misfit {d['predicted_misfit']}")
     check(abs(d["spacing_m"] / d["recommended_spacing_m"] - 1) < 0.02, "auto: spacing")
+
+# The time step. The scene gives time.dt_fraction = 0.5: an override.
+rc, d, err = plan()
+if d:
+    t = d["time_step"]
+    check(t["rule"] == "time.dt_fraction" and t["fraction_of_limit"] == 0.5
+          and t["limit"] == "certified dt_max" and t["margin"] == 0.9,
+          f"time step, fraction given: {t}")
+    check(abs(d["dt_s"] / (0.5 * t["dt_max_s"]) - 1) < 1e-5, f"dt_s {d['dt_s']} != 0.5 dt_max")
+    check("time.dt_fraction given" in t["why"], f"time step: why {t['why']!r}")
+with tempfile.TemporaryDirectory() as tmp:
+    # Without it: planned. Receivers 10-20 m away meet the default target at the margin.
+    planned = os.path.join(tmp, "planned.toml")
+    with open(scene) as f:
+        text = f.read()
+    check("dt_fraction = 0.5" in text, "the example scene gives dt_fraction = 0.5")
+    with open(planned, "w") as f:
+        f.write(text.replace("dt_fraction = 0.5", ""))
+    rc, d, err = plan(path=planned)
+    check(rc == 0 and d, f"planned: rc={rc} {err}")
+    if d:
+        t = d["time_step"]
+        check(t["rule"] == "planned" and t["fraction_of_limit"] == 0.9
+              and t["predicted_misfit"] <= 0.05 and t["predicted_misfit"] == d["predicted_misfit"],
+              f"planned time step: {t}")
+        check(abs(d["dt_s"] / (0.9 * t["dt_max_s"]) - 1) < 1e-5, f"dt_s {d['dt_s']} != 0.9 dt_max")
+        r = subprocess.run([dlm, "run", planned, "--set", "time.duration=0.004", "--set",
+                            "snapshots.times=[]", "--set", f"output.folder={tmp}"],
+                           capture_output=True, text=True)
+        line = [l for l in r.stdout.splitlines() if l.startswith("time step: ")]
+        check(r.returncode == 0 and line == [t["why"]],
+              f"planned run: rc={r.returncode} {line} against the plan's {t['why']!r}")
+    # grid.spacing = "auto" with the planned time step meets the target there (0.02: the
+    # receivers stay out of the layers of the coarser spacing a looser target gets).
+    rc, d, err = plan('grid.spacing="auto"', "accuracy.target=0.02", "boundary.thickness=2",
+                      path=planned)
+    check(rc == 0 and d and d["time_step"]["rule"] == "planned"
+          and d["predicted_misfit"] <= 0.02
+          and abs(d["spacing_m"] / d["recommended_spacing_m"] - 1) < 0.02
+          and abs(d["recommended_dt_s"] / d["dt_s"] - 1) < 0.03,
+          f"auto, planned dt: rc={rc} {d and d['time_step']} {err}")
 
 # Bad accuracy values: one message naming the field, the value and the range.
 for key, val, shown in (("warn", "-0.1", "-0.1"), ("require", "1.5", "1.5"),
@@ -127,6 +170,23 @@ with tempfile.TemporaryDirectory() as tmp:
         frac = float(line[0].split("(")[1].split()[0])
         check(frac < 0.499, f"heterogeneous run: dt is {frac} of dt_max, not below 0.5")
         check(abs(d["dt_s"] / dt_run - 1) < 1e-5, f"plan dt {d['dt_s']} != run dt {dt_run}")
+        t = d["time_step"]
+        check(t["limit"] == "assembled operator" and t["limit_s"] < 0.99 * t["dt_max_s"]
+              and t["fraction_of_limit"] == 0.5 and abs(t["dt_s"] / (0.5 * t["limit_s"]) - 1)
+              < 1e-5, f"heterogeneous plan: time step {t}")
+    # Planned, under the assembled operator's limit.
+    with open(het, "w") as f:
+        f.write(text.replace("dt_fraction = 0.5", "") + '\n[[medium]]\nname = "heavy"\n'
+                'region = "layer"\nz_top = 50.0\nz_bottom = 1.0e9\ntype = "isotropic"\n'
+                'vp = 3000.0\nvs = 1730.0\nrho = 72000.0\n')
+    rc, d, err = plan(path=het)
+    check(rc == 0 and d, f"heterogeneous planned plan: rc={rc} {err}")
+    if d:
+        t = d["time_step"]
+        check(t["limit"] == "assembled operator" and t["rule"] in ("planned", "closest")
+              and 0.3 - 1e-12 <= t["fraction_of_limit"] <= 0.9 + 1e-12
+              and abs(t["dt_s"] / (t["fraction_of_limit"] * t["limit_s"]) - 1) < 1e-5,
+              f"heterogeneous planned: {t}")
 
 for f in failures:
     print("FAIL:", f)

@@ -1,5 +1,6 @@
 // The engine against the Stokes solution (Aki & Richards 4.23): a point force
 // in a homogeneous isotropic whole space, receivers 1.5 S wavelengths away.
+#include "dlm/plan/accuracy_plan.hpp"
 #include "dlm/verify/verify.hpp"
 
 #include <catch2/catch.hpp>
@@ -39,6 +40,46 @@ TEST_CASE("point-force seismograms converge to Stokes at second order", "[accura
   CHECK(fine.misfit < 0.12);
   CHECK(coarse.misfit / fine.misfit > 3.5);
   CHECK(coarse.misfit / fine.misfit < 6.0);
+}
+
+TEST_CASE("a run at the planned time step is no farther from Stokes than one at 0.5 dt_max",
+          "[accuracy][plan]") {
+  // stokes_misfit's geometry at 10 points per S wavelength (its domain keeps
+  // every echo out of the window, so 10 layer sites do), as a scene without
+  // time.dt, whose plan gives the fraction of dt_max.
+  StokesCase c;
+  c.ppw = 10;
+  c.absorbing = 10;
+  const double a = c.spacing, f0 = c.vs / (c.ppw * a), R = c.offset_wavelengths * c.ppw * a;
+  Scene s;
+  s.grid.spacing = a;
+  s.grid.points = {1000, 1000, 1000};
+  s.time.duration = 1;
+  RegionSpec region;
+  region.medium = isotropic(c.vp, c.vs, c.rho);
+  s.regions.push_back(region);
+  SourceSpec src;
+  src.f0 = f0;
+  src.t0 = 1.2 / f0;
+  src.position = {5000, 5000, 5000};
+  s.sources.push_back(src);
+  for (const auto &d :
+       std::vector<std::array<double, 3>>{{1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {2, 0, 1}}) {
+    const std::array<int, 3> o = site_offset_along(d, R / a);
+    ReceiverSpec rec;
+    rec.position = {5000 + o[0] * a, 5000 + o[1] * a, 5000 + o[2] * a};
+    s.receivers.push_back(rec);
+  }
+  const TimeStep t = plan_time_step(PlanMedia(s), a, s.accuracy.target);
+  REQUIRE(t.fraction > 0.5);
+  const auto half = stokes_misfit<float, Kokkos::DefaultExecutionSpace>(c);
+  c.dt_fraction = t.fraction;
+  const auto planned = stokes_misfit<float, Kokkos::DefaultExecutionSpace>(c);
+  INFO("misfit at 0.5 dt_max " << half.misfit << " (" << half.steps << " steps), at the planned "
+                               << t.fraction << " dt_max " << planned.misfit << " ("
+                               << planned.steps << " steps)");
+  CHECK(planned.dt == Approx(t.dt).epsilon(1e-9));
+  CHECK(planned.misfit <= half.misfit);
 }
 
 TEST_CASE("Igel-medium seismograms converge to the periodic-box continuum solution",

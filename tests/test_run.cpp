@@ -236,6 +236,33 @@ TEST_CASE("a time step above the certified limit is refused", "[run]") {
   CHECK_FALSE(fs::exists(out / "t.h5"));
 }
 
+TEST_CASE("a run's time step is planned unless time.dt or time.dt_fraction is given", "[run]") {
+  // vp 3000 at a = 10 m: dt_max = 1.069 a / vp (the certified Courant number).
+  const double dt_max = 1.069 * 10 / 3000, duration = 0.08;
+  auto run = [&](const std::string &name, const std::vector<std::string> &set) {
+    const fs::path out = temp_dir(name);
+    std::ostringstream log;
+    const RunResult r = run_scene(parse_scene(base_scene(out, kIso), name, set), log);
+    return std::make_pair(r.steps, log.str());
+  };
+  // Planned: the receivers, 1.5 S wavelengths away, are predicted to meet accuracy.target
+  // at the margin.
+  const auto [steps, log] = run("dt_planned", {});
+  CHECK(steps == long(std::ceil(duration / (kDtMargin * dt_max) - 1e-9)));
+  CHECK_THAT(log, Catch::Contains("(0.900 of the certified dt_max") &&
+                      Catch::Contains("0.900 of the stability limit, the certified dt_max") &&
+                      Catch::Contains("planned: the largest of the fractions 0.30-0.90 whose "
+                                      "predicted misfit"));
+  const auto [steps_f, log_f] = run("dt_fraction", {"time.dt_fraction=0.5"});
+  CHECK(steps_f == long(std::ceil(duration / (0.5 * dt_max) - 1e-9)));
+  CHECK_THAT(log_f, Catch::Contains("(0.500 of the certified dt_max") &&
+                        Catch::Contains("time.dt_fraction given (an override of the plan)"));
+  const auto [steps_d, log_d] = run("dt_given", {"time.dt=0.002", "time.dt_fraction=0.5"});
+  CHECK(steps_d == 40);
+  CHECK_THAT(log_d, Catch::Contains("dt = 0.002 s") &&
+                        Catch::Contains("time.dt given (an override of the plan)"));
+}
+
 TEST_CASE("a lattice-unstable medium in a scene is refused before running", "[run]") {
   const fs::path out = temp_dir("unstable");
   std::ostringstream log;
