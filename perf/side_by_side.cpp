@@ -5,7 +5,7 @@
 // relative L2 misfit against Stokes (A&R 4.23) over both receivers; the
 // interior [-100, 300] x [-100, 220]^2 m free of layers, the layers beyond it.
 //   dlm_side_by_side [--spacings 5,4,3,2.5,2] [--layers LIST] [--csv FILE]
-//                    [--dt-fraction F]
+//                    [--dt-fraction F|planned]
 // LIST: comma-separated kinds, each
 //   none            no echo: 300 m more on every side (and a 30-site sponge),
 //                   so that nothing reflected arrives within the window;
@@ -14,11 +14,13 @@
 //                   octahedral: the two PML forms, engine/octahedral_pml.hpp);
 //   default         what a scene with no [boundary] table gets
 //                   (run/engine_options.hpp, scene_engine_options).
-// Float, dt = F dt_max (default 0.5, the scenes' default), the default
-// execution space.
+// Float, dt = F dt_max, or by default "planned": the dt a scene of this
+// problem without time.dt gets (plan_time_step at accuracy.target's
+// default); the default execution space.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
+#include "dlm/plan/accuracy_plan.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/scene.hpp"
@@ -45,9 +47,11 @@ constexpr double kVp = 3000, kVs = 1730, kRho = 2000, kF = 1e9, kF0 = 20, kT0 = 
 struct Result {
   int points[3];
   long steps;
-  double wall_s, misfit;
+  double wall_s, misfit, dt_fraction;
   std::string absorber;
 };
+
+const std::vector<std::array<double, 3>> kReceivers{{200, 0, 0}, {120, 120, 120}};
 
 // The scene a user would write for this problem at spacing h, its grid the
 // interior plus `T` sites on every side (T < 0: the scene's own default).
@@ -61,11 +65,14 @@ std::string scene_text(double h, const std::array<int, 3> &n, const std::array<d
     << "\nvs = " << kVs << "\nrho = " << kRho << "\n[[source]]\ntype = \"force\"\n"
     << "position = [0.0, 0.0, 0.0]\ndirection = [0.0, 0.0, 1.0]\namplitude = " << kF
     << "\nwavelet = \"ricker\"\nf0 = " << kF0 << "\nt0 = " << kT0 << "\n";
+  for (const auto &x : kReceivers)
+    s << "[[receiver]]\nposition = [" << x[0] << ", " << x[1] << ", " << x[2] << "]\n";
   if (thickness >= 0)
     s << "[boundary]\nthickness = " << thickness << "\n";
   return s.str();
 }
 
+// dt_fraction < 0: planned.
 Result run(double h, const std::string &kind, double dt_fraction) {
   std::string name = kind;
   int T = 0;
@@ -75,7 +82,7 @@ Result run(double h, const std::string &kind, double dt_fraction) {
   }
   const Medium med = isotropic(kVp, kVs, kRho);
   const StiffnessInversion inv(h);
-  const double dt = dt_fraction * certify(med, inv, inv.solve(med)).dt_max;
+  const double dt_max = certify(med, inv, inv.solve(med)).dt_max;
   // The interior in sites about the source (index 0), then the layers.
   const int lo = int(std::ceil(100 / h - 1e-9)), hx = int(std::ceil(300 / h - 1e-9)),
             hyz = int(std::ceil(220 / h - 1e-9));
@@ -85,14 +92,17 @@ Result run(double h, const std::string &kind, double dt_fraction) {
     T = 30;
   }
   EngineOptions opt;
-  if (name == "default") {
-    // What a scene without [boundary] gets: ask the scene's own options.
-    const int big = lo + hx + 2 + 2000; // room for any default layer
-    const Scene probe = parse_scene(
-        scene_text(h, {big, big, big}, {-(lo + 1000) * h, -(lo + 1000) * h, -(lo + 1000) * h}),
-        "side by side");
+  // A scene of this problem, large enough for any default layer: its
+  // default layers and its planned dt (at the receivers; the grid does not
+  // enter the plan).
+  const int big = lo + hx + 2 + 2000;
+  const Scene probe = parse_scene(
+      scene_text(h, {big, big, big}, {-(lo + 1000) * h, -(lo + 1000) * h, -(lo + 1000) * h}),
+      "side by side");
+  const double dt = dt_fraction < 0 ? plan_time_step(PlanMedia(probe), h, probe.accuracy.target).dt
+                                    : dt_fraction * dt_max;
+  if (name == "default") // what a scene without [boundary] gets
     T = probe.absorbing.thickness;
-  }
   int o = lo + extra + (name == "periodic" ? 0 : T); // the source's index on each axis
   o += (3 * o) % 2;                                  // a site: 3 o even
   std::array<int, 3> n{o + hx + 1 + extra + (name == "periodic" ? 0 : T),
@@ -130,7 +140,7 @@ Result run(double h, const std::string &kind, double dt_fraction) {
   for (const auto &w : spread_weights({0, 0, 0}, h, n, origin))
     f.push_back({w.site, {0, 0, kF * w.w}});
   eng.add_source(f);
-  const std::vector<std::array<double, 3>> rx{{200, 0, 0}, {120, 120, 120}};
+  const std::vector<std::array<double, 3>> &rx = kReceivers;
   std::vector<std::vector<SiteWeight>> rw;
   for (const auto &x : rx)
     rw.push_back(spread_weights(x, h, n, origin));
@@ -147,6 +157,7 @@ Result run(double h, const std::string &kind, double dt_fraction) {
            steps,
            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
            0,
+           dt / dt_max,
            eng.absorber()};
   if (!eng.absorber_note().empty())
     r.absorber += " (" + eng.absorber_note() + ")";
@@ -184,7 +195,7 @@ int main(int argc, char **argv) {
   std::vector<double> spacings{5, 4, 3, 2.5, 2};
   std::vector<std::string> layers{"default", "octahedral:12", "sponge:30", "periodic"};
   std::string csv;
-  double dt_fraction = 0.5;
+  double dt_fraction = -1; // planned
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     auto list = [&](const char *s) {
@@ -203,23 +214,26 @@ int main(int argc, char **argv) {
     } else if (a == "--csv") {
       csv = argv[++i];
     } else if (a == "--dt-fraction") {
-      dt_fraction = std::stod(argv[++i]);
+      const std::string f = argv[++i];
+      dt_fraction = f == "planned" ? -1 : std::stod(f);
     }
   }
   std::ofstream out;
   if (!csv.empty()) {
     out.open(csv);
-    out << "spacing_m,layers,nx,ny,nz,steps,wall_s,misfit,absorber\n";
+    out << "spacing_m,layers,nx,ny,nz,steps,wall_s,misfit,absorber,dt_fraction\n";
   }
   for (double h : spacings)
     for (const std::string &l : layers) {
       const Result r = run(h, l, dt_fraction);
-      std::printf("h %.2f m %-14s %4d x %4d x %4d points %4ld steps %8.2f s misfit %.4f (%s)\n", h,
-                  l.c_str(), r.points[0], r.points[1], r.points[2], r.steps, r.wall_s, r.misfit,
-                  r.absorber.c_str());
+      std::printf("h %.2f m %-14s %4d x %4d x %4d points dt %.3f dt_max %4ld steps %8.2f s misfit "
+                  "%.4f (%s)\n",
+                  h, l.c_str(), r.points[0], r.points[1], r.points[2], r.dt_fraction, r.steps,
+                  r.wall_s, r.misfit, r.absorber.c_str());
       std::fflush(stdout);
       if (out)
         out << h << "," << l << "," << r.points[0] << "," << r.points[1] << "," << r.points[2]
-            << "," << r.steps << "," << r.wall_s << "," << r.misfit << "," << r.absorber << "\n";
+            << "," << r.steps << "," << r.wall_s << "," << r.misfit << "," << r.absorber << ","
+            << r.dt_fraction << "\n";
     }
 }
