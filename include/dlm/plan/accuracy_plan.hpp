@@ -205,10 +205,12 @@ AccuracyPlan plan_accuracy(const PlanMedia &media, double spacing, double dt,
 // Verlet's phase error (waves too fast) partly cancels the lattice's (too
 // slow), so the largest stable dt is usually both the cheapest and the most
 // accurate (issue 34: misfit 0.0891 at 0.5, 0.0698 at 0.9). 0.9 keeps 10 %
-// below the limit, for the float round-off of media near the certificate's
-// refusal and for the assembled operator's Lanczos estimate; its safety is
-// measured by perf/run_stability.sh --groups margin (perf/RESULTS.md, "The
-// planned time step's margin").
+// below the limit for what the certificate and the assembled operator's
+// Lanczos estimate do not see; every stability case (fragile VTI, Igel in both
+// orders, TTI, density contrasts of 30 and 100 under the assembled limit,
+// float and double) stayed bounded over 100 000 steps at 0.9 and at 0.95
+// (perf/run_stability.sh --groups margin; perf/RESULTS.md, "The planned time
+// step's margin").
 inline constexpr double kDtMargin = 0.9;
 // The candidates the plan scans: kDtMargin down to kDtFractionLowest of the
 // limit in steps of kDtFractionStep.
