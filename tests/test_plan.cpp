@@ -238,10 +238,24 @@ TEST_CASE("the predicted misfit falls as a^2 and the recommended spacing meets t
 TEST_CASE("the 400 Hz Ricker of issue 16 is reported unsampled", "[plan]") {
   const Scene s = iso_scene(5, 400, 100);
   const PlanMedia media(s);
-  const AccuracyPlan plan = plan_accuracy(media, 5, plan_time_step(media, 5, s.accuracy.target).dt);
+  const TimeStep t = plan_time_step(media, 5, s.accuracy.target);
+  const AccuracyPlan plan = plan_accuracy(media, 5, t.dt);
   CHECK_FALSE(plan.sources[0].dt_samples);
   CHECK(plan.media[0].ppw < 1.0);
   CHECK(plan.predicted_misfit > 0.9);
+  // Every fraction misses the target: the largest whose prediction is within
+  // kDtMisfitTie of the smallest, from the planner's predictions at each.
+  std::vector<double> m;
+  for (int i = 0; kDtMargin - i * kDtFractionStep > kDtFractionLowest - 1e-9; ++i)
+    m.push_back(
+        plan_accuracy(media, 5, (kDtMargin - i * kDtFractionStep) * t.limit).predicted_misfit);
+  const double best = *std::min_element(m.begin(), m.end());
+  std::size_t i = 0;
+  while (!(m[i] <= best * (1 + kDtMisfitTie)))
+    ++i;
+  INFO("predictions from the margin down: " << Catch::Detail::stringify(m));
+  CHECK(t.rule == TimeStep::Rule::Closest);
+  CHECK(t.fraction == Approx(kDtMargin - double(i) * kDtFractionStep).epsilon(1e-12));
 }
 
 namespace {
@@ -399,9 +413,12 @@ TEST_CASE("the planned time step: the largest candidate that meets the target", 
   CHECK(plan_accuracy(media, a, 0.60 * t.limit).predicted_misfit > target);
   CHECK(t.predicted_misfit == Approx(at(0.55)).epsilon(5e-3));
 
-  // A target no candidate meets: the one with the smallest misfit.
+  // A target no candidate meets: the one with the smallest misfit (no other within
+  // kDtMisfitTie of it here).
   const std::size_t best = std::size_t(std::min_element(ref.begin(), ref.end()) - ref.begin());
   INFO("smallest reference misfit " << ref[best] << " at " << f[best]);
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    CHECK((i == best) == (ref[i] <= 1.05 * ref[best]));
   const TimeStep c = plan_time_step(media, a, 0.1 * ref[best]);
   CHECK(c.rule == TimeStep::Rule::Closest);
   CHECK(c.fraction == Approx(f[best]).epsilon(1e-12));

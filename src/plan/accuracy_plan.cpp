@@ -609,16 +609,21 @@ TimeStep plan_time_step(const PlanMedia &media, double a, double target,
   // From the margin down: the first candidate that meets the target is the
   // largest. An unpredictable misfit (NaN) counts as missing the target.
   const int n = int(std::lround((kDtMargin - kDtFractionLowest) / kDtFractionStep));
-  double best_f = kDtMargin, best_m = INFINITY;
+  std::vector<double> f(n + 1), m(n + 1);
   for (int i = 0; i <= n; ++i) {
-    const double f = kDtMargin - i * kDtFractionStep, m = misfit(f * ts.limit);
-    if (m <= target)
-      return take(TimeStep::Rule::Planned, f * ts.limit, m);
-    if (m < best_m) // ties keep the larger (cheaper) candidate
-      best_f = f, best_m = m;
+    f[i] = kDtMargin - i * kDtFractionStep;
+    m[i] = misfit(f[i] * ts.limit);
+    if (m[i] <= target)
+      return take(TimeStep::Rule::Planned, f[i] * ts.limit, m[i]);
+    if (std::isnan(m[i]))
+      m[i] = INFINITY;
   }
-  return take(TimeStep::Rule::Closest, best_f * ts.limit,
-              std::isfinite(best_m) ? best_m : misfit(best_f * ts.limit));
+  const double best = *std::min_element(m.begin(), m.end());
+  int i = 0; // the largest candidate as good as the best (all unpredictable: the margin)
+  while (i < n && !(m[i] <= best * (1 + kDtMisfitTie)))
+    ++i;
+  return take(TimeStep::Rule::Closest, f[i] * ts.limit,
+              std::isfinite(m[i]) ? m[i] : misfit(f[i] * ts.limit));
 }
 
 const char *rule_name(TimeStep::Rule rule) {
@@ -654,9 +659,10 @@ std::string describe_time_step(const TimeStep &t) {
     break;
   }
   return head + fmt::format("planned: no fraction in {:.2f}-{:.2f} is predicted to meet "
-                            "accuracy.target = {:g}; this one has the smallest predicted "
-                            "misfit ({:.3g})",
-                            kDtFractionLowest, kDtMargin, t.target, t.predicted_misfit);
+                            "accuracy.target = {:g}; this one's predicted misfit ({:.3g}) is "
+                            "the smallest, or within {:g} % of it at a larger dt",
+                            kDtFractionLowest, kDtMargin, t.target, t.predicted_misfit,
+                            100 * kDtMisfitTie);
 }
 
 AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,

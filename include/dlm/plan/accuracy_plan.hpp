@@ -216,13 +216,20 @@ inline constexpr double kDtMargin = 0.9;
 // limit in steps of kDtFractionStep.
 inline constexpr double kDtFractionLowest = 0.30;
 inline constexpr double kDtFractionStep = 0.05;
+// Where no candidate meets the target, predictions within this relative
+// difference of the smallest count as equal and the largest such candidate
+// (the cheapest) is taken: the planner's tables resolve the misfit to about
+// 0.5 % (tests/test_plan.cpp), and a scene far from its target (the
+// thrust-fold test model: 1.38 at 0.3, 1.39 at 0.9) would otherwise run 3x
+// the steps for nothing.
+inline constexpr double kDtMisfitTie = 0.01;
 
 struct TimeStep {
   enum class Rule {
     Given,    // time.dt
     Fraction, // time.dt_fraction
     Planned,  // the largest candidate predicted to meet the target
-    Closest,  // no candidate meets it: the smallest prediction
+    Closest,  // no candidate meets it: the smallest prediction (kDtMisfitTie)
   } rule = Rule::Planned;
   double dt = 0.0;               // s
   double limit = 0.0;            // s, PlanMedia::dt_limit at the spacing
@@ -234,8 +241,9 @@ struct TimeStep {
 // The time step at spacing a: time.dt if given and within dt_limit(a), else
 // time.dt_fraction * dt_limit(a) if given; else the largest candidate
 // fraction (kDtMargin down to kDtFractionLowest) whose predicted misfit at
-// spacing a is at most target, else the candidate with the smallest
-// prediction. dlm run, dlm plan and grid.spacing = "auto" all take it.
+// spacing a is at most target, else the largest candidate whose prediction
+// is within kDtMisfitTie of the smallest. dlm run, dlm plan and
+// grid.spacing = "auto" all take it.
 // receivers: as for plan_accuracy (empty: all).
 TimeStep plan_time_step(const PlanMedia &media, double spacing, double target,
                         const std::vector<int> &receivers = {});
