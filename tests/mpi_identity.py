@@ -146,6 +146,11 @@ SCENES["pml"] = SCENES["homogeneous"].replace("thickness = 4", """absorber = "pm
 free_surface = true
 absorbing = ["x-", "x+", "y-", "y+", "z+"]
 thickness = 4""")
+# The checkpoint test below writes these two every 60 and 20 steps, set for
+# their runs at 0.5 dt_max (88 and 29 steps): their time step stays pinned
+# there (the planned 0.9 takes 49 and 16). The other two run at the planned dt.
+for name in ("thrust_fold", "pml"):
+    SCENES[name] = SCENES[name].replace("duration = 0.05", "duration = 0.05\ndt_fraction = 0.5")
 
 
 def scene_file(tmp, name, prefix, extra=""):
