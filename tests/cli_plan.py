@@ -127,6 +127,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check(p.returncode == 0, f"run with warning: rc={p.returncode} {p.stderr}")
     check("warning: predicted misfit" in p.stderr and "accuracy.warn" in p.stderr,
           f"run: no warning on stderr: {p.stderr!r}")
+    n = (p.stdout + p.stderr).count("exceeds accuracy.warn")
+    check(n == 1, f"run: the warning printed {n} times, not once")
     check("accuracy plan" in p.stdout, "run: prints the plan")
     try:
         import h5py

@@ -173,9 +173,15 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   const StiffnessInversion inv(a);
   const OctahedralForm form = octahedral_form(build_stencil(SpringSet(a), inv.solve(med)));
   const double mass = sites.table_mass[0];
-  for (int run = 0; run < 4; ++run) {
-    const bool stretched = run >= 2;
-    const KernelFamily family = run % 2 ? KernelFamily::Portable : KernelFamily::Host;
+  // The host family with a thread per box, and with the space's threads
+  // sharing each box (its team barriers between planes); the portable family.
+  const int threads = Space().concurrency();
+  for (int run = 0; run < 6; ++run) {
+    const bool stretched = run >= 3;
+    const KernelFamily family = run % 3 == 1 ? KernelFamily::Portable : KernelFamily::Host;
+    const int per_box = run % 3 == 2 ? threads : 0;
+    if (per_box == 1)
+      continue; // the same as run % 3 == 0
     OctahedralPmlTables<double> t = build_octahedral_pml<double>(sites, dt, prof);
     // x-, x+ faces; z-, z+ faces; 4 xz edges (y periodic), or all 26 boxes
     REQUIRE(t.boxes.size() == (all_faces ? 26u : 8u));
@@ -188,7 +194,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     auto c_of = [&](int ax, int x) {
       return t.bc[std::size_t(2 * (ax * t.bc_stride + x + 2) + 1)];
     };
-    OctahedralPml<double, Space> pml(t, family);
+    OctahedralPml<double, Space> pml(t, family, per_box);
     Field u[3], next[3];
     for (int c = 0; c < 3; ++c) {
       u[c] = Field("u", L.padded_size());
@@ -287,7 +293,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     INFO((iso ? "isotropic, " : "Igel, ")
          << (all_faces ? "every face, " : "x and z faces, ")
          << (stretched ? "stretched" : "no stretch") << ", " << to_string(family)
-         << " family: largest correction " << largest
+         << " family, threads per box " << per_box << ": largest correction " << largest
          << ", largest difference from the direct evaluation " << err << ", dt^2 (v/a)^2 "
          << scale);
     if (stretched) {

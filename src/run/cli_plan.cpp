@@ -184,8 +184,9 @@ std::string check_accuracy(const Scene &scene, const AccuracyPlan &plan, const P
     const std::string w = fmt::format("predicted misfit {:.3g} (at receiver {}) exceeds "
                                       "accuracy.warn = {}; grid.spacing = {:.4g} m would meet it",
                                       m, where, scene.accuracy.warn, a);
+    // Once, on stderr: the log is stdout, which a terminal shows beside it
+    // (the output file keeps it as its accuracy_warning attribute).
     std::cerr << "dlm: warning: " << w << "\n";
-    log << "warning: " << w << "\n";
     return w;
   }
   return "";

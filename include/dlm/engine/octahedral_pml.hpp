@@ -229,8 +229,10 @@ public:
   using Mem = typename Space::memory_space;
   using Field = typename LayerPasses<Scalar, Space>::Field;
 
-  // family: Host loops over rows (host spaces only), Portable over slots.
-  OctahedralPml(const OctahedralPmlTables<Scalar> &t, KernelFamily family);
+  // family: Host streams boxes (host spaces only), Portable runs over slots.
+  // threads_per_box: the host family's team size (0: a thread per box, more
+  // where the space has more threads than 6 boxes, the faces, can use).
+  OctahedralPml(const OctahedralPmlTables<Scalar> &t, KernelFamily family, int threads_per_box = 0);
   void apply(const Field u[3], const Field next[3]) override;
   // The memory: holes, then sites (each box's, in box order).
   std::vector<Scalar> memory() const override;

@@ -481,7 +481,7 @@ void OctahedralPasses<Scalar, Mem>::operator()(BoxStreamTag, const Team &team) c
 
 template <class Scalar, class Space>
 OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t,
-                                            KernelFamily family)
+                                            KernelFamily family, int threads_per_box)
     : family_(family) {
   if (!Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible)
     family_ = KernelFamily::Portable;
@@ -493,7 +493,7 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
     k_.slab = Kokkos::View<Scalar *, Mem>("dlm::opml::slab", std::size_t(t.slab));
     k_.ring = Kokkos::View<Scalar *, Mem>("dlm::opml::ring", std::size_t(t.ring));
     // A team per box; more threads than big boxes (6 faces) share a box.
-    team_size_ = std::max(1, Space().concurrency() / 6);
+    team_size_ = threads_per_box > 0 ? threads_per_box : std::max(1, Space().concurrency() / 6);
   } else {
     k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
     k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
