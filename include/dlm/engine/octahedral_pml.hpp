@@ -218,7 +218,7 @@ template <class Scalar, class Mem> struct OctahedralPasses {
   template <int DO> void hole_line(const OctahedralBox &b, int c, int m, int p) const;
   template <int D> void site_line(const OctahedralBox &b, int c, int m, int p) const;
   void slab_line(const OctahedralBox &b, int c, int m, int half) const;
-  template <int D, class Team> void stream_box(const Team &team, const OctahedralBox &b) const;
+  template <int DO, class Team> void stream_box(const Team &team, const OctahedralBox &b) const;
   KOKKOS_INLINE_FUNCTION void operator()(HolePointTag, int r, int mm) const;
   KOKKOS_INLINE_FUNCTION void operator()(SitePointTag, int r, int mm) const;
   template <class Team> void operator()(BoxStreamTag, const Team &team) const;
@@ -240,6 +240,7 @@ public:
   void set_memory(const std::vector<Scalar> &m) override;
 
 private:
+  using BoxPolicy = Kokkos::TeamPolicy<Space, BoxStreamTag, Kokkos::Schedule<Kokkos::Dynamic>>;
   OctahedralPasses<Scalar, Mem> k_;
   KernelFamily family_;
   int slots_ = 0;     // the most slots of any row

@@ -411,59 +411,60 @@ void OctahedralPasses<Scalar, Mem>::slab_line(const OctahedralBox &b, int c, int
 // sites of plane c - 1, whose holes (planes c - 2 .. c) are then all in the
 // ring of 4 planes; the holes of plane c + 1 overwrite plane c - 3, which no
 // site still reads. A box run by lines first copies its slab's plane c + 1
-// (also a ring of 4 planes) from u.
+// (also a ring of 4 planes) from u. DO: the damped axes, + 8 for the
+// orthotropic coefficients only (the holes').
 template <class Scalar, class Mem>
-template <int D, class Team>
+template <int DO, class Team>
 void OctahedralPasses<Scalar, Mem>::stream_box(const Team &team, const OctahedralBox &b) const {
-  const bool lines = OctahedralBox::by_lines(D);
+  constexpr int D = DO & 7;
+  constexpr bool lines = OctahedralBox::by_lines(D);
   const int c0 = (b.stream ? b.j0 : b.i0) - 1, c1 = (b.stream ? b.j1 : b.i1) + 1;
-  const int nh[2] = {b.mh[0][1] - b.mh[0][0] + 1, b.mh[1][1] - b.mh[1][0] + 1},
-            ns[2] = {b.ms[0][1] - b.ms[0][0] + 1, b.ms[1][1] - b.ms[1][0] + 1};
-  auto copy_slab = [&](int i) {
-    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 2 * (b.hm + 1)),
-                         [&](int r) { slab_line(b, i, b.hm0 + r / 2, r % 2); });
+  // Calls f(x, y, p) for each line (x = c, y = m) or row (x, y = i, j) of
+  // plane c: the holes' (halo 1, slots mh) or the sites' (halo 0, slots ms).
+  auto each = [&](int c, int halo, const int(&slots)[2][2], auto &&f) {
+    if constexpr (lines) {
+      const int n0 = slots[0][1] - slots[0][0] + 1, n = n0 + slots[1][1] - slots[1][0] + 1;
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
+        const int p = r >= n0;
+        f(c, slots[p][0] + r - p * n0, p);
+      });
+    } else {
+      const int lo = (b.stream ? b.i0 : b.j0) - halo,
+                n = (b.stream ? b.i1 - b.i0 : b.j1 - b.j0) + 1 + 2 * halo;
+      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
+        const int i = b.stream ? lo + r : c, j = b.stream ? c : lo + r;
+        f(i, j, FccLayout::parity(i, j));
+      });
+    }
   };
-  if (lines) {
+  auto copy_slab = [&](int c) {
+    Kokkos::parallel_for(Kokkos::TeamThreadRange(team, 2 * (b.hm + 1)),
+                         [&](int r) { slab_line(b, c, b.hm0 + r / 2, r % 2); });
+  };
+  if constexpr (lines) {
     copy_slab(c0 - 1);
     copy_slab(c0);
   }
   for (int c = c0; c <= c1; ++c) {
-    if (lines) {
+    if constexpr (lines) {
       copy_slab(c + 1);
       team.team_barrier();
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, nh[0] + nh[1]), [&](int r) {
-        const int p = r >= nh[0], m = b.mh[p][0] + r - p * nh[0];
-        if (ortho)
-          hole_line<D | 8>(b, c, m, p);
-        else
-          hole_line<D>(b, c, m, p);
-      });
-    } else {
-      const int lo = b.stream ? b.i0 - 1 : b.j0 - 1, n = b.stream ? b.i1 - b.i0 + 3 : b.hj;
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
-        const int i = b.stream ? lo + r : c, j = b.stream ? c : lo + r;
-        if (ortho)
-          hole_row<D | 8>(b, i, j, FccLayout::parity(i, j));
-        else
-          hole_row<D>(b, i, j, FccLayout::parity(i, j));
-      });
     }
+    each(c, 1, b.mh, [&](int x, int y, int p) {
+      if constexpr (lines)
+        hole_line<DO>(b, x, y, p);
+      else
+        hole_row<DO>(b, x, y, p);
+    });
     team.team_barrier();
     if (c < c0 + 2)
       continue;
-    const int cs = c - 1; // the sites' plane
-    if (lines) {
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, ns[0] + ns[1]), [&](int r) {
-        const int p = r >= ns[0];
-        site_line<D>(b, cs, b.ms[p][0] + r - p * ns[0], p);
-      });
-    } else {
-      const int lo = b.stream ? b.i0 : b.j0, n = b.stream ? b.i1 - b.i0 + 1 : b.nj;
-      Kokkos::parallel_for(Kokkos::TeamThreadRange(team, n), [&](int r) {
-        const int i = b.stream ? lo + r : cs, j = b.stream ? cs : lo + r;
-        site_row<D>(b, i, j, FccLayout::parity(i, j));
-      });
-    }
+    each(c - 1, 0, b.ms, [&](int x, int y, int p) {
+      if constexpr (lines)
+        site_line<D>(b, x, y, p);
+      else
+        site_row<D>(b, x, y, p);
+    });
   }
 }
 
@@ -471,8 +472,8 @@ template <class Scalar, class Mem>
 template <class Team>
 void OctahedralPasses<Scalar, Mem>::operator()(BoxStreamTag, const Team &team) const {
   const OctahedralBox &b = boxes(host_order(team.league_rank()));
-#define DLM_CALL(D) stream_box<D>(team, b)
-  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+#define DLM_CALL(DO) stream_box<DO>(team, b)
+  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
 #undef DLM_CALL
 }
 #undef DLM_OCTAHEDRAL_DISPATCH
@@ -494,6 +495,9 @@ OctahedralPml<Scalar, Space>::OctahedralPml(const OctahedralPmlTables<Scalar> &t
     k_.ring = Kokkos::View<Scalar *, Mem>("dlm::opml::ring", std::size_t(t.ring));
     // A team per box; more threads than big boxes (6 faces) share a box.
     team_size_ = threads_per_box > 0 ? threads_per_box : std::max(1, Space().concurrency() / 6);
+    if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible)
+      team_size_ = std::min(
+          team_size_, std::max(1, BoxPolicy(1, 1).team_size_max(k_, Kokkos::ParallelForTag())));
   } else {
     k_.hole_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::hole_rows", t.hole_rows);
     k_.site_rows = detail::to_device<Kokkos::View<int *, Mem>>("dlm::opml::site_rows", t.site_rows);
@@ -541,12 +545,8 @@ void OctahedralPml<Scalar, Space>::apply(const Field u[3], const Field next[3]) 
   if constexpr (Kokkos::SpaceAccessibility<Kokkos::HostSpace, Mem>::accessible) {
     if (family_ == KernelFamily::Host) {
       streamed = true;
-      using Policy = Kokkos::TeamPolicy<Space, BoxStreamTag, Kokkos::Schedule<Kokkos::Dynamic>>;
-      const int nb = int(k_.host_order.extent(0));
-      Policy policy(nb, 1);
-      const int most = policy.team_size_max(k_, Kokkos::ParallelForTag());
       Kokkos::parallel_for("dlm::octahedral_pml::boxes",
-                           Policy(nb, std::min(team_size_, std::max(1, most))), k_);
+                           BoxPolicy(int(k_.host_order.extent(0)), team_size_), k_);
     }
   }
   if (!streamed) {
