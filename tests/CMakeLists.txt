@@ -21,7 +21,8 @@ add_executable(dlm_tests
   test_operator_limit.cpp
   test_cell_media.cpp
   test_decomposition.cpp
-  test_octahedral_pml.cpp)
+  test_octahedral_pml.cpp
+  test_faults.cpp)
 # The C-PML runs on host spaces only (engine/perfectly_matched.hpp).
 if(NOT Kokkos_ENABLE_CUDA)
   target_sources(dlm_tests PRIVATE test_pml.cpp)
@@ -93,3 +94,16 @@ if(DLM_ENABLE_MPI AND DLM_PYTHON)
     set_tests_properties(mpi_identity PROPERTIES PROCESSORS 2 LABELS mpi TIMEOUT 1500)
   endif()
 endif()
+
+# A full disk (a 2 MiB tmpfs in `unshare -rm`): refused before stepping, or
+# one message and exit 4 when it fills during the run; on 2 ranks too where
+# mpirun is found. Skipped (77) where user namespaces are not allowed.
+set(DLM_FULL_DISK_MPIRUN "")
+if(DLM_ENABLE_MPI AND DLM_MPIRUN)
+  set(DLM_FULL_DISK_MPIRUN ${DLM_MPIRUN})
+endif()
+add_test(NAME full_disk
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh $<TARGET_FILE:dlm>
+    ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml ${DLM_FULL_DISK_MPIRUN})
+set_tests_properties(full_disk PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "${DLM_TEST_ENV}"
+  PROCESSORS 2)

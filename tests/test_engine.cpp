@@ -131,6 +131,7 @@ TEST_CASE("the blow-up check sees kinetic growth that Verlet's conserved total h
   };
   struct X {
     bool finite = true;
+    double value = 0;
     std::array<int, 3> site{0, 0, 0};
   };
   BlowUpCheck c;

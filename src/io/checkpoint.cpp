@@ -1,10 +1,12 @@
 // Checkpoint files (include/dlm/io/checkpoint.hpp), through the HDF5 C API.
 #include "dlm/io/checkpoint.hpp"
 
+#include "dlm/io/disk_space.hpp"
 #include "dlm/medium/medium.hpp"
 
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -14,10 +16,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Throws std::runtime_error on a negative HDF5 return.
-template <class T> T ok(T rc, const char *what, const std::string &file) {
-  if (rc < 0)
-    throw std::runtime_error(std::string("checkpoint: ") + what + " failed for '" + file + "'");
+// Throws OutputError (io/disk_space.hpp) on a negative HDF5 return, after
+// releasing the reserve so that the file can still be closed.
+template <class T> T ok(T rc, const char *what, const std::string &file, double bytes = 0) {
+  if (rc < 0) {
+    const std::string message =
+        write_failure(file, std::string("checkpoint, HDF5 ") + what, bytes, errno);
+    release_reserved_space();
+    throw OutputError(message);
+  }
   return rc;
 }
 
@@ -59,8 +66,10 @@ void dataset(hid_t loc, const char *name, hid_t type, const std::vector<hsize_t>
   hsize_t count = 1;
   for (auto n : dims)
     count *= n;
+  errno = 0;
   if (count > 0 && data)
-    ok(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite", file);
+    ok(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite", file,
+       double(count) * double(H5Tget_size(type)));
   H5Dclose(d);
   H5Sclose(sp);
 }
@@ -136,9 +145,14 @@ struct Reader {
 void write_checkpoint(const std::string &path, const Checkpoint &c) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const std::string partial = path + ".partial";
-  const hid_t f = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  // CLOSE_STRONG: closing the file also closes what an error left open.
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  errno = 0;
+  const hid_t f = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
   if (f < 0)
-    throw std::runtime_error("checkpoint: cannot create '" + partial + "'");
+    throw OutputError(write_failure(partial, "creating the checkpoint", 0, errno));
   try {
     const hid_t scalar = c.scalar_bytes == 4 ? H5T_NATIVE_FLOAT : H5T_NATIVE_DOUBLE;
     const long long step = c.step;
@@ -192,11 +206,12 @@ void write_checkpoint(const std::string &path, const Checkpoint &c) {
     }
     H5Gclose(gn);
   } catch (...) {
-    H5Fclose(f);
+    close_hdf5_file(f, partial, "closing the checkpoint");
     throw;
   }
-  if (H5Fclose(f) < 0)
-    throw std::runtime_error("checkpoint: cannot close '" + partial + "'");
+  const std::string error = close_hdf5_file(f, partial, "closing the checkpoint");
+  if (!error.empty())
+    throw OutputError(error);
   bool deferred = false;
   for (const auto &a : c.state)
     deferred = deferred || a.empty();
@@ -211,8 +226,8 @@ void commit_checkpoint(const std::string &path) {
   std::error_code ec;
   fs::rename(partial, path, ec);
   if (ec)
-    throw std::runtime_error("checkpoint: cannot rename '" + partial + "' to '" + path +
-                             "': " + ec.message());
+    throw OutputError("checkpoint: cannot rename '" + partial + "' to '" + path +
+                      "': " + ec.message());
 }
 
 Checkpoint read_checkpoint(const std::string &path) {

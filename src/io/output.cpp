@@ -1,6 +1,7 @@
 // HDF5 + XDMF output of a run. See include/dlm/io/output.hpp for the schema.
 #include "dlm/io/output.hpp"
 
+#include "dlm/io/disk_space.hpp"
 #include "dlm/medium/medium.hpp"
 
 #include <hdf5.h>
@@ -29,13 +30,18 @@ namespace fs = std::filesystem;
 namespace dlm {
 namespace {
 
-[[noreturn]] void hdf5_fail(const std::string &what, const std::string &file) {
-  throw std::runtime_error("HDF5 output: " + what + " failed in '" + file + "'");
+// A failed HDF5 call: an OutputError naming the file, what was written (and
+// its bytes, where known) and the free space. The reserve goes first, so
+// that the file can still be closed (io/disk_space.hpp).
+[[noreturn]] void hdf5_fail(const std::string &what, const std::string &file, double bytes = 0) {
+  const std::string message = write_failure(file, "HDF5 " + what, bytes, errno);
+  release_reserved_space();
+  throw OutputError(message);
 }
 
-hid_t check(hid_t id, const std::string &what, const std::string &file) {
+hid_t check(hid_t id, const std::string &what, const std::string &file, double bytes = 0) {
   if (id < 0)
-    hdf5_fail(what, file);
+    hdf5_fail(what, file, bytes);
   return id;
 }
 
@@ -144,9 +150,10 @@ Handle write_dataset(hid_t loc, const std::string &name, hid_t file_type, hid_t 
   hsize_t n = 1;
   for (hsize_t v : dims)
     n *= v;
+  errno = 0;
   if (n > 0)
     check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-          "H5Dwrite(" + name + ")", file);
+          "H5Dwrite(" + name + ")", file, double(n) * double(H5Tget_size(file_type)));
   return d;
 }
 
@@ -240,10 +247,13 @@ struct RunOutput::Impl {
   bool finished = false;
   bool have_receivers = false;
   std::map<std::string, SnapshotGroup> groups;
+  SpaceReserve reserve; // released before a close that may find the disk full
 
+  // After an error, or at the end: never leaves HDF5 a file it failed to
+  // close (close_hdf5_file).
   void close_file() noexcept {
     if (file >= 0)
-      H5Fclose(file);
+      close_hdf5_file(file, partial, "HDF5 H5Fclose");
     file = -1;
   }
 
@@ -357,6 +367,8 @@ RunOutput::RunOutput(const std::string &folder, const std::string &prefix) : imp
   m.final_path = base.string() + ".h5";
   m.partial = m.final_path + ".partial";
   m.xdmf_path = base.string() + ".xdmf";
+  // Room for HDF5's last flush should the disk fill up (io/disk_space.hpp).
+  m.reserve.hold(m.final_path + ".reserve", kSpaceReserveBytes);
 
   // We report errors ourselves, as exceptions; HDF5's stack dumps are noise.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -466,9 +478,20 @@ std::string RunOutput::volume_dataset(const std::string &field, int index, doubl
 void RunOutput::suspend() {
   if (impl_->file < 0)
     throw std::logic_error("RunOutput::suspend: the file is not open");
-  if (H5Fclose(impl_->file) < 0)
-    throw std::runtime_error("RunOutput: cannot close '" + impl_->partial + "'");
-  impl_->file = -1;
+  const hid_t f = impl_->file;
+  impl_->file = -1; // never closed twice
+  const std::string error =
+      close_hdf5_file(f, impl_->partial, "HDF5 H5Fclose, before the ranks' writes");
+  if (!error.empty())
+    throw OutputError(error);
+}
+
+void RunOutput::flush(const std::string &what, double bytes) {
+  if (impl_->file < 0)
+    throw std::logic_error("RunOutput::flush: the file is not open");
+  errno = 0;
+  check(H5Fflush(impl_->file, H5F_SCOPE_LOCAL), "H5Fflush" + (what.empty() ? "" : " of " + what),
+        impl_->partial, bytes);
 }
 
 void RunOutput::resume() {
@@ -540,17 +563,23 @@ std::string RunOutput::finish() {
     return m.final_path;
   if (m.file < 0)
     throw std::logic_error("RunOutput::finish after a failed finish()");
+  // Everything on disk first, and only then `complete`: a disk that fills
+  // up here leaves complete = 0.
+  errno = 0;
+  check(H5Fflush(m.file, H5F_SCOPE_LOCAL), "H5Fflush", m.partial);
   write_attr(m.file, "complete", 1, m.partial);
-  check(H5Fflush(m.file, H5F_SCOPE_GLOBAL), "H5Fflush", m.partial);
   hid_t f = m.file;
   m.file = -1; // even if closing fails, never close twice
-  check(H5Fclose(f), "H5Fclose", m.partial);
+  const std::string error = close_hdf5_file(f, m.partial, "HDF5 H5Fclose");
+  if (!error.empty())
+    throw OutputError(error + "; the output stays '" + m.partial + "'");
+  m.reserve.release();
 
   std::error_code ec;
   fs::rename(m.partial, m.final_path, ec);
   if (ec)
-    throw std::runtime_error("output: cannot rename '" + m.partial + "' to '" + m.final_path +
-                             "' (" + ec.message() + ")");
+    throw OutputError("output: cannot rename '" + m.partial + "' to '" + m.final_path + "' (" +
+                      ec.message() + ")");
   m.finished = true;
   if (m.groups.empty())
     fs::remove(m.xdmf_path,
@@ -631,7 +660,7 @@ void RunOutput::Impl::write_xdmf() const {
   out << x.str();
   out.close();
   if (!out)
-    throw std::runtime_error("output: cannot write '" + xdmf_path + "'");
+    throw OutputError(write_failure(xdmf_path, "the XDMF file", double(x.str().size()), errno));
 }
 
 } // namespace dlm

@@ -1,8 +1,12 @@
 // Definitions of io/parallel_volume.hpp.
 #include "dlm/io/parallel_volume.hpp"
 
+#include "dlm/io/disk_space.hpp"
+#include "dlm/parallel/ranks.hpp"
+
 #include <hdf5.h> // the parallel library includes mpi.h
 
+#include <cerrno>
 #include <stdexcept>
 
 namespace dlm {
@@ -13,16 +17,21 @@ bool parallel_hdf5() { return true; }
 
 void write_parts(const std::string &file, const std::vector<DatasetPart> &parts) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  auto fail = [&](const std::string &what) {
-    throw std::runtime_error("parallel HDF5: " + what + " failed on '" + file + "'");
+  // Every failure here is agreed over the ranks before anything is closed
+  // (a collective call), and thrown on every rank alike, naming the first
+  // failing rank's file, dataset, bytes and free space.
+  auto fail = [&](const std::string &mine) {
+    const std::string first = first_message(mine);
+    if (!first.empty())
+      throw OutputError(first);
   };
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   if (fapl < 0 || H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL) < 0)
-    fail("H5Pset_fapl_mpio");
+    throw std::runtime_error("parallel HDF5: H5Pset_fapl_mpio failed");
+  errno = 0;
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, fapl);
   H5Pclose(fapl);
-  if (f < 0)
-    fail("H5Fopen");
+  fail(f < 0 ? write_failure(file, "parallel HDF5 H5Fopen", 0, errno) : std::string());
   const hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
   H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_INDEPENDENT);
   std::string error;
@@ -40,6 +49,7 @@ void write_parts(const std::string &file, const std::vector<DatasetPart> &parts)
     for (std::size_t a = 0; a < count.size(); ++a)
       n *= count[a] * block[a];
     const hid_t mem = H5Screate_simple(1, &n, nullptr);
+    errno = 0;
     const bool good = H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), stride.data(),
                                           count.data(), block.data()) >= 0 &&
                       H5Dwrite(d, p.bytes == 8 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT, mem, space,
@@ -48,15 +58,25 @@ void write_parts(const std::string &file, const std::vector<DatasetPart> &parts)
     H5Sclose(space);
     H5Dclose(d);
     if (!good) {
-      error = "H5Dwrite(" + p.dataset + ")";
+      error = write_failure(file, "parallel HDF5 H5Dwrite(" + p.dataset + ")", double(n) * p.bytes,
+                            errno);
       break;
     }
   }
   H5Pclose(dxpl);
-  if (H5Fclose(f) < 0 && error.empty())
-    error = "H5Fclose";
-  if (!error.empty())
-    fail(error);
+  // A failure on any rank: the reserve (rank 0's, in the output folder) goes
+  // before the collective close, which may need the room for its metadata.
+  if (max_over_ranks(error.empty() ? 0 : 1) != 0) {
+    release_reserved_space();
+    max_over_ranks(0); // released before any rank flushes
+  }
+  errno = 0;
+  if (H5Fclose(f) < 0) {
+    note_hdf5_unclosed();
+    if (error.empty())
+      error = write_failure(file, "parallel HDF5 H5Fclose", 0, errno);
+  }
+  fail(error);
 }
 
 #else

@@ -3,6 +3,7 @@
 // shot gathers").
 #include "dlm/io/segy.hpp"
 
+#include "dlm/io/disk_space.hpp"
 #include "dlm/medium/medium.hpp"
 
 #include <segyio/segy.h>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -19,9 +21,12 @@ namespace dlm {
 
 namespace {
 
-[[noreturn]] void segy_fail(const std::string &what, const std::string &file, int code) {
-  throw std::runtime_error(
-      fmt::format("SEG-Y output: {} failed for '{}' (segyio error {})", what, file, code));
+// A failed write: an OutputError naming the file, the bytes and the free
+// space (io/disk_space.hpp).
+[[noreturn]] void segy_fail(const std::string &what, const std::string &file, int code,
+                            double bytes = 0) {
+  throw OutputError(
+      write_failure(file, fmt::format("SEG-Y {}, segyio error {}", what, code), bytes, errno));
 }
 
 // The SEG-Y coordinate scalar (bytes 69-70, 71-72) that keeps the most
@@ -79,7 +84,7 @@ void write_segy_gather(const std::string &path, const ShotGather &g) {
   const std::string partial = path + ".partial";
   segy_file *fp = segy_open(partial.c_str(), "w+b");
   if (!fp)
-    throw std::runtime_error("SEG-Y output: cannot create '" + partial + "'");
+    throw OutputError(write_failure(partial, "creating the SEG-Y file", 0, errno));
   try {
     int err = segy_set_format(fp, SEGY_IEEE_FLOAT_4_BYTE);
     if (err != SEGY_OK)
@@ -182,13 +187,14 @@ void write_segy_gather(const std::string &path, const ShotGather &g) {
     segy_close(fp);
     throw;
   }
+  errno = 0;
   if (segy_close(fp) != SEGY_OK)
-    throw std::runtime_error("SEG-Y output: closing '" + partial + "' failed");
+    throw OutputError(write_failure(partial, "closing the SEG-Y file", 0, errno));
   std::error_code ec;
   std::filesystem::rename(partial, path, ec);
   if (ec)
-    throw std::runtime_error("SEG-Y output: cannot rename '" + partial + "' to '" + path + "' (" +
-                             ec.message() + ")");
+    throw OutputError("SEG-Y output: cannot rename '" + partial + "' to '" + path + "' (" +
+                      ec.message() + ")");
 }
 
 } // namespace dlm

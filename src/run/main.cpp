@@ -1,4 +1,5 @@
 // dlm command line: `dlm info`, `dlm medium`, `dlm run`, `dlm plan`.
+#include "dlm/io/disk_space.hpp"
 #include "dlm/medium/medium.hpp"
 #include "dlm/parallel/ranks.hpp"
 #include "dlm/run/cli.hpp"
@@ -94,6 +95,20 @@ int main(int argc, char **argv) {
     if (root)
       std::cerr << "dlm: " << e.what() << "\n";
     return 3;
+  } catch (const dlm::OutputError &e) {
+    // A write that failed (a full disk): thrown on every rank (run.cpp,
+    // on_root; parallel_volume.cpp), the output left as .partial.
+    if (root)
+      std::cerr << "dlm: error: " << e.what() << "\n";
+    if (dlm::hdf5_unclosed()) {
+      // HDF5 could not close a file and would crash closing it again when
+      // MPI or the process ends: end without that.
+      std::cerr.flush();
+      if (many)
+        dlm::abort_all_ranks(4);
+      std::_Exit(4);
+    }
+    return 4;
   } catch (const std::exception &e) {
     // Seen by this rank alone: the others would wait for it forever.
     if (many) {

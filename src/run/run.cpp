@@ -4,9 +4,11 @@
 #include "dlm/engine/engine.hpp"
 #include "dlm/engine/flush_subnormals.hpp"
 #include "dlm/io/checkpoint.hpp"
+#include "dlm/io/disk_space.hpp"
 #include "dlm/io/output.hpp"
 #include "dlm/io/parallel_volume.hpp"
 #include "dlm/io/segy.hpp"
+#include "dlm/lattice/stiffness.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
 #include "dlm/parallel/ranks.hpp"
@@ -17,6 +19,10 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -163,6 +169,120 @@ void check_checkpoint(const Checkpoint &c, const std::string &restart, const std
                                  c.rec_rows, c.rec_cols, nr3, samples));
 }
 
+// The sources' near-source displacement, and a refusal where the run's
+// arithmetic would overflow (README, "Bad input").
+//
+// A point force F (N) spread over the sites around it gives at its own site
+// about the static u = F / (4 pi mu a), the continuum's F / (4 pi mu r) at
+// r = a (homogeneous_iso, a 20 Hz Ricker: the peak |u| is 0.9 x this); a
+// moment tensor M (N m) about |M| / (4 pi mu a^2), |M| its Frobenius norm
+// (>= its largest eigenvalue, the scalar moment's bound). mu is the
+// slowest shear modulus at the source's site (the smallest Christoffel
+// eigenvalue over 200 directions), and the estimate is scaled by the time
+// function's peak (1 for a Ricker, max |v| of a file). Linear in the
+// amplitude; the sources' estimates are added (they may superpose).
+//
+// The largest products of u that the run forms are the energy's
+// (engine.tpp, energy(): KokkosBlas::dot of u and the accelerations, each
+// product formed in the run's scalar, the sum returned in it), about
+// lambda_max |u|^2 with lambda_max = (2/dt_max)^2 the lattice's top
+// eigenvalue. They overflow above u_over = sqrt(range / lambda_max), range
+// FLT_MAX or DBL_MAX; the run is refused when the estimate exceeds u_over / 4
+// (products within 1/16 of the range). homogeneous_iso in float (a = 5 m,
+// vs 1730 m/s, rho 2400): u_over = 1.6e16 m, a force up to 1.8e27 N; the
+// run itself first overflows between 1.5e28 and 2e28 N (measured).
+struct SourceDisplacement {
+  std::vector<double> u;        // per source, m
+  std::vector<double> mu;       // Pa
+  double total = 0, over = 0.0; // m
+};
+
+double slowest_shear_modulus(const Coefficients &c, double spacing) {
+  Medium m;
+  m.C = StiffnessInversion(spacing).reconstruct(c);
+  m.rho = 1.0; // then the Christoffel velocities squared are the moduli
+  double mu = INFINITY;
+  for (const Vec3 &n : sphere_directions(200)) {
+    const Vec3 v = christoffel_velocities(m, n);
+    mu = std::min(mu, v.minCoeff() * v.minCoeff());
+  }
+  return mu;
+}
+
+// `site[q]`: source q's main site (grid indices); collective with a subdomain.
+SourceDisplacement source_displacement(const Scene &scene, const SceneMedium &sm,
+                                       const std::vector<std::array<int, 3>> &site,
+                                       int scalar_bytes) {
+  const double a = scene.grid.spacing;
+  const std::size_t ns = scene.sources.size();
+  SourceDisplacement d;
+  std::vector<double> mu(ns, INFINITY);
+  const std::optional<Subdomain> &sub = sm.subdomain;
+  const std::array<int, 3> o = sub ? sub->box.origin : std::array<int, 3>{0, 0, 0};
+  for (std::size_t q = 0; q < ns; ++q) {
+    const auto &p = site[q];
+    if (sub && !(sub->box.owns(0, p[0]) && sub->box.owns(1, p[1])))
+      continue;
+    const std::size_t s = sm.sites.layout.index(p[0] - o[0], p[1] - o[1], FccLayout::m_of(p[2]));
+    mu[q] = slowest_shear_modulus(sm.sites.coefficients_at(s), a);
+  }
+  const std::vector<double> all = gather_all(mu); // the owner's, on every rank
+  for (std::size_t r = 0; r < all.size(); ++r)
+    mu[r % ns] = std::min(mu[r % ns], all[r]);
+  d.mu = mu;
+  for (std::size_t q = 0; q < ns; ++q) {
+    const SourceSpec &src = scene.sources[q];
+    double peak = 1.0;
+    if (src.wavelet != SourceSpec::Wavelet::Ricker) {
+      peak = 0.0;
+      for (double v : src.file_v)
+        peak = std::max(peak, std::abs(v));
+    }
+    double g;
+    if (src.kind == SourceSpec::Kind::PointForce) {
+      g = 1.0 / (4 * M_PI * mu[q] * a);
+    } else {
+      const auto &M = src.moment;
+      const double norm = std::sqrt(M[0] * M[0] + M[1] * M[1] + M[2] * M[2] +
+                                    2 * (M[3] * M[3] + M[4] * M[4] + M[5] * M[5]));
+      g = norm / (4 * M_PI * mu[q] * a * a);
+    }
+    d.u.push_back(std::abs(src.amplitude) * peak * g);
+    d.total += d.u.back();
+  }
+  const double lambda = 4.0 / (sm.dt_max * sm.dt_max);
+  d.over = std::sqrt((scalar_bytes == 4 ? double(FLT_MAX) : DBL_MAX) / lambda);
+  return d;
+}
+
+void refuse_overflowing_sources(const Scene &scene, const SourceDisplacement &d, int scalar_bytes) {
+  const double allowed_u = d.over / 4;
+  if (!(d.total > allowed_u))
+    return;
+  std::size_t q = 0;
+  for (std::size_t r = 1; r < d.u.size(); ++r)
+    if (d.u[r] > d.u[q])
+      q = r;
+  const SourceSpec &src = scene.sources[q];
+  const bool force = src.kind == SourceSpec::Kind::PointForce;
+  const std::string unit = force ? "N" : "N m", prec = scalar_bytes == 4 ? "float" : "double";
+  const bool alone = d.u.size() == 1 || d.total == d.u[q];
+  throw InputError(fmt::format(
+      "source[{}].amplitude: {:g} {} gives a near-source displacement of about {:.3g} m{} ({}, "
+      "mu = {:.3g} Pa the slowest shear modulus there, a = {:g} m), and in {} the energy's "
+      "products (about (2/dt_max)^2 |u|^2) overflow above |u| = {:.3g} m; allowed: |amplitude| "
+      "<= {:.3g} {}{} for this medium, spacing and precision (a quarter of that |u|); remedy: "
+      "{}",
+      q, src.amplitude, unit, d.u[q],
+      alone ? "" : fmt::format(" ({:.3g} m with the others)", d.total),
+      force ? "F / (4 pi mu a)" : "|M| / (4 pi mu a^2)", d.mu[q], scene.grid.spacing, prec, d.over,
+      std::abs(src.amplitude) * allowed_u / d.total, unit,
+      alone ? "" : " with the other sources scaled alike",
+      scalar_bytes == 4 ? "lattice.precision = \"double\" or a smaller amplitude (the "
+                          "displacements scale with it)"
+                        : "a smaller amplitude (the displacements scale with it)"));
+}
+
 std::string eta(double s) {
   if (!std::isfinite(s))
     return "?";
@@ -262,6 +382,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 
   // Sources.
   double source_end = 0;
+  std::vector<std::array<int, 3>> source_site; // each source's largest force, grid indices
   for (const auto &src : scene.sources) {
     std::vector<SiteForce> forces;
     if (src.kind == SourceSpec::Kind::PointForce) {
@@ -276,6 +397,12 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         x *= src.amplitude;
       forces = moment_forces(src.position, M, a, g.points, g.origin);
     }
+    std::size_t big = 0;
+    for (std::size_t q = 1; q < forces.size(); ++q)
+      if (std::hypot(forces[q].f[0], forces[q].f[1], forces[q].f[2]) >
+          std::hypot(forces[big].f[0], forces[big].f[1], forces[big].f[2]))
+        big = q;
+    source_site.push_back(forces.empty() ? std::array<int, 3>{0, 0, 0} : forces[big].site);
     // Each site's force is injected by the rank that owns the site.
     std::vector<SiteForce> mine;
     for (const auto &f : forces)
@@ -349,24 +476,57 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
                        "least one [[receiver]] (or receiver line or grid)");
     segy_interval_us(every * dt, samples, "output.segy");
   }
+  // Amplitudes the arithmetic cannot hold (the same on every rank).
+  const SourceDisplacement near_source =
+      source_displacement(scene, sm, source_site, int(sizeof(Scalar)));
+  refuse_overflowing_sources(scene, near_source, int(sizeof(Scalar)));
+  // Outputs that cannot fit the free space: decided on rank 0.
+  {
+    std::string error;
+    if (root) {
+      try {
+        check_output_space(scene, estimate_output_bytes(scene, dt, eng.absorber_memory_size()));
+      } catch (const InputError &e) {
+        error = e.what();
+      }
+    }
+    broadcast_string(error, 0);
+    if (!error.empty())
+      throw InputError(error);
+  }
+
+  // Runs f on rank 0 alone; what it throws is thrown on every rank, so none
+  // is left waiting in the collective that follows (collective). An output
+  // that cannot be written stays an OutputError, a refusal an InputError.
+  auto on_root = [&](auto &&f) {
+    std::string error;
+    if (root) {
+      try {
+        f();
+      } catch (const OutputError &e) {
+        error = std::string("O") + e.what();
+      } catch (const InputError &e) {
+        error = std::string("I") + e.what();
+      } catch (const std::exception &e) {
+        error = std::string("E") + e.what();
+      }
+    }
+    error = first_message(error);
+    if (error.empty())
+      return;
+    if (error[0] == 'O')
+      throw OutputError(error.substr(1));
+    if (error[0] == 'I')
+      throw InputError(error.substr(1));
+    throw std::runtime_error(error.substr(1));
+  };
 
   // Rank 0 opens the output; a refusal there (say, a folder it cannot
   // create) reaches every rank.
   std::optional<RunOutput> out;
-  std::string partial_path, out_error;
-  if (root) {
-    try {
-      out.emplace(scene.output.folder, scene.output.prefix);
-    } catch (const InputError &e) {
-      if (!sub)
-        throw;
-      out_error = e.what();
-    }
-  }
-  broadcast_string(out_error, 0);
-  if (!out_error.empty())
-    throw InputError(out_error);
-  if (root) {
+  std::string partial_path;
+  on_root([&] {
+    out.emplace(scene.output.folder, scene.output.prefix);
     out->attribute("scene", scene.path);
     out->attribute("representation", to_string(sm.sites.rep));
     out->attribute("dt_s", dt);
@@ -380,23 +540,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     out->attribute("accuracy_warning", accuracy_warning);
     out->attribute("ranks", double(nranks));
     partial_path = out->partial_path();
-  }
+  });
   broadcast_string(partial_path, 0);
-  // Runs f on rank 0 alone; what it throws is thrown on every rank, so none
-  // is left waiting in the collective that follows (collective).
-  auto on_root = [&](auto &&f) {
-    std::string error;
-    if (root) {
-      try {
-        f();
-      } catch (const std::exception &e) {
-        error = e.what();
-      }
-    }
-    error = first_message(error);
-    if (!error.empty())
-      throw std::runtime_error(error);
-  };
 
   // The whole grid's copy of a field at rank 0 (padded like Lg; on one rank
   // the field itself); collective.
@@ -557,18 +702,18 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
         }
       for (const auto &f : scene.snapshots.fields) {
         std::vector<double> v = gather_points(F(f), pts);
-        if (!root)
-          continue;
-        SnapshotRecord r;
-        r.plane = plane;
-        r.through = g.origin[n0] + c0 * a;
-        r.field = f;
-        r.index = snap_index;
-        r.time = t;
-        r.coord_a = coords(ax_a);
-        r.coord_b = coords(ax_b);
-        r.values = std::move(v);
-        emit(std::move(r));
+        on_root([&] {
+          SnapshotRecord r;
+          r.plane = plane;
+          r.through = g.origin[n0] + c0 * a;
+          r.field = f;
+          r.index = snap_index;
+          r.time = t;
+          r.coord_a = coords(ax_a);
+          r.coord_b = coords(ax_b);
+          r.values = std::move(v);
+          emit(std::move(r));
+        });
       }
     }
     if (scene.snapshots.volume) {
@@ -580,35 +725,51 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       const FccLayout &V = parallel_out ? L : Lg;
       const std::array<int, 3> vo = parallel_out ? o : std::array<int, 3>{0, 0, 0};
       for (const auto &f : scene.snapshots.fields) {
-        if (gathered && !root)
-          continue;
-        const HostField &h = gathered ? (*W)(f) : F(f);
-        std::vector<double> v(std::size_t(V.nx) * V.ny * V.nz);
-        for (int i = 0; i < V.nx; ++i)
-          for (int j = 0; j < V.ny; ++j)
-            for (int k = 0; k < V.nz; ++k)
-              v[(std::size_t(i) * V.ny + j) * V.nz + k] =
-                  cubic_value(V, h, vo[0] + i, vo[1] + j, k, Lg, vo);
-        SnapshotRecord r;
-        r.volume = true;
-        r.field = f;
-        r.index = snap_index;
-        r.time = t;
-        r.coord_a = coords(0);
-        r.coord_b = coords(1);
-        r.coord_c = coords(2);
-        r.values = std::move(v);
+        // Gathered, only rank 0 has the values (and writes them).
+        auto record = [&] {
+          const HostField &h = gathered ? (*W)(f) : F(f);
+          std::vector<double> v(std::size_t(V.nx) * V.ny * V.nz);
+          for (int i = 0; i < V.nx; ++i)
+            for (int j = 0; j < V.ny; ++j)
+              for (int k = 0; k < V.nz; ++k)
+                v[(std::size_t(i) * V.ny + j) * V.nz + k] =
+                    cubic_value(V, h, vo[0] + i, vo[1] + j, k, Lg, vo);
+          SnapshotRecord r;
+          r.volume = true;
+          r.field = f;
+          r.index = snap_index;
+          r.time = t;
+          r.coord_a = coords(0);
+          r.coord_b = coords(1);
+          r.coord_c = coords(2);
+          r.values = std::move(v);
+          return r;
+        };
         if (parallel_out)
-          emit_volume_part(std::move(r));
+          emit_volume_part(record());
         else
-          emit(std::move(r));
+          on_root([&] { emit(record()); });
       }
     }
+    // On disk now: a full disk shows at this snapshot, not at the end.
+    on_root([&] {
+      double values = 0;
+      for (const auto &plane : scene.snapshots.planes)
+        values += double(plane == "yz" ? g.points[1] : g.points[0]) *
+                  (plane == "xy" ? g.points[1] : g.points[2]);
+      if (scene.snapshots.volume)
+        values += double(g.points[0]) * g.points[1] * g.points[2];
+      out->flush(fmt::format("snapshot {} (t = {:g} s)", snap_index, t),
+                 values * double(scene.snapshots.fields.size()) * sizeof(Scalar));
+    });
     ++snap_index;
   };
 
   BlowUpCheck check;
   check.source_end = source_end;
+  check.overflow_u = near_source.over;
+  check.expected_u = near_source.total;
+  check.precision = sizeof(Scalar) == 4 ? "float" : "double";
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -665,8 +826,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     }
     if (!parallel_out) {
       c.snapshots = taken;
-      if (root)
-        write_checkpoint(ckpt_path, c);
+      on_root([&] { write_checkpoint(ckpt_path, c); });
       return;
     }
     // Which records are volumes (their place in rank 0's list): every
@@ -762,8 +922,10 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
     eng.set_step(c.step);
     check.reference = head[1];
     if (!parallel_out) {
-      for (auto &r : c.snapshots)
-        emit(std::move(r));
+      on_root([&] {
+        for (auto &r : c.snapshots)
+          emit(std::move(r));
+      });
     } else {
       // Rank 0 writes the planes again; each volume goes to every rank,
       // which writes its box of it (and keeps that for the next checkpoint).
@@ -771,8 +933,7 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
       for (long q = 0; q < count; ++q) {
         SnapshotRecord r = root ? std::move(c.snapshots[std::size_t(q)]) : SnapshotRecord{};
         if (broadcast_double(r.volume ? 1.0 : 0.0, 0) == 0.0) {
-          if (root)
-            emit(std::move(r));
+          on_root([&] { emit(std::move(r)); });
           continue;
         }
         std::vector<unsigned char> b;
@@ -852,60 +1013,61 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   }
   // Receivers: displacement, and velocity by centred differences.
   const auto rec_all = rw.empty() ? decltype(all_recorded())() : all_recorded();
-  if (!rw.empty() && root) {
-    const auto &rec = rec_all;
-    const int nr = int(rw.size());
-    std::vector<double> time(samples), pos;
-    for (int q = 0; q < samples; ++q)
-      time[q] = q * every * dt;
-    std::vector<double> disp(std::size_t(nr) * 3 * samples), vel;
-    for (int r = 0; r < nr; ++r)
-      for (int c = 0; c < 3; ++c)
-        for (int q = 0; q < samples; ++q)
-          disp[(std::size_t(r) * 3 + c) * samples + q] = double(rec(3 * r + c, q));
-    if (scene.output.velocity && samples > 1) {
-      vel.resize(disp.size());
-      const double h = every * dt;
-      for (std::size_t rc = 0; rc < std::size_t(nr) * 3; ++rc)
-        for (int q = 0; q < samples; ++q) {
-          const int lo = std::max(0, q - 1), hi = std::min(samples - 1, q + 1);
-          // The difference in the run's precision, as the samples are.
-          const Scalar du = Scalar(disp[rc * samples + hi]) - Scalar(disp[rc * samples + lo]);
-          vel[rc * samples + q] = double(du) / ((hi - lo) * h);
+  on_root([&] {
+    if (!rw.empty()) {
+      const auto &rec = rec_all;
+      const int nr = int(rw.size());
+      std::vector<double> time(samples), pos;
+      for (int q = 0; q < samples; ++q)
+        time[q] = q * every * dt;
+      std::vector<double> disp(std::size_t(nr) * 3 * samples), vel;
+      for (int r = 0; r < nr; ++r)
+        for (int c = 0; c < 3; ++c)
+          for (int q = 0; q < samples; ++q)
+            disp[(std::size_t(r) * 3 + c) * samples + q] = double(rec(3 * r + c, q));
+      if (scene.output.velocity && samples > 1) {
+        vel.resize(disp.size());
+        const double h = every * dt;
+        for (std::size_t rc = 0; rc < std::size_t(nr) * 3; ++rc)
+          for (int q = 0; q < samples; ++q) {
+            const int lo = std::max(0, q - 1), hi = std::min(samples - 1, q + 1);
+            // The difference in the run's precision, as the samples are.
+            const Scalar du = Scalar(disp[rc * samples + hi]) - Scalar(disp[rc * samples + lo]);
+            vel[rc * samples + q] = double(du) / ((hi - lo) * h);
+          }
+      }
+      std::vector<std::string> names;
+      for (const auto &r : scene.receivers) {
+        names.push_back(r.name);
+        pos.insert(pos.end(), r.position.begin(), r.position.end());
+      }
+      out->receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
+      if (scene.output.segy) {
+        // Next to the HDF5 file: PREFIX.sgy (displacement), PREFIX_velocity.sgy.
+        ShotGather sg;
+        sg.names = names;
+        sg.positions = pos;
+        if (!scene.sources.empty())
+          sg.source = scene.sources[0].position;
+        sg.interval_s = every * dt;
+        sg.samples = samples;
+        const std::filesystem::path base =
+            std::filesystem::path(scene.output.folder) / scene.output.prefix;
+        sg.traces = std::move(disp);
+        sg.units = "displacement, m";
+        write_segy_gather(base.string() + ".sgy", sg);
+        if (!vel.empty()) {
+          sg.traces = std::move(vel);
+          sg.units = "velocity, m/s";
+          write_segy_gather(base.string() + "_velocity.sgy", sg);
         }
-    }
-    std::vector<std::string> names;
-    for (const auto &r : scene.receivers) {
-      names.push_back(r.name);
-      pos.insert(pos.end(), r.position.begin(), r.position.end());
-    }
-    out->receivers(names, pos, time, in_precision<Scalar>(disp), in_precision<Scalar>(vel));
-    if (scene.output.segy) {
-      // Next to the HDF5 file: PREFIX.sgy (displacement), PREFIX_velocity.sgy.
-      ShotGather sg;
-      sg.names = names;
-      sg.positions = pos;
-      if (!scene.sources.empty())
-        sg.source = scene.sources[0].position;
-      sg.interval_s = every * dt;
-      sg.samples = samples;
-      const std::filesystem::path base =
-          std::filesystem::path(scene.output.folder) / scene.output.prefix;
-      sg.traces = std::move(disp);
-      sg.units = "displacement, m";
-      write_segy_gather(base.string() + ".sgy", sg);
-      if (!vel.empty()) {
-        sg.traces = std::move(vel);
-        sg.units = "velocity, m/s";
-        write_segy_gather(base.string() + "_velocity.sgy", sg);
       }
     }
-  }
+  });
   RunResult res;
   res.steps = nsteps;
   res.wall_s = elapsed();
-  if (root)
-    res.output = out->finish();
+  on_root([&] { res.output = out->finish(); });
   log << fmt::format("done: {} steps in {:.1f} s; output {}\n", nsteps, res.wall_s, res.output);
   if (sub)
     log << fmt::format("halo exchange: {:.2f} s of rank 0's {:.1f} s ({:.1f} %)\n",
@@ -978,6 +1140,101 @@ Representation expected_representation(const Scene &scene) {
   if (scene.model)
     return scene.model->mode == "scale" ? Representation::Scaled : Representation::Full;
   return scene.representation == "full" ? Representation::Full : Representation::Indexed;
+}
+
+// HDF5's own bytes, measured with h5stat on dlm's files and rounded up: the
+// superblock, root group and attributes, and per dataset its object header,
+// attributes and links (under 1 KiB measured; the XDMF's lines included).
+constexpr double kHdf5FileBytes = 16384, kHdf5DatasetBytes = 2048;
+
+OutputEstimate estimate_output_bytes(const Scene &scene, double dt, std::size_t absorber_values) {
+  const GridSpec &g = scene.grid;
+  const double S = scene.precision == "double" ? 8 : 4;
+  const long nsteps = long(std::ceil(scene.time.duration / dt - 1e-9));
+  const int every = std::max(1, scene.output.receiver_every);
+  const double samples = double(nsteps / every + 1), nr = double(scene.receivers.size());
+  const bool velocity = scene.output.velocity && samples > 1;
+  OutputEstimate e;
+  double datasets = 0;
+  if (nr > 0) {
+    double names = 0;
+    for (const auto &r : scene.receivers)
+      names += 16 + 16 + double(r.name.size()); // reference, heap object, text
+    e.receivers = names + 24 * nr + 8 * samples + (velocity ? 2 : 1) * 3 * nr * samples * S;
+    datasets += velocity ? 5 : 4;
+  }
+  // One snapshot per distinct step (times rounded to the nearest step).
+  std::vector<long> steps;
+  for (double t : scene.snapshots.times)
+    steps.push_back(std::lround(t / dt));
+  std::sort(steps.begin(), steps.end());
+  const double times = double(std::unique(steps.begin(), steps.end()) - steps.begin());
+  const double fields = double(scene.snapshots.fields.size());
+  const double nx = g.points[0], ny = g.points[1], nz = g.points[2];
+  double per_time = 0, coords = 0, kept = 0; // kept: a checkpoint's copy, in double
+  if (times > 0) {
+    for (const auto &plane : scene.snapshots.planes) {
+      const double na = plane == "yz" ? ny : nx, nb = plane == "xy" ? ny : nz;
+      per_time += fields * na * nb * S;
+      coords += (na + nb) * 8;
+      kept += times * fields * (na * nb + na + nb) * 8;
+      datasets += 2 + times * fields;
+    }
+    if (scene.snapshots.volume) {
+      per_time += fields * nx * ny * nz * S;
+      coords += (nx + ny + nz) * 8;
+      kept += times * fields * (nx * ny * nz + nx + ny + nz) * 8;
+      datasets += 3 + times * fields;
+    }
+  }
+  e.snapshots = times * per_time + coords;
+  e.hdf5_overhead = kHdf5FileBytes + datasets * kHdf5DatasetBytes;
+  if (scene.output.segy && nr > 0)
+    e.segy = (velocity ? 2 : 1) * (3600 + 3 * nr * (240 + 4 * samples));
+  if (scene.output.checkpoint_every > 0 || scene.output.checkpoint_minutes > 0) {
+    const FccLayout L(g.points[0], g.points[1], g.points[2]);
+    const double records =
+        times * fields * (double(scene.snapshots.planes.size()) + (scene.snapshots.volume ? 1 : 0));
+    e.checkpoint = 6 * double(L.padded_size()) * S + 3 * nr * samples * S +
+                   double(absorber_values) * S + kept + kHdf5FileBytes +
+                   (10 + 4 * records) * kHdf5DatasetBytes;
+  }
+  e.reserve = kSpaceReserveBytes;
+  return e;
+}
+
+void check_output_space(const Scene &scene, const OutputEstimate &need) {
+  const std::string &folder = scene.output.folder;
+  double free = free_bytes(folder);
+  if (free < 0)
+    return; // unknown: not refused
+  // An earlier run's files that this one replaces in place (truncated).
+  namespace fs = std::filesystem;
+  for (const char *end : {".h5.partial", ".h5.reserve"}) {
+    struct stat st;
+    const std::string f = (fs::path(folder) / (scene.output.prefix + end)).string();
+    if (::stat(f.c_str(), &st) == 0)
+      free += double(st.st_blocks) * 512.0;
+  }
+  if (need.total() <= free)
+    return;
+  const std::string base = (fs::path(folder) / scene.output.prefix).string();
+  std::string parts = fmt::format("{}.h5 {:.2f} MiB (snapshots {:.2f}, receivers {:.2f}, HDF5's "
+                                  "own {:.2f})",
+                                  base, need.hdf5() / 1048576.0, need.snapshots / 1048576.0,
+                                  need.receivers / 1048576.0, need.hdf5_overhead / 1048576.0);
+  if (need.checkpoint > 0)
+    parts += fmt::format(", checkpoints 2 x {:.2f} MiB (the next is written before the last "
+                         "goes)",
+                         need.checkpoint / 1048576.0);
+  if (need.segy > 0)
+    parts += fmt::format(", SEG-Y {:.2f} MiB", need.segy / 1048576.0);
+  parts += fmt::format(", a {:.2f} MiB reserve", need.reserve / 1048576.0);
+  throw InputError(fmt::format(
+      "output.folder: '{}' has {} free, and this run's outputs need about {}: {}; allowed: "
+      "outputs that fit the free space (free some space, choose another output.folder, or ask "
+      "for fewer snapshots, fields or receivers, or a larger output.receiver_every)",
+      folder, bytes_text(free), bytes_text(need.total()), parts));
 }
 
 double estimated_bytes(const Scene &scene) { return estimated_bytes(scene, scene.grid.points); }

@@ -26,7 +26,10 @@ namespace dlm {
 // each snapshot's precision (4 or 8 bytes).
 // The file is written as PREFIX.h5.partial and renamed to PREFIX.h5 only by
 // finish(), after `complete` is set to 1: a killed run never leaves a file
-// that passes for complete.
+// that passes for complete. A failed write throws OutputError
+// (io/disk_space.hpp) naming the file, the bytes and the free space; beside
+// the file, PREFIX.h5.reserve holds a little space for HDF5's last flush
+// should the disk fill up, and is deleted when the file is closed.
 class RunOutput {
 public:
   // Throws InputError naming the folder if it cannot be created or written.
@@ -62,6 +65,10 @@ public:
                              const std::vector<double> &z, int bytes);
   void suspend();
   void resume();
+  // Writes what HDF5 holds in memory to the file: a full disk shows here,
+  // as an OutputError, and not only when the file is closed. `what` and
+  // `bytes`: what was written since the last flush, for the message.
+  void flush(const std::string &what = "", double bytes = 0);
 
   // displacement/velocity: row-major [names.size()][3][time.size()]; velocity may be empty
   void receivers(const std::vector<std::string> &names, const std::vector<double> &positions,

@@ -44,6 +44,23 @@ RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &re
 
 struct SceneMedium;
 
+// The bytes a run's outputs take on disk, estimated before it steps (in the
+// run's precision, with HDF5's per-dataset overhead): PREFIX.h5 (receivers,
+// snapshots), the SEG-Y gathers, one checkpoint (two are on disk while the
+// next replaces the last) and the reserve beside the output
+// (io/disk_space.hpp). `absorber_values`: the PML's memory, in scalars.
+struct OutputEstimate {
+  double receivers = 0, snapshots = 0, hdf5_overhead = 0, segy = 0, checkpoint = 0, reserve = 0;
+  double hdf5() const { return receivers + snapshots + hdf5_overhead; }
+  double total() const { return hdf5() + segy + 2 * checkpoint + reserve; }
+};
+OutputEstimate estimate_output_bytes(const Scene &scene, double dt,
+                                     std::size_t absorber_values = 0);
+// An InputError naming output.folder, the bytes needed and the bytes free,
+// when `need` exceeds the free space of the output folder's filesystem
+// (less a PREFIX.h5.partial of an earlier run, which the run overwrites).
+void check_output_space(const Scene &scene, const OutputEstimate &need);
+
 // The run's stability limit: the certified dt_max, or for heterogeneous media
 // the smaller assembled operator's Lanczos limit (logged). Refuses a time.dt
 // above either. Collective with a subdomain. dlm run and dlm plan both give
