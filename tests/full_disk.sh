@@ -93,7 +93,9 @@ sys.exit(0 if int(f.attrs.get(\"complete\", 0)) == 0 else 1)"' "the .partial say
   fi
   umount "$tfs"
 done
-[ $fail -eq 0 ] && echo "full_disk: refused before stepping, and a filled disk ends with one message (${launchers[*]:+and }$(( ${#launchers[@]} )) launcher(s))"
+ran="1 process"
+[ ${#launchers[@]} -gt 1 ] && ran="1 process and 2 ranks"
+[ $fail -eq 0 ] && echo "full_disk: refused before stepping, and a filled disk ends with one message ($ran)"
 exit $fail
 INNER
 unshare -rm bash "$work/inner.sh" "$work" "$dlm" "$scene" "$mpirun"
