@@ -259,7 +259,7 @@ endif()
 # -DDLM_BUILD_PERF=ON.
 if(DLM_BUILD_PERF)
   foreach(prog bench accuracy stability arrivals plan_validation layer_cost side_by_side
-         pml_stability)
+         pml_stability pml_criterion)
     add_executable(dlm_${prog} perf/${prog}.cpp)
     target_link_libraries(dlm_${prog} PRIVATE dlm_run dlm_verify)
     target_compile_options(dlm_${prog} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)

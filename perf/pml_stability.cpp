@@ -8,6 +8,12 @@
 // tests/test_pml.cpp: the second half under 1e-6 of the peak, the last
 // quarter under the third.
 //   dlm_pml_stability [n] [T] [steps] [dt fractions, e.g. 0.5,0.9] [every]
+//                     [medium: iso | igel | igel-paper | vti0 | vti30 | vti60]
+//                     [multi-axial ratio: a number, or "auto" (the lattice's
+//                      octahedral_multiaxial_ratio), default 0]
+// (the anisotropic media: Igel, Mora & Riollet 1995 in both Voigt orders;
+// Thomsen VTI vp0 3000, vs0 1500, rho 2200, eps 0.2, delta 0.1, gamma 0.15,
+// its axis tilted by 0, 30 or 60 degrees at azimuth 20).
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/stiffness.hpp"
@@ -36,21 +42,41 @@ int main(int argc, char **argv) {
   for (std::string t; std::getline(fs, t, ',');)
     fractions.push_back(std::stod(t));
   const long every = argc > 5 ? std::atol(argv[5]) : 10000;
-  const double a = 5.0, vp = 3000, f0 = 20;
-  const Medium med = isotropic(vp, 1730, 2000);
+  const std::string medium = argc > 6 ? argv[6] : "iso";
+  const double a = 5.0, f0 = 20;
+  Medium med = isotropic(3000, 1730, 2000);
+  if (medium == "igel")
+    med = igel1995(3000, 2000, VoigtOrder::Standard);
+  else if (medium == "igel-paper")
+    med = igel1995(3000, 2000, VoigtOrder::Paper);
+  else if (medium.rfind("vti", 0) == 0)
+    med = vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, std::stod(medium.substr(3)), 20);
+  else if (medium != "iso") {
+    std::fprintf(stderr, "dlm_pml_stability: unknown medium %s\n", medium.c_str());
+    return 2;
+  }
   const StiffnessInversion inv(a);
-  const double dt_max = certify(med, inv, inv.solve(med)).dt_max;
+  const Certificate cert = certify(med, inv, inv.solve(med));
+  const double dt_max = cert.dt_max, vp = cert.vp_max;
+  const std::string ratio_arg = argc > 7 ? argv[7] : "0";
+  const double ratio = ratio_arg == "auto" ? kMultiaxialFromMedium : std::stod(ratio_arg);
   const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
-  std::printf("# %d^3 points, %d-site octahedral PML on every face, float, %s x %d\n", n, T,
-              Kokkos::DefaultExecutionSpace::name(), Kokkos::DefaultExecutionSpace().concurrency());
+  std::printf("# %d^3 points, %d-site octahedral PML on every face, medium %s, multi-axial ratio "
+              "%s, float, %s x %d\n",
+              n, T, medium.c_str(), ratio_arg.c_str(), Kokkos::DefaultExecutionSpace::name(),
+              Kokkos::DefaultExecutionSpace().concurrency());
   for (double fr : fractions) {
     EngineOptions opt;
     opt.dt = fr * dt_max;
     opt.absorbing = {T, T, T, T, T, T};
     opt.use_pml(T, kDefaultPmlReflection, vp, a, f0);
     opt.pml_form = PmlForm::Octahedral;
-    opt.pml_multiaxial = 0;
+    opt.pml_multiaxial = ratio;
+    opt.pml_positive_fallback = false;                    // this form or an error
+    opt.pml_anisotropic = ratio != kMultiaxialFromMedium; // a ratio given: its stability
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
+    std::printf("# %s, multi-axial ratio %.4f (the medium needs %.4f)\n", eng.absorber(),
+                eng.pml_multiaxial(), eng.pml_multiaxial_need());
     const FccLayout &L = eng.layout();
     start_from_bump(eng, n);
     auto energy = [&] {

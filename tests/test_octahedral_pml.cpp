@@ -3,11 +3,13 @@
 // octahedral PML's passes (engine/octahedral_pml.hpp) with their stretch
 // switched off against the interior kernel's force, on every backend.
 #include "dlm/engine/octahedral_pml.hpp"
+#include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/octahedral_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
 #include "dlm/run/engine_options.hpp"
 #include "dlm/scene/scene.hpp"
+#include "dlm/verify/group_velocity.hpp"
 #include "execspaces.hpp"
 
 #include <catch2/catch.hpp>
@@ -129,6 +131,66 @@ TEST_CASE("the lattice operator at its octahedral holes is the stencil's", "[lat
   }
 }
 
+// The growth terms of a matched layer (lattice/octahedral_form.hpp,
+// matched_layer_stability) from the form's symbol: the symbol is the
+// stencil's dynamical matrix, and at long wavelengths each mode's E_a / 2
+// lambda is n_a V_a / v of the continuum's plane wave (Christoffel group
+// velocity; Becache, Fauqueux & Joly 2003), whose sign decides whether a
+// layer on axis a grows. Igel's medium violates it in the continuum: the
+// least multi-axial ratio the lattice finds holds at least the continuum's.
+TEST_CASE("the matched layer's growth terms are the lattice's symbol and, for long waves, "
+          "n_a V_a / v",
+          "[lattice][pml]") {
+  const double a = 5.0;
+  const StiffnessInversion inv(a);
+  const SpringSet set(a);
+  std::mt19937 gen(11);
+  std::normal_distribution<double> nd;
+  for (const Medium &med : octahedral_media()) {
+    const Stencil st = build_stencil(set, inv.solve(med));
+    const OctahedralForm form = octahedral_form(st);
+    double err = 0;
+    for (int r = 0; r < 20; ++r) {
+      const Vec3 k(3 * nd(gen), 3 * nd(gen), 3 * nd(gen));
+      const Eigen::Matrix3cd D = dynamical_matrix(st, a, k / a);
+      err = std::max(err, (D.real() - octahedral_symbol(form, k)).norm() / D.norm() +
+                              D.imag().norm() / D.norm());
+    }
+    INFO(med.label << ": symbol against the dynamical matrix " << err);
+    CHECK(err < 1e-12);
+    double worst = 0, need_continuum[3] = {0, 0, 0};
+    int compared = 0;
+    for (int r = 0; r < 400; ++r) {
+      const Vec3 n = Vec3(nd(gen), nd(gen), nd(gen)).normalized();
+      const LayerModeTerms t = matched_layer_terms(form, 0.01 * n);
+      for (int sheet = 0; sheet < 3; ++sheet) {
+        const PlaneWave pw = plane_wave(med, n, sheet);
+        for (int ax = 0; ax < 3; ++ax) {
+          const double want = n[ax] * pw.vg[ax] / pw.v;
+          if (want < 0)
+            need_continuum[ax] = std::max(need_continuum[ax], -want / (1 - want));
+          if (pw.gap < 0.05)
+            continue; // near a degenerate direction the modes mix
+          worst = std::max(worst, std::abs(t.e(sheet, ax) - want));
+          ++compared;
+        }
+      }
+    }
+    const MatchedLayerStability s = matched_layer_stability(form);
+    INFO(med.label << ": " << compared << " terms at k = 0.01 against n_a V_a / v, worst " << worst
+                   << "; least ratio (lattice) " << s.need[0] << ", " << s.need[1] << ", "
+                   << s.need[2] << ", continuum " << need_continuum[0] << ", " << need_continuum[1]
+                   << ", " << need_continuum[2]);
+    CHECK(compared > 1000);
+    CHECK(worst < 2e-3);
+    for (int ax = 0; ax < 3; ++ax)
+      CHECK(s.need[std::size_t(ax)] >= 0.8 * need_continuum[ax]);
+    if (is_isotropic(med.C, 1e-9))
+      for (int ax = 0; ax < 3; ++ax)
+        CHECK(need_continuum[ax] == 0);
+  }
+}
+
 // The passes against a direct evaluation of the stretched operator: from
 // zero memory, the first step's stretch is 1 + c per difference (c of the
 // point's axis: psi = c D), so f~ = -sum_a (1 + c_a(x)) D_a^T W~_a
@@ -148,6 +210,9 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   const bool iso = GENERATE(false, true);
   const Medium med = iso ? isotropic(3000, 1730, 2000) : igel1995(3000, 2000, VoigtOrder::Paper);
   const bool all_faces = GENERATE(false, true);
+  // Multi-axial layers (M-PML): every box damps every axis, its stretch
+  // following the depths along the box's own layer axes.
+  const double multiaxial = GENERATE(0.0, 0.3);
   const SiteMedium sites = uniform_site_medium(med, a, {20, all_faces ? 14 : 8, 16});
   PmlProfile prof;
   prof.thickness = {4, 5, all_faces ? 3 : 0, all_faces ? 4 : 0, 3, 4};
@@ -157,6 +222,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
   prof.alpha_max = M_PI * 20;
   prof.alpha_floor = 0.1;
   prof.anisotropic = true; // Igel's medium: the passes, not the layer's stability
+  prof.multiaxial = multiaxial;
   const double dt = 2e-4;
   const FccLayout &L = sites.layout;
   const int n[3] = {L.nx, L.ny, L.nz};
@@ -188,11 +254,21 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
     REQUIRE(t.ortho == iso);
     REQUIRE(t.hole_mem > 0);
     REQUIRE(t.site_mem > 0);
+    for (const OctahedralBox &b : t.boxes) {
+      REQUIRE(b.mask == (multiaxial > 0 ? 7 : b.own));
+      REQUIRE(b.multi == (multiaxial > 0 ? 16 : 0));
+    }
     if (!stretched)
       for (std::size_t e = 1; e < t.bc.size(); e += 2)
         t.bc[e] = 0; // c = 0: the memory stays 0
-    auto c_of = [&](int ax, int x) {
-      return t.bc[std::size_t(2 * (ax * t.bc_stride + x + 2) + 1)];
+    // c of axis ax at a point, from the profile (not the tables).
+    auto c_of = [&](int ax, const int co[3]) {
+      if (!stretched)
+        return 0.0;
+      double depth[3];
+      for (int b = 0; b < 3; ++b)
+        depth[b] = prof.periodic[std::size_t(b)] ? 0.0 : layer_depth(prof, b, n[b], co[b]);
+      return double(multiaxial_stretch(prof, depth, ax, prof.multiaxial, dt).c);
     };
     OctahedralPml<double, Space> pml(t, family, per_box);
     Field u[3], next[3];
@@ -230,7 +306,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
           for (int ax = 0; ax < 3; ++ax) {
             g[ax] = 0.5 * (sv[2 * ax + 1] - sv[2 * ax]);
             rho[ax] = 0.5 * (sv[2 * ax + 1] + sv[2 * ax]) - (face / 4 - corner / 16);
-            const double f = 1 + c_of(ax, co[ax]);
+            const double f = 1 + c_of(ax, co);
             gs[ax] = f * g[ax];
             rhos[ax] = f * f * rho[ax];
           }
@@ -268,7 +344,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
           };
           Vec3 fs = Vec3::Zero(), f = Vec3::Zero();
           for (int ax = 0; ax < 3; ++ax) {
-            const double c1 = 1 + c_of(ax, co[ax]);
+            const double c1 = 1 + c_of(ax, co);
             Vec3 h = 0.5 * (hole(2 * ax).W[ax] - hole(2 * ax + 1).W[ax]),
                  hs = 0.5 * (hole(2 * ax).Ws[ax] - hole(2 * ax + 1).Ws[ax]);
             Vec3 tz = 0.5 * (hole(2 * ax).Z[ax] + hole(2 * ax + 1).Z[ax]),
@@ -291,7 +367,7 @@ TEMPLATE_LIST_TEST_CASE("the octahedral PML's passes against the stretched opera
         }
     const double scale = dt * dt * std::pow(3000.0 / a, 2); // dt^2 |K/m| |u|
     INFO((iso ? "isotropic, " : "Igel, ")
-         << (all_faces ? "every face, " : "x and z faces, ")
+         << (all_faces ? "every face, " : "x and z faces, ") << "multi-axial " << multiaxial << ", "
          << (stretched ? "stretched" : "no stretch") << ", " << to_string(family)
          << " family, threads per box " << per_box << ": largest correction " << largest
          << ", largest difference from the direct evaluation " << err << ", dt^2 (v/a)^2 "

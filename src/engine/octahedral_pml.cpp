@@ -9,8 +9,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace dlm {
+
+namespace {
+std::string fmt_need(double need) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "over this medium a matched layer grows unless it damps the other axes at %.3g "
+                "of its own or more, and the octahedral PML holds at most %.3g",
+                need, kMultiaxialMax / kMultiaxialMargin);
+  return buf;
+}
+} // namespace
 
 template <class Scalar>
 OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double dt,
@@ -21,16 +34,25 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
     throw PmlUnavailable("the octahedral PML does not run under a free surface yet");
   if (med.rep != Representation::Uniform)
     throw PmlUnavailable("the octahedral PML needs one uniform medium over the grid");
-  if (!p.anisotropic &&
-      !is_isotropic(StiffnessInversion(med.spacing).reconstruct(med.table[0]), 1e-9))
-    throw PmlUnavailable("the octahedral PML is offered over isotropic media only (over Igel's "
-                         "triclinic medium it grows without multi-axial damping)");
   OctahedralPmlTables<Scalar> t;
   const FccLayout &L = med.layout;
   t.L = L;
   const Stencil st = build_stencil(SpringSet(med.spacing), med.table[0]);
   const double m = med.table_mass[0];
   const OctahedralForm form = octahedral_form(st);
+  // The multi-axial ratio: the least that holds every mode of the lattice
+  // (matched_layer_stability), with a margin, where p.multiaxial asks for it.
+  const MatchedLayerStability held = matched_layer_stability(form);
+  t.need = held.ratio();
+  double ratio = p.multiaxial;
+  if (ratio == kMultiaxialFromMedium) {
+    ratio = held.layer_ratio();
+    if (ratio < 0)
+      throw PmlUnavailable(fmt_need(t.need));
+  } else if (!p.anisotropic && ratio < t.need && t.need > kSeparableNeed)
+    throw PmlUnavailable(fmt_need(t.need) + " (the layer asked for " + std::to_string(ratio) + ")");
+  t.multiaxial = ratio;
+  const bool multi = ratio > 0;
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
       for (int r = 0; r < 3; ++r)
@@ -104,9 +126,11 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
     for (const Range &ry : ranges[1])
       for (const Range &rz : ranges[2]) {
         OctahedralBox b;
-        b.mask = (rx.damped ? 1 : 0) | (ry.damped ? 2 : 0) | (rz.damped ? 4 : 0);
-        if (b.mask == 0)
+        b.own = (rx.damped ? 1 : 0) | (ry.damped ? 2 : 0) | (rz.damped ? 4 : 0);
+        if (b.own == 0)
           continue;
+        b.mask = multi ? 7 : b.own;
+        b.multi = multi ? 16 : 0;
         b.i0 = rx.lo;
         b.i1 = rx.hi;
         b.j0 = ry.lo;
@@ -154,6 +178,37 @@ OctahedralPmlTables<Scalar> build_octahedral_pml(const SiteMedium &med, double d
           b.n_slab = 4L * b.sM * even(b.stream ? b.sI : b.sJ); // a ring of 4 planes
           b.slab = t.slab;
           t.slab += 3 * b.n_slab;
+        }
+        if (multi) { // the stretch of each axis over the box's own axes' depths
+          const Range *own_range[3] = {&rx, &ry, &rz};
+          int count[3] = {1, 1, 1};
+          b.mcount = 1;
+          for (int c = 2; c >= 0; --c)
+            if (b.own & (1 << c)) {
+              b.mlo[c] = own_range[c]->lo - 2; // holes reach one beyond the sites; one more
+              count[c] = own_range[c]->hi + 2 - b.mlo[c] + 1;
+              b.mst[c] = b.mcount;
+              b.mcount *= count[c];
+            }
+          b.mt = long(t.bc.size());
+          t.bc.resize(t.bc.size() + std::size_t(6 * b.mcount));
+          for (int x = 0; x < count[0]; ++x)
+            for (int y = 0; y < count[1]; ++y)
+              for (int z = 0; z < count[2]; ++z) {
+                const int at[3] = {x, y, z};
+                double depth[3] = {0, 0, 0};
+                long idx = 0;
+                for (int c = 0; c < 3; ++c)
+                  if (b.own & (1 << c)) {
+                    depth[c] = layer_depth(p, c, np[c], b.mlo[c] + at[c]);
+                    idx += long(at[c]) * b.mst[c];
+                  }
+                for (int a = 0; a < 3; ++a) {
+                  const Stretch sa = multiaxial_stretch(p, depth, a, ratio, dt);
+                  t.bc[std::size_t(b.mt + 2 * (a * b.mcount + idx))] = Scalar(sa.b);
+                  t.bc[std::size_t(b.mt + 2 * (a * b.mcount + idx) + 1)] = Scalar(sa.c);
+                }
+              }
         }
         const int id = int(t.boxes.size());
         t.boxes.push_back(b);

@@ -41,6 +41,17 @@ Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt) {
   return s;
 }
 
+Stretch multiaxial_stretch(const PmlProfile &p, const double depth[3], int ax, double ratio,
+                           double dt) {
+  double F = depth[ax], f2 = std::pow(F, p.power);
+  for (int b = 0; b < 3; ++b)
+    if (b != ax && ratio > 0) {
+      f2 += ratio * std::pow(depth[b], p.power);
+      F = std::max(F, depth[b]);
+    }
+  return F > 0 ? cfs_stretch(p, f2, F, dt) : Stretch{};
+}
+
 // ---------------------------------------------------------------------------
 // The Springs form.
 namespace {
@@ -225,16 +236,11 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   for (int f = 0; f < 4; ++f)
     side = std::max(side, p.thickness[f]);
   auto stretch = [&](int ax, const double x[3]) {
-    double F = layer_depth(p, ax, n[ax], x[ax]), f2 = std::pow(F, p.power);
     const double ratio =
         p.free_surface && x[2] < side ? std::max(p.multiaxial, p.surface_multiaxial) : p.multiaxial;
-    for (int b = 0; b < 3; ++b)
-      if (b != ax && ratio > 0) {
-        const double g = layer_depth(p, b, n[b], x[b]);
-        f2 += ratio * std::pow(g, p.power);
-        F = std::max(F, g);
-      }
-    return F > 0 ? cfs_stretch(p, f2, F, dt) : Stretch{};
+    const double depth[3] = {layer_depth(p, 0, n[0], x[0]), layer_depth(p, 1, n[1], x[1]),
+                             layer_depth(p, 2, n[2], x[2])};
+    return multiaxial_stretch(p, depth, ax, ratio, dt);
   };
   // Distance in sites from a layer (0 inside one), along the layered axes.
   auto band = [&](const int c[3]) {

@@ -42,7 +42,8 @@ struct EngineOptions {
   // (engine/perfectly_matched.hpp) of form pml_form, with damping
   // pml_d0 at the outer edge, CFS shift pml_alpha at the inner edge falling to
   // pml_alpha_floor x pml_alpha at the outer one, and the other axes damped
-  // at pml_multiaxial of it. The defaults are the measured ones
+  // at pml_multiaxial of it (kMultiaxialFromMedium: the octahedral form
+  // chooses it from the medium, engine/octahedral_pml.hpp). The defaults are the measured ones
   // (perf/RESULTS.md, "A positive per-site form"); the multi-axial damping
   // is what keeps a 12-site layer from growing, isotropic too, and 0.05 is
   // under 2.5x what grew: 0.02 at a 6 Hz shift ("The PML in the scene's setting").
@@ -106,6 +107,11 @@ public:
   // back from a PML to the sponge, why (else empty).
   const char *absorber() const;
   const std::string &absorber_note() const { return absorber_note_; }
+  // The PML's multi-axial ratio (the other axes' damping in a layer, over its
+  // own; 0: none, or no PML), and the least one the medium needs (octahedral
+  // form only: engine/octahedral_pml.hpp).
+  double pml_multiaxial() const { return pml_multiaxial_; }
+  double pml_multiaxial_need() const { return pml_multiaxial_need_; }
   // The PML's memory variables (empty without one), for checkpoints: the
   // whole grid's, in one process's order, whatever the number of ranks. In
   // a decomposed run absorber_memory() is collective and returns them on
@@ -242,6 +248,7 @@ private:
   std::shared_ptr<LayerPasses<Scalar, Space>> pml_;
   std::optional<PmlMemoryMap> pml_memory_map_; // a decomposed run's PML
   std::string absorber_note_;
+  double pml_multiaxial_ = 0, pml_multiaxial_need_ = 0;
   std::vector<SourceDev> sources_;
   int nrec_ = 0;
   Kokkos::View<int *, Mem> rec_ptr_, rec_site_;

@@ -722,6 +722,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     any = any || opt_.absorbing[f] > 0;
   std::optional<PmlTables<Scalar>> pml_tables;
   std::optional<OctahedralPmlTables<Scalar>> octahedral;
+  double pml_tables_multiaxial = 0;
   if (any && opt_.pml) {
     std::string unavailable;
     // Each rank builds the positions of its window (PmlWindow).
@@ -762,8 +763,10 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
           prof.multiaxial = EngineOptions{}.pml_multiaxial;
         }
       }
-      if (!octahedral)
+      if (!octahedral) {
         pml_tables = build_pml<Scalar>(*layer_med, opt_.dt, prof);
+        pml_tables_multiaxial = prof.multiaxial;
+      }
     } catch (const PmlUnavailable &e) {
       unavailable = e.what();
     }
@@ -854,9 +857,13 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
     if (octahedral) // its profiles are per axis, its dt^2 / m one number
       throw std::invalid_argument("the octahedral PML takes no sponge in its layers");
   }
-  if (octahedral)
+  if (octahedral) {
     pml_ = std::make_shared<OctahedralPml<Scalar, Space>>(*octahedral, opt_.kernel);
+    pml_multiaxial_ = octahedral->multiaxial;
+    pml_multiaxial_need_ = octahedral->need;
+  }
   if (pml_tables) {
+    pml_multiaxial_ = pml_tables_multiaxial;
     if (opt_.subdomain) // collective, as the decision above
       pml_memory_map_.emplace(pml_tables->arm_key, pml_tables->arm_owned, pml_tables->corrected);
     pml_ = std::make_shared<PmlPasses<Scalar, Space>>(std::move(*pml_tables));

@@ -30,9 +30,15 @@
 // a thread per slot, the holes' values in memory. Cost model and targets:
 // docs/design/octahedral_pml.md.
 //
+// Where the medium makes a matched layer grow (Becache, Fauqueux & Joly
+// 2003: a mode whose group velocity enters the layer while its phase leaves
+// it), PmlProfile::multiaxial > 0 damps every axis in every box (M-PML), at
+// the ratio octahedral_multiaxial_ratio (lattice/octahedral_form.hpp) finds
+// from the lattice's own symbol.
+//
 // Limits of this form (PmlUnavailable, so the engine runs the positive form
-// or the sponge instead, and says why): one uniform isotropic medium over
-// the grid, no free surface, one process.
+// or the sponge instead, and says why): one uniform medium over the grid,
+// isotropic unless multi-axial, no free surface, one process.
 #pragma once
 
 #include "dlm/engine/backends.hpp"
@@ -40,6 +46,7 @@
 #include "dlm/engine/layer_passes.hpp"
 #include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/lattice/fcc_layout.hpp"
+#include "dlm/lattice/octahedral_form.hpp"
 #include "dlm/medium/site_medium.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -63,10 +70,18 @@ inline constexpr int kOctahedralNear = 14; // sites about a hole, holes about a 
 // or (J ni + I) nm + M, in the order of the host family's planes (`stream`).
 // (I, J, M: the point's place in the box.)
 struct OctahedralBox {
-  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;    // site rows, inclusive
-  int ms[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] site slots
-  int mh[2][2] = {{0, -1}, {0, -1}};       // [parity][lo, hi] hole slots (of q - e_z)
-  int mask = 0;                            // damped axes: bit a
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1; // site rows, inclusive
+  int ms[2][2] = {{0, -1}, {0, -1}};    // [parity][lo, hi] site slots
+  int mh[2][2] = {{0, -1}, {0, -1}};    // [parity][lo, hi] hole slots (of q - e_z)
+  int mask = 0;                         // axes with memory: bit a
+  // Multi-axial layers (M-PML): every axis is damped (mask 7) and its
+  // stretch depends on the depths along the box's own layer axes (`own`),
+  // read from a table at bc[mt + 2 (a mcount + sum_c (x_c - mlo[c]) mst[c])];
+  // multi is 16 then (the passes' template bit), else 0 and the stretch of
+  // axis a depends on x_a alone.
+  int own = 0, multi = 0, mcount = 0;
+  int mlo[3] = {0, 0, 0}, mst[3] = {0, 0, 0};
+  long mt = 0;
   int nj = 0, nm = 0, m0 = 0;              // site rows along j, slots, first slot
   int hj = 0, hm = 0, hm0 = 0;             // holes: the same, from (i0-1, j0-1)
   long n_site = 0, n_hole = 0;             // local points (with the lines' padding)
@@ -133,12 +148,12 @@ KOKKOS_INLINE_FUNCTION constexpr bool b_used(bool O, int r, int c) { return !O |
 template <class Scalar> struct OctahedralPmlTables {
   FccLayout L;
   std::vector<OctahedralBox> boxes;
-  std::vector<int> hole_rows, site_rows;   // (box, i, j) per row: the portable family
-  std::vector<int> host_order;             // the boxes, largest first: the host family
-  long slab = 0;                           // scalars in the slabs (host family)
-  long ring = 0;                           // scalars in the rings (host family)
-  std::vector<Scalar> bc;                  // [axis][coordinate + 2][b, c]
-  int bc_stride = 0;                       // coordinates per axis (largest n + 4)
+  std::vector<int> hole_rows, site_rows; // (box, i, j) per row: the portable family
+  std::vector<int> host_order;           // the boxes, largest first: the host family
+  long slab = 0;                         // scalars in the slabs (host family)
+  long ring = 0;                         // scalars in the rings (host family)
+  std::vector<Scalar> bc; // [axis][coordinate + 2][b, c], then the boxes' multi-axial tables
+  int bc_stride = 0;      // coordinates per axis (largest n + 4)
   long hole_mem = 0, site_mem = 0, wz = 0; // wz: the holes' values (portable family)
   int hole_off[2][kOctahedralNear]{};      // from q - e_z to the 14 sites, per row parity
   double dt2 = 0;
@@ -147,7 +162,14 @@ template <class Scalar> struct OctahedralPmlTables {
   // G and B zero outside the pattern of an orthotropic medium aligned with
   // the axes (isotropic ones among them): the holes then read only that.
   bool ortho = false;
+  double need = 0;       // the least multi-axial ratio that holds the medium
+  double multiaxial = 0; // the ratio the layers run at
 };
+
+// PmlProfile::multiaxial for "from the medium": the lattice's
+// MatchedLayerStability::layer_ratio (lattice/octahedral_form.hpp), and
+// PmlUnavailable where none holds.
+inline constexpr double kMultiaxialFromMedium = -1.0;
 
 // Throws PmlUnavailable where this form cannot run (see above).
 template <class Scalar>

@@ -56,6 +56,18 @@ KOKKOS_INLINE_FUNCTION constexpr int near(int t, int axis) {
   return o[axis][t];
 }
 
+// Where axis a's stretch (b, c) sits in bc at a point: per coordinate of
+// axis a (separable), or in the box's multi-axial table (MP).
+template <bool MP>
+KOKKOS_FORCEINLINE_FUNCTION int stretch_entry(const OctahedralBox &b, int bc_stride, int a,
+                                              const int coord[3]) {
+  if constexpr (MP)
+    return int(b.mt) + 2 * (a * b.mcount + (coord[0] - b.mlo[0]) * b.mst[0] +
+                            (coord[1] - b.mlo[1]) * b.mst[1] + (coord[2] - b.mlo[2]) * b.mst[2]);
+  else
+    return 2 * (a * bc_stride + coord[a] + 2);
+}
+
 // The memory slot of axis a among the box's damped axes D.
 KOKKOS_INLINE_FUNCTION constexpr int slot_of(int D, int a) {
   return (a > 0 && (D & 1) ? 1 : 0) + (a > 1 && (D & 2) ? 1 : 0);
@@ -72,8 +84,9 @@ DLM_OCTAHEDRAL_POINT void
 OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *x, const Scalar *y,
                                           const Scalar *z, int r0, const int *off, int h, Scalar *w,
                                           long n, int i, int j, int k) const {
-  constexpr int D = DO & 7;         // the damped axes
-  constexpr bool O = (DO & 8) != 0; // the orthotropic coefficients only
+  constexpr int D = DO & 7;           // the damped axes
+  constexpr bool O = (DO & 8) != 0;   // the orthotropic coefficients only
+  constexpr bool MP = (DO & 16) != 0; // multi-axial: the box's table
   Scalar s[kOctahedralNear][3];
   DLM_UNROLL
   for (int t = 0; t < kOctahedralNear; ++t) {
@@ -107,7 +120,7 @@ OctahedralPasses<Scalar, Mem>::hole_point(const OctahedralBox &b, const Scalar *
       dg[a][k] = drho[a][k] = 0;
     if (D & (1 << a)) {
       Scalar g0[3] = {g[a][0], g[a][1], g[a][2]}, r0v[3] = {rho[a][0], rho[a][1], rho[a][2]};
-      const int e = 2 * (a * bc_stride + coord[a] + 2);
+      const int e = octahedral::stretch_entry<MP>(b, bc_stride, a, coord);
       Scalar *mem = hole_psi.data() + b.hole_mem + 9 * octahedral::slot_of(D, a) * b.n_hole + h;
       octahedral::stretch_axis(mem, b.n_hole, bc(e), bc(e + 1), g[a], rho[a]);
       DLM_UNROLL
@@ -213,7 +226,7 @@ DLM_OCTAHEDRAL_POINT void OctahedralPasses<Scalar, Mem>::site_point(const Octahe
     }
     if (D & (1 << a)) {
       Scalar hs[3] = {hw[0], hw[1], hw[2]}, ts[3] = {tw[0], tw[1], tw[2]};
-      const int e = 2 * (a * bc_stride + coord[a] + 2);
+      const int e = octahedral::stretch_entry<(D & 16) != 0>(b, bc_stride, a, coord);
       Scalar *mem = site_psi.data() + b.site_mem + 9 * octahedral::slot_of(D, a) * b.n_site + ls;
       octahedral::stretch_axis(mem, b.n_site, bc(e), bc(e + 1), hs, ts);
       DLM_UNROLL
@@ -318,8 +331,9 @@ void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int c, int
     site_point<D>(b, s0 + t * step, ls + t, w, nw, h0 + t, i + si * t, j + sj * t, k, hd);
 }
 
-// Calls CALL(D) for the box's mask D (1-7); the holes' pass also for D + 8
-// (9-15: the orthotropic coefficients only, OctahedralPasses::ortho).
+// Calls CALL(D) for the box's mask D (1-7, or 23: 7 + 16, multi-axial); the
+// holes' pass also for D + 8 (9-15 and 31: the orthotropic coefficients only,
+// OctahedralPasses::ortho).
 #define DLM_OCTAHEDRAL_CASE(V, CALL)                                                               \
   case V:                                                                                          \
     CALL(V);                                                                                       \
@@ -332,6 +346,7 @@ void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int c, int
     DLM_OCTAHEDRAL_CASE(4, CALL)                                                                   \
     DLM_OCTAHEDRAL_CASE(5, CALL)                                                                   \
     DLM_OCTAHEDRAL_CASE(6, CALL)                                                                   \
+    DLM_OCTAHEDRAL_CASE(23, CALL)                                                                  \
   default:                                                                                         \
     CALL(7);                                                                                       \
     break;                                                                                         \
@@ -351,6 +366,8 @@ void OctahedralPasses<Scalar, Mem>::site_line(const OctahedralBox &b, int c, int
     DLM_OCTAHEDRAL_CASE(12, CALL)                                                                  \
     DLM_OCTAHEDRAL_CASE(13, CALL)                                                                  \
     DLM_OCTAHEDRAL_CASE(14, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(23, CALL)                                                                  \
+    DLM_OCTAHEDRAL_CASE(31, CALL)                                                                  \
   default:                                                                                         \
     CALL(15);                                                                                      \
     break;                                                                                         \
@@ -368,7 +385,7 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(HolePointT
 #define DLM_CALL(D)                                                                                \
   hole_point<D>(b, ux.data(), uy.data(), uz.data(), L.index(i, j, m), hole_off[p], h,              \
                 wz.data() + b.wz + h, b.n_hole, i, j, 2 * m - 1 + p)
-  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
+  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho | b.multi, DLM_CALL)
 #undef DLM_CALL
 }
 
@@ -385,7 +402,7 @@ KOKKOS_INLINE_FUNCTION void OctahedralPasses<Scalar, Mem>::operator()(SitePointT
 #define DLM_CALL(D)                                                                                \
   site_point<D>(b, L.index(i, j, m), b.site_local(i, j, m), wz.data() + b.wz, b.n_hole,            \
                 b.hole_local(i, j, m), i, j, 2 * (m - 1) + p, hd)
-  DLM_OCTAHEDRAL_DISPATCH(b.mask, DLM_CALL)
+  DLM_OCTAHEDRAL_DISPATCH(b.mask | b.multi, DLM_CALL)
 #undef DLM_CALL
 }
 
@@ -416,7 +433,7 @@ void OctahedralPasses<Scalar, Mem>::slab_line(const OctahedralBox &b, int c, int
 template <class Scalar, class Mem>
 template <int DO, class Team>
 void OctahedralPasses<Scalar, Mem>::stream_box(const Team &team, const OctahedralBox &b) const {
-  constexpr int D = DO & 7;
+  constexpr int D = DO & ~8; // the sites' passes: the damped axes and the multi-axial bit
   constexpr bool lines = OctahedralBox::by_lines(D);
   const int c0 = (b.stream ? b.j0 : b.i0) - 1, c1 = (b.stream ? b.j1 : b.i1) + 1;
   // Calls f(x, y, p) for each line (x = c, y = m) or row (x, y = i, j) of
@@ -473,7 +490,7 @@ template <class Team>
 void OctahedralPasses<Scalar, Mem>::operator()(BoxStreamTag, const Team &team) const {
   const OctahedralBox &b = boxes(host_order(team.league_rank()));
 #define DLM_CALL(DO) stream_box<DO>(team, b)
-  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho, DLM_CALL)
+  DLM_OCTAHEDRAL_DISPATCH_HOLES(b.mask | ortho | b.multi, DLM_CALL)
 #undef DLM_CALL
 }
 #undef DLM_OCTAHEDRAL_DISPATCH

@@ -125,6 +125,12 @@ double layer_depth(const PmlProfile &p, int ax, int n, double x);
 // The stretch at squared damping depth f2 (d = d0 f2) and depth F for the
 // shift (alpha_max at the inner edge, alpha_floor x alpha_max at the outer).
 Stretch cfs_stretch(const PmlProfile &p, double f2, double F, double dt);
+// Axis ax's stretch at a point `depth` (per axis, layer_depth) into the
+// layers, multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): each axis's
+// layer also damps the others at `ratio` of its own damping, the shift
+// following the deepest.
+Stretch multiaxial_stretch(const PmlProfile &p, const double depth[3], int ax, double ratio,
+                           double dt);
 
 // The 6 nearest-neighbour directions an arm owner holds; the other 6 arms at
 // a site are these, reversed, held by the site at the other end.
