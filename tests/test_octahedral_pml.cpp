@@ -10,6 +10,7 @@
 #include "dlm/run/engine_options.hpp"
 #include "dlm/scene/scene.hpp"
 #include "dlm/verify/group_velocity.hpp"
+#include "dlm/verify/initial_field.hpp"
 #include "execspaces.hpp"
 
 #include <catch2/catch.hpp>
@@ -410,4 +411,87 @@ TEST_CASE("the memory estimate holds the octahedral PML's memory", "[run][pml]")
   INFO("estimated " << share << " bytes, the tables allocate " << actual);
   CHECK(share >= actual);
   CHECK(share <= 3 * actual);
+}
+
+// What matched_layer_stability predicts, in the engine: over Igel's medium
+// (paper order: the lattice's least multi-axial ratio 0.34) the separable
+// octahedral layer grows, and at the ratio the engine takes from the medium
+// (kMultiaxialFromMedium: 1.2x the need) it falls and stays down. 20^3
+// points, 5-site layers on every face (edges, corners), 4000 steps at
+// 0.9 dt_max, float, from a smooth bump at rest (measured: the separable
+// layer's interior energy 23 by step 500 and 4e61 by 3500; the multi-axial
+// one's 2e-4 by step 500 and 5e-13 at 4000).
+TEST_CASE("the octahedral PML grows over Igel's medium unaided and falls at the lattice's "
+          "multi-axial ratio",
+          "[engine][pml]") {
+  const double a = 5.0;
+  const int n = 20, T = 5, steps = 4000;
+  const Medium med = igel1995(3000, 2000, VoigtOrder::Paper);
+  const StiffnessInversion inv(a);
+  const Certificate cert = certify(med, inv, inv.solve(med));
+  const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
+  const double need =
+      matched_layer_stability(octahedral_form(build_stencil(SpringSet(a), inv.solve(med)))).ratio();
+  for (const bool multi : {false, true}) {
+    EngineOptions opt;
+    opt.dt = 0.9 * cert.dt_max;
+    opt.absorbing = {T, T, T, T, T, T};
+    opt.use_pml(T, kDefaultPmlReflection, cert.vp_max, a, 20);
+    opt.pml_form = PmlForm::Octahedral;
+    opt.pml_positive_fallback = false;
+    opt.pml_multiaxial = multi ? kMultiaxialFromMedium : 0.0;
+    opt.pml_anisotropic = !multi; // unaided: run it anyway, to see it grow
+    Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
+    REQUIRE(std::string(eng.absorber()) == "PML");
+    CHECK(eng.pml_multiaxial() == Approx(multi ? kMultiaxialMargin * need : 0.0));
+    const FccLayout &L = eng.layout();
+    start_from_bump(eng, n);
+    auto energy = [&] { // kinetic, of the sites outside the layers, from u - u(t - dt)
+      const auto &s = eng.state();
+      const Kokkos::View<const float *, Kokkos::HostSpace>
+          u[3] = {Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux),
+                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uy),
+                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uz)},
+          p[3] = {Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.px),
+                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.py),
+                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.pz)};
+      double e = 0;
+      for (int i = T; i < n - T; ++i)
+        for (int j = T; j < n - T; ++j)
+          for (int m = 1; m <= n / 2; ++m) {
+            const int k = FccLayout::k_of(i, j, m);
+            if (k < T || k >= n - T)
+              continue;
+            for (int c = 0; c < 3; ++c)
+              e += std::pow(double(u[c](L.index(i, j, m))) - p[c](L.index(i, j, m)), 2);
+          }
+      return e;
+    };
+    double early = 0, late = 0, end = 0; // early: the first 500 steps' largest
+    for (int s = 1; s <= steps; ++s) {
+      eng.step();
+      if (s % 250 == 0) {
+        const double e = energy();
+        end = e;
+        if (!std::isfinite(e))
+          break;
+        if (s <= 500)
+          early = std::max(early, e);
+        if (s > steps / 2)
+          late = std::max(late, e);
+      }
+    }
+    INFO((multi ? "multi-axial " : "separable ")
+         << eng.pml_multiaxial() << " (need " << need << "): interior energy, largest in the "
+         << "first 500 steps " << early << ", in the second half " << late << ", at the end "
+         << end);
+    CHECK(need > 0.3);
+    REQUIRE(early > 0);
+    if (multi) {
+      CHECK(late < 1e-6 * early);
+      CHECK(end < 1e-8 * early);
+    } else {
+      CHECK(!(end < 1e3 * early)); // grew (or overflowed)
+    }
+  }
 }
