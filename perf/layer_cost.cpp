@@ -4,12 +4,18 @@
 //   periodic  no layers, every axis periodic (the interior's cost),
 //   sponge    T-site sponge on every face,
 //   positive  the positive-form PML (engine/perfectly_matched.hpp),
-//   octahedral the octahedral PML (engine/octahedral_pml.hpp),
+//   octahedral the octahedral PML (engine/octahedral_pml.hpp), separable,
+//   octahedral-multi  the same, multi-axial (every box damps every axis: at
+//             the ratio the engine chooses for an anisotropic medium, at 0.1
+//             over the isotropic one),
 // for each kernel family (host rows, portable). A layer site's cost in
 // interior sites is 1 + (t - t_periodic) / t_periodic x sites / layer sites
 // (the layer sites: those within T of a face).
 //   dlm_layer_cost [n] [T] [steps] [layers, e.g. periodic,octahedral] [faces, e.g. 110000]
-//                  [families: host, portable or both]
+//                  [families: host, portable or both] [medium: iso or vti60]
+// (vti60: Thomsen VTI vp0 3000, vs0 1500, rho 2200, eps 0.2, delta 0.1,
+// gamma 0.15, tilted by 60 degrees at azimuth 20: its layers read every
+// coefficient, the isotropic medium's only the orthotropic ones)
 // (faces: which of x-, x+, y-, y+, z-, z+ take a layer; the other axes periodic).
 // cpu_seconds is the process's CPU time: on one thread, a time that a busy
 // host's time slicing does not inflate.
@@ -36,7 +42,14 @@ int main(int argc, char **argv) {
   const std::string faces = argc > 5 ? argv[5] : "111111";
   const std::string families = argc > 6 ? argv[6] : "both";
   const double a = 5.0;
-  const Medium med = isotropic(3000, 1730, 2000);
+  const std::string medium = argc > 7 ? argv[7] : "iso";
+  const bool vti = medium == "vti60";
+  if (!vti && medium != "iso") {
+    std::fprintf(stderr, "dlm_layer_cost: unknown medium %s (iso or vti60)\n", medium.c_str());
+    return 2;
+  }
+  const Medium med =
+      vti ? vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20) : isotropic(3000, 1730, 2000);
   const StiffnessInversion inv(a);
   const double dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
   const SiteMedium sites = uniform_site_medium(med, a, {n, n, n});
@@ -53,7 +66,8 @@ int main(int argc, char **argv) {
     if (families != "both" && families != to_string(fam))
       continue;
     double t_periodic = 0;
-    for (const std::string layer : {"periodic", "sponge", "positive", "octahedral"}) {
+    for (const std::string layer :
+         {"periodic", "sponge", "positive", "octahedral", "octahedral-multi"}) {
       if (!only.empty() && only.find("," + layer + ",") == std::string::npos)
         continue;
       EngineOptions opt;
@@ -72,6 +86,9 @@ int main(int argc, char **argv) {
           opt.use_pml(T, 1e-3, 3000, a, 20);
           opt.pml_form = layer == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
           opt.pml_multiaxial = layer == "positive" ? EngineOptions{}.pml_multiaxial : 0.0;
+          opt.pml_anisotropic = true; // the cost, not the layer's stability
+          if (layer == "octahedral-multi")
+            opt.pml_multiaxial = vti ? kMultiaxialFromMedium : 0.1;
         }
       }
       Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
