@@ -77,29 +77,8 @@ int main(int argc, char **argv) {
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     std::printf("# %s, multi-axial ratio %.4f (the medium needs %.4f)\n", eng.absorber(),
                 eng.pml_multiaxial(), eng.pml_multiaxial_need());
-    const FccLayout &L = eng.layout();
     start_from_bump(eng, n);
-    auto energy = [&] {
-      const auto &s = eng.state();
-      auto ux = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux);
-      auto px = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.px);
-      auto uy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uy);
-      auto py = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.py);
-      auto uz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uz);
-      auto pz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.pz);
-      double e = 0;
-      for (int i = T; i < n - T; ++i)
-        for (int j = T; j < n - T; ++j)
-          for (int m = 1; m <= n / 2; ++m) {
-            const int k = FccLayout::k_of(i, j, m);
-            if (k < T || k >= n - T)
-              continue;
-            const int q = L.index(i, j, m);
-            e += std::pow(double(ux(q)) - px(q), 2) + std::pow(double(uy(q)) - py(q), 2) +
-                 std::pow(double(uz(q)) - pz(q), 2);
-          }
-      return e;
-    };
+    auto energy = [&] { return interior_kinetic_energy(eng, n, T); };
     double peak = 0, late = 0, third = 0, last = 0;
     const auto t0 = std::chrono::steady_clock::now();
     for (long s = 1; s <= steps; ++s) {

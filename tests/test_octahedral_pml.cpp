@@ -444,29 +444,8 @@ TEST_CASE("the octahedral PML grows over Igel's medium unaided and falls at the 
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     REQUIRE(std::string(eng.absorber()) == "PML");
     CHECK(eng.pml_multiaxial() == Approx(multi ? kMultiaxialMargin * need : 0.0));
-    const FccLayout &L = eng.layout();
     start_from_bump(eng, n);
-    auto energy = [&] { // kinetic, of the sites outside the layers, from u - u(t - dt)
-      const auto &s = eng.state();
-      const Kokkos::View<const float *, Kokkos::HostSpace>
-          u[3] = {Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux),
-                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uy),
-                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uz)},
-          p[3] = {Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.px),
-                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.py),
-                  Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.pz)};
-      double e = 0;
-      for (int i = T; i < n - T; ++i)
-        for (int j = T; j < n - T; ++j)
-          for (int m = 1; m <= n / 2; ++m) {
-            const int k = FccLayout::k_of(i, j, m);
-            if (k < T || k >= n - T)
-              continue;
-            for (int c = 0; c < 3; ++c)
-              e += std::pow(double(u[c](L.index(i, j, m))) - p[c](L.index(i, j, m)), 2);
-          }
-      return e;
-    };
+    auto energy = [&] { return interior_kinetic_energy(eng, n, T); };
     double early = 0, late = 0, end = 0; // early: the first 500 steps' largest
     for (int s = 1; s <= steps; ++s) {
       eng.step();

@@ -1,11 +1,13 @@
-// Initial fields for the absorbing layers' stability runs
-// (tests/test_pml.cpp, perf/pml_stability.cpp).
+// Initial fields for the absorbing layers' stability runs, and what they
+// watch (tests/test_pml.cpp, tests/test_octahedral_pml.cpp,
+// perf/pml_stability.cpp).
 #pragma once
 
 #include "dlm/lattice/fcc_layout.hpp"
 
 #include <Kokkos_Core.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -31,6 +33,32 @@ template <class EngineT> void start_from_bump(EngineT &eng, int n, unsigned seed
       }
   Kokkos::deep_copy(eng.state().ux, hx);
   Kokkos::deep_copy(eng.state().px, hp);
+}
+
+// The kinetic energy (up to m / 2 dt^2) of the sites of an n^3 box more than
+// T sites from every face (the layers' interior), from u - u(t - dt), on the
+// host: what the stability runs watch.
+template <class EngineT> double interior_kinetic_energy(const EngineT &eng, int n, int T) {
+  const FccLayout &L = eng.layout();
+  const auto &s = eng.state();
+  const auto u = std::array{Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.ux),
+                            Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uy),
+                            Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.uz)};
+  const auto p = std::array{Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.px),
+                            Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.py),
+                            Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.pz)};
+  double e = 0;
+  for (int i = T; i < n - T; ++i)
+    for (int j = T; j < n - T; ++j)
+      for (int m = 1; m <= n / 2; ++m) {
+        const int k = FccLayout::k_of(i, j, m);
+        if (k < T || k >= n - T)
+          continue;
+        const int q = L.index(i, j, m);
+        for (int c = 0; c < 3; ++c)
+          e += std::pow(double(u[std::size_t(c)](q)) - double(p[std::size_t(c)](q)), 2);
+      }
+  return e;
 }
 
 } // namespace dlm
