@@ -181,9 +181,6 @@ TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence"
     CHECK(r.energy_ratio < c.energy_max);
     // Damping only removes energy: E(t) never exceeds E(0).
     CHECK(r.growth <= 1e-6);
-    if (std::getenv("DLM_VERBOSE"))
-      std::printf("ppw %g: R = %.3e, time-window R = %.3e, energy ratio %.3e, growth %.1e\n", c.ppw,
-                  r.R, r.R_window, r.energy_ratio, r.growth);
   }
 }
 
@@ -283,9 +280,6 @@ TEST_CASE("Serial and OpenMP give the same seismograms", "[boundary]") {
     // No reduction enters the stepping: every site's update is the same
     // float expression on both backends, so in practice they are identical.
     CHECK(diff <= 4 * FLT_EPSILON * peak);
-    if (std::getenv("DLM_VERBOSE"))
-      std::printf("%s: max |serial - openmp| = %g, max |serial| = %g\n", to_string(med->rep), diff,
-                  peak);
   }
   SECTION("the PML's passes too") {
     const auto serial = seismograms<Kokkos::Serial>(uniform, dt, true);
@@ -570,7 +564,8 @@ TEST_CASE("Lamb's reference: Boussinesq's static limit, and nothing before the P
 // a = 10 m, 0.030 and 0.023 at a = 5 m: order 2.0 and 2.2. The surface
 // without the straddling angles' halves (in-plane springs halved only) gave
 // 0.100 and 0.048 on [100], order 1.1, the Rayleigh pulse's amplitude low at
-// first order (0.91 and 0.95 of the reference's).
+// first order (0.91 and 0.95 of the reference's). The misfits and peak
+// ratios are in the INFO: `dlm_tests "[lamb]" -s` prints them.
 TEST_CASE("a surface seismogram matches Lamb's problem, the misfit falling at second order",
           "[boundary][surface][lamb][slow]") {
   const LambMisfit coarse = lamb_misfit(10), fine = lamb_misfit(5);
@@ -578,24 +573,12 @@ TEST_CASE("a surface seismogram matches Lamb's problem, the misfit falling at se
                p_diag = std::log2(coarse.diagonal / fine.diagonal);
   INFO("misfit at a = 10 m: " << coarse.axis << " [100], " << coarse.diagonal
                               << " [110]; at a = 5 m: " << fine.axis << ", " << fine.diagonal
-                              << "; observed order " << p_axis << ", " << p_diag);
+                              << "; observed order " << p_axis << ", " << p_diag
+                              << "; peak |uz| over the reference's " << coarse.peak_axis << ", "
+                              << coarse.peak_diagonal << " at 10 m, " << fine.peak_axis << ", "
+                              << fine.peak_diagonal << " at 5 m");
   CHECK(p_axis > 1.7);
   CHECK(p_diag > 1.7);
   CHECK(fine.axis < 0.1);
   CHECK(fine.diagonal < 0.1);
-}
-
-// Hidden: the misfit per spacing, DLM_LAMB_SPACINGS="10,5,2.5" (metres).
-TEST_CASE("Lamb's problem misfit per spacing (scan)", "[.][lamb-scan]") {
-  const char *env = std::getenv("DLM_LAMB_SPACINGS");
-  std::string list = env ? env : "10,5";
-  for (std::size_t p = 0; p < list.size();) {
-    const std::size_t q = std::min(list.find(',', p), list.size());
-    const double a = std::stod(list.substr(p, q - p));
-    const LambMisfit m = lamb_misfit(a);
-    std::printf("a %5.2f m: misfit [100] %.4f [110] %.4f; peak ratio %.4f %.4f\n", a, m.axis,
-                m.diagonal, m.peak_axis, m.peak_diagonal);
-    std::fflush(stdout);
-    p = q + 1;
-  }
 }
