@@ -154,8 +154,9 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
 
 } // namespace
 
-TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence", "[boundary]",
-                        dlm::test::ExecSpaces) {
+TEMPLATE_LIST_TEST_CASE("absorbing layer reflects under 1 % at normal incidence at 5 and 10 "
+                        "points per wavelength, under 2.5 % at 20",
+                        "[boundary]", dlm::test::ExecSpaces) {
   using TEST_EXECSPACE = TestType;
   // 10 points per wavelength is the design point. Long waves (20) see a
   // layer only 1.5 wavelengths thick: no strength gets them under ~1.8 %

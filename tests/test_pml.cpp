@@ -268,7 +268,8 @@ TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
 // holds 0.3 % at 0 and 30 degrees for P and SH and at 0 for P-SV, and at
 // 60 degrees P-SV rises to about 1.5 % (perf/RESULTS.md, "A positive
 // per-site form"); checked here at those measured bounds, 1.3x.
-TEST_CASE("the PML's echo stays under 0.3 % at 0-60 degrees, 10 points per wavelength",
+TEST_CASE("the PML's echo stays under 0.3 % matched, and under the measured bounds (up to 2 %) "
+          "multi-axial, at 0, 30 and 60 degrees, 10 points per wavelength",
           "[boundary][pml][slow]") {
   const std::vector<double> angles{0, 30, 60};
   const Medium iso = isotropic(3000, 1730, 2000);
