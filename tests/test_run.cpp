@@ -227,6 +227,36 @@ TEST_CASE("a PML over more media than it handles falls back to the sponge and sa
         std::string::npos);
 }
 
+// boundary.absorber = "pml" over one anisotropic medium: the octahedral PML,
+// multi-axial at the ratio the lattice asks for where one holds (VTI tilted
+// by 60 degrees: 1.2 x 0.080), and the sponge, with the reason, where none
+// does (Igel's medium in the Voigt order: 0.47).
+TEST_CASE("a PML over an anisotropic medium is multi-axial where that holds, else the sponge",
+          "[run][pml]") {
+  const std::string vti = "[[medium]]\ntype = \"vti\"\nvp0 = 3000.0\nvs0 = 1500.0\nrho = "
+                          "2200.0\nepsilon = 0.2\ndelta = 0.1\ngamma = 0.15\ntilt = 60.0\n"
+                          "azimuth = 20.0\n",
+                    igel = "[[medium]]\ntype = \"igel1995\"\nvp = 3000.0\nrho = 2000.0\n"
+                           "order = \"voigt\"\n";
+  for (const bool held : {true, false}) {
+    const fs::path out = temp_dir(held ? "aniso_pml" : "aniso_sponge");
+    std::ostringstream log;
+    const RunResult r = run_scene(parse_scene(base_scene(out, held ? vti : igel), "aniso",
+                                              {"boundary.absorber=\"pml\"", "time.duration=0.04"}),
+                                  log);
+    INFO(log.str());
+    REQUIRE(fs::exists(r.output));
+    if (held) {
+      CHECK(log.str().find("absorbing layers: PML, 8 sites") != std::string::npos);
+      CHECK(log.str().find("multi-axial damping 0.096 (over this medium a layer grows below "
+                           "0.08") != std::string::npos);
+    } else {
+      CHECK(log.str().find("absorbing layers: sponge") != std::string::npos);
+      CHECK(log.str().find("grows unless it damps the other axes at 0.468") != std::string::npos);
+    }
+  }
+}
+
 TEST_CASE("a time step above the certified limit is refused", "[run]") {
   const fs::path out = temp_dir("dt");
   std::ostringstream log;

@@ -304,9 +304,16 @@ template <class E> std::string absorber_line(const Scene &scene, const E &eng) {
     return "absorbing layers: none\n";
   const double strength = A.strength > 0 ? A.strength : kDefaultAbsorbingStrength;
   const std::string where = fmt::format("{} sites on {}", A.thickness, fmt::join(faces, " "));
-  if (std::string(eng.absorber()) == "PML")
-    return fmt::format("absorbing layers: PML, {} (theoretical reflection {:g})\n", where,
-                       A.reflection);
+  if (std::string(eng.absorber()) == "PML") {
+    const std::string multi =
+        eng.pml_multiaxial() > 0
+            ? fmt::format(", multi-axial damping {:.3g} (over this medium a layer grows below "
+                          "{:.3g}; it echoes more than a matched one at oblique incidence)",
+                          eng.pml_multiaxial(), eng.pml_multiaxial_need())
+            : "";
+    return fmt::format("absorbing layers: PML, {} (theoretical reflection {:g}){}\n", where,
+                       A.reflection, multi);
+  }
   if (!eng.absorber_note().empty()) {
     // A sponge as thin as a PML echoes several times more than the default
     // one (isotropic, 10 points per wavelength, normal incidence: P 2.3 %,
@@ -1115,8 +1122,12 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
   opt.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
   // The octahedral form where it runs (engine/octahedral_pml.hpp), else the
   // positive one, else the sponge.
+  // Over an anisotropic medium it damps the other axes too, at the ratio
+  // the lattice's growth terms ask for (kMultiaxialFromMedium), where one
+  // holds; elsewhere the sponge: its 12-site layer echoes 5-20x more (VTI 60,
+  // 10 ppw: perf/RESULTS.md, "Anisotropic media").
   opt.pml_form = PmlForm::Octahedral;
-  opt.pml_multiaxial = 0;
+  opt.pml_multiaxial = kMultiaxialFromMedium;
   opt.pml_positive_fallback = !scene.absorbing.sized;
   opt.pml_fallback_eta_max = eta;
   return opt;

@@ -724,7 +724,7 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
   std::optional<OctahedralPmlTables<Scalar>> octahedral;
   double pml_tables_multiaxial = 0;
   if (any && opt_.pml) {
-    std::string unavailable;
+    std::string unavailable, octahedral_reason;
     // Each rank builds the positions of its window (PmlWindow).
     std::optional<PmlWindow> window;
     if (opt_.subdomain) {
@@ -756,9 +756,10 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
         // Where the octahedral form cannot run, the positive form may.
         try {
           octahedral = build_octahedral_pml<Scalar>(*layer_med, opt_.dt, prof);
-        } catch (const PmlUnavailable &) {
+        } catch (const PmlUnavailable &e) {
           if (!opt_.pml_positive_fallback)
             throw;
+          octahedral_reason = e.what();
           prof.form = PmlForm::PositiveSprings;
           prof.multiaxial = EngineOptions{}.pml_multiaxial;
         }
@@ -768,7 +769,10 @@ void Engine<Scalar, Space>::build_boundaries(const SiteMedium &med) {
         pml_tables_multiaxial = prof.multiaxial;
       }
     } catch (const PmlUnavailable &e) {
+      // Neither form: both reasons (the octahedral one says what holds).
       unavailable = e.what();
+      if (!octahedral_reason.empty())
+        unavailable += "; and the octahedral form: " + octahedral_reason;
     }
     if (opt_.subdomain) {
       // Collective: the ranks fall back together, and only if they all saw
