@@ -122,23 +122,65 @@ TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at
   }
 }
 
+namespace {
+// What BlowUpCheck reads of an engine's energy and of its largest displacement.
+struct MockEnergy {
+  double kinetic, potential;
+  double total() const { return kinetic + potential; }
+};
+struct MockExtreme {
+  bool finite = true;
+  double value = 0;
+  std::array<int, 3> site{0, 0, 0};
+};
+} // namespace
+
 TEST_CASE("the blow-up check sees kinetic growth that Verlet's conserved total hides", "[engine]") {
   // Above dt_max the discrete energy is indefinite: its total stays put while
   // the kinetic part grows without bound (perf/RESULTS.md, stability table).
-  struct E {
-    double kinetic, potential;
-    double total() const { return kinetic + potential; }
-  };
-  struct X {
-    bool finite = true;
-    double value = 0;
-    std::array<int, 3> site{0, 0, 0};
-  };
   BlowUpCheck c;
   c.source_end = 1.0;
-  CHECK(c.check(0, 0.5, E{1.0, 0.0}, X{}, 1.0).empty());
-  CHECK(c.check(1, 2.0, E{50.0, -49.0}, X{}, 1.0).empty());
-  CHECK_THAT(c.check(2, 3.0, E{1e6, -1e6 + 1.0}, X{}, 1.0), Catch::Contains("blow-up"));
+  CHECK(c.check(0, 0.5, MockEnergy{1.0, 0.0}, MockExtreme{}, 1.0).empty());
+  CHECK(c.check(1, 2.0, MockEnergy{50.0, -49.0}, MockExtreme{}, 1.0).empty());
+  CHECK_THAT(c.check(2, 3.0, MockEnergy{1e6, -1e6 + 1.0}, MockExtreme{}, 1.0),
+             Catch::Contains("blow-up"));
+}
+
+TEST_CASE("the blow-up check names a float overflow, and an instability otherwise",
+          "[engine][faults]") {
+  auto fresh = [] {
+    BlowUpCheck c;
+    c.source_end = 1.0;
+    c.overflow_u = 1.6e16;
+    c.expected_u = 1e3;
+    return c;
+  };
+  // The energy overflows while every displacement is finite.
+  BlowUpCheck c = fresh();
+  const std::string over =
+      c.check(23, 0.02, MockEnergy{INFINITY, 0.0}, MockExtreme{true, 2e21, {}}, 5.0);
+  CHECK_THAT(over, Catch::StartsWith("blow-up: float overflow at step 23") &&
+                       Catch::Contains("lattice.precision = \"double\" or smaller source "
+                                       "amplitudes") &&
+                       !Catch::Contains("time step above"));
+  // A non-finite displacement after |u| came near the overflow.
+  c = fresh();
+  CHECK(c.check(50, 0.5, MockEnergy{1.0, 0.0}, MockExtreme{true, 1e16, {}}, 5.0).empty());
+  CHECK_THAT(c.check(100, 1.0, MockEnergy{NAN, 0.0}, MockExtreme{false, INFINITY, {}}, 5.0),
+             Catch::StartsWith("blow-up: float overflow"));
+  // From a normal size: an instability, as before.
+  c = fresh();
+  CHECK(c.check(50, 0.5, MockEnergy{1.0, 0.0}, MockExtreme{true, 1e-3, {}}, 5.0).empty());
+  CHECK_THAT(c.check(100, 1.0, MockEnergy{NAN, 0.0}, MockExtreme{false, INFINITY, {}}, 5.0),
+             Catch::StartsWith("blow-up: non-finite displacement") &&
+                 Catch::Contains("likely cause: a time step above the stability limit"));
+  // In double the remedy is the amplitude alone.
+  c = fresh();
+  c.precision = "double";
+  CHECK_THAT(c.check(23, 0.02, MockEnergy{INFINITY, 0.0}, MockExtreme{true, 1e160, {}}, 5.0),
+             Catch::StartsWith("blow-up: double overflow") &&
+                 Catch::Contains("remedy: smaller source amplitudes") &&
+                 !Catch::Contains("lattice.precision"));
 }
 
 TEST_CASE("sources and receivers off the lattice's sites are refused", "[engine]") {

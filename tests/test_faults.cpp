@@ -1,7 +1,7 @@
-// Faults that explain themselves (README, "Bad input: what dlm refuses"):
-// source amplitudes the arithmetic cannot hold, the blow-up message of an
-// overflow, and the output size estimate against the files a run writes.
-#include "dlm/engine/blow_up.hpp"
+// Faults that explain themselves (docs/scenes.md, "Bad input: what dlm
+// refuses"): source amplitudes the arithmetic cannot hold and the output size
+// estimate against the files a run writes (the blow-up message of an
+// overflow: test_engine.cpp).
 #include "dlm/medium/medium.hpp"
 #include "dlm/run/run.hpp"
 
@@ -120,51 +120,6 @@ TEST_CASE("a moment tensor's amplitude is checked too, and several sources add u
                u_force = 5e27 / (4 * M_PI * mu * a);
   CHECK(number_after(msg, "displacement of about ") == Approx(u_moment).epsilon(5e-3));
   CHECK(number_after(msg, "m \\(") == Approx(u_moment + u_force).epsilon(5e-3));
-}
-
-TEST_CASE("the blow-up check names a float overflow, and an instability otherwise",
-          "[engine][faults]") {
-  struct E {
-    double kinetic, potential;
-    double total() const { return kinetic + potential; }
-  };
-  struct X {
-    bool finite = true;
-    double value = 0;
-    std::array<int, 3> site{0, 0, 0};
-  };
-  auto fresh = [] {
-    BlowUpCheck c;
-    c.source_end = 1.0;
-    c.overflow_u = 1.6e16;
-    c.expected_u = 1e3;
-    return c;
-  };
-  // The energy overflows while every displacement is finite.
-  BlowUpCheck c = fresh();
-  const std::string over = c.check(23, 0.02, E{INFINITY, 0.0}, X{true, 2e21, {}}, 5.0);
-  CHECK_THAT(over, Catch::StartsWith("blow-up: float overflow at step 23") &&
-                       Catch::Contains("lattice.precision = \"double\" or smaller source "
-                                       "amplitudes") &&
-                       !Catch::Contains("time step above"));
-  // A non-finite displacement after |u| came near the overflow.
-  c = fresh();
-  CHECK(c.check(50, 0.5, E{1.0, 0.0}, X{true, 1e16, {}}, 5.0).empty());
-  CHECK_THAT(c.check(100, 1.0, E{NAN, 0.0}, X{false, INFINITY, {}}, 5.0),
-             Catch::StartsWith("blow-up: float overflow"));
-  // From a normal size: an instability, as before.
-  c = fresh();
-  CHECK(c.check(50, 0.5, E{1.0, 0.0}, X{true, 1e-3, {}}, 5.0).empty());
-  CHECK_THAT(c.check(100, 1.0, E{NAN, 0.0}, X{false, INFINITY, {}}, 5.0),
-             Catch::StartsWith("blow-up: non-finite displacement") &&
-                 Catch::Contains("likely cause: a time step above the stability limit"));
-  // In double the remedy is the amplitude alone.
-  c = fresh();
-  c.precision = "double";
-  CHECK_THAT(c.check(23, 0.02, E{INFINITY, 0.0}, X{true, 1e160, {}}, 5.0),
-             Catch::StartsWith("blow-up: double overflow") &&
-                 Catch::Contains("remedy: smaller source amplitudes") &&
-                 !Catch::Contains("lattice.precision"));
 }
 
 TEST_CASE("the output estimate covers the files a run writes", "[run][faults]") {
