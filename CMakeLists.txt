@@ -170,6 +170,7 @@ target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextr
 # The run driver and the command line's subcommands.
 add_library(dlm_run STATIC
   src/run/run.cpp
+  src/run/engine_options.cpp
   src/run/info.cpp
   src/run/cli_medium.cpp
   src/run/cli_plan.cpp

@@ -1094,65 +1094,6 @@ OperatorLimit scene_operator_limit(const Scene &scene, const SceneMedium &sm) {
                         sm.subdomain ? sm.subdomain->box.origin : std::array<int, 3>{0, 0, 0});
 }
 
-EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt) {
-  EngineOptions opt;
-  opt.dt = dt;
-  opt.periodic = scene.grid.periodic;
-  opt.free_surface = scene.free_surface;
-  opt.kernel = parse_kernel_family(scene.kernel, "lattice.kernel");
-  for (int f = 0; f < 6; ++f)
-    opt.absorbing[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
-  const double strength =
-      scene.absorbing.strength > 0 ? scene.absorbing.strength : kDefaultAbsorbingStrength;
-  if (scene.absorbing.thickness == 0)
-    return opt;
-  const double a = scene.grid.spacing;
-  const double eta = absorbing_eta_max(strength, scene.absorbing.thickness, vp_max, a);
-  if (scene.absorbing.absorber == Absorber::Sponge) {
-    opt.absorbing_eta_max = eta;
-    return opt;
-  }
-  // The CFS shift follows the lowest source frequency (pi f0); a wavelet
-  // from a file counts as 10 points per wavelength of the fastest wave.
-  double f0 = INFINITY;
-  for (const auto &src : scene.sources)
-    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
-  if (!std::isfinite(f0))
-    f0 = vp_max / (10 * a);
-  opt.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
-  // The octahedral form where it runs (engine/octahedral_pml.hpp), else the
-  // positive one, else the sponge.
-  // Over an anisotropic medium it damps the other axes too, at the ratio
-  // the lattice's growth terms ask for (kMultiaxialFromMedium), where one
-  // holds; elsewhere the sponge: its 12-site layer echoes 5-20x more (VTI 60,
-  // 10 ppw: perf/RESULTS.md, "Anisotropic media").
-  opt.pml_form = PmlForm::Octahedral;
-  opt.pml_multiaxial = kMultiaxialFromMedium;
-  opt.pml_positive_fallback = !scene.absorbing.sized;
-  opt.pml_fallback_eta_max = eta;
-  return opt;
-}
-
-double available_memory_bytes() {
-  std::ifstream in("/proc/meminfo");
-  std::string key;
-  double kb = 0;
-  while (in >> key >> kb) {
-    if (key == "MemAvailable:")
-      return kb * 1024.0;
-    in.ignore(256, '\n');
-  }
-  return INFINITY; // unknown: do not refuse
-}
-
-// The representation build_scene_medium will choose, at its largest
-// (Indexed for regions: Uniform needs less), for the memory check before it.
-Representation expected_representation(const Scene &scene) {
-  if (scene.model)
-    return scene.model->mode == "scale" ? Representation::Scaled : Representation::Full;
-  return scene.representation == "full" ? Representation::Full : Representation::Indexed;
-}
-
 // HDF5's own bytes, measured with h5stat on dlm's files and rounded up: the
 // superblock, root group and attributes, and per dataset its object header,
 // attributes and links (under 1 KiB measured; the XDMF's lines included).
@@ -1246,64 +1187,6 @@ void check_output_space(const Scene &scene, const OutputEstimate &need) {
       "outputs that fit the free space (free some space, choose another output.folder, or ask "
       "for fewer snapshots, fields or receivers, or a larger output.receiver_every)",
       folder, bytes_text(free), bytes_text(need.total()), parts));
-}
-
-double estimated_bytes(const Scene &scene) { return estimated_bytes(scene, scene.grid.points); }
-
-// The PML's memory (engine/perfectly_matched.cpp, StretchedSprings): per
-// position within 4 sites of a layer (3 beyond a rigid face too) about 1.1 KB
-// in float and 1.85 KB in double (arm memory and differences, the dense
-// form's products, cotangents, neighbour tables), and an int per point of the
-// extended box. With several ranks each box counts as a grid of its own
-// (layers where the grid has them, a margin on every face: an over-count),
-// plus the PML's window, a copy of the displacement over the box widened by
-// kPmlReach on each side of the split axes, and that window's medium while the
-// layers are built.
-double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
-  const AbsorbingSpec &A = scene.absorbing;
-  if (A.absorber != Absorber::Pml || A.thickness == 0)
-    return 0;
-  constexpr int kMargin = 3, kReach = 4;
-  double all = 1, core = 1;
-  bool any = false;
-  for (int ax = 0; ax < 3; ++ax) {
-    const bool lo = A.faces[2 * ax] && !scene.grid.periodic[ax],
-               hi = A.faces[2 * ax + 1] && !scene.grid.periodic[ax];
-    any = any || lo || hi;
-    const int n = points[ax], ext = scene.grid.periodic[ax] ? n : n + 2 * kMargin;
-    all *= ext;
-    const int cut_lo = lo ? A.thickness + kReach : -kMargin,
-              cut_hi = hi ? A.thickness + kReach : -kMargin;
-    core *= std::max(0, std::min(ext, n - cut_lo - cut_hi));
-  }
-  if (!any)
-    return 0;
-  if (points == scene.grid.points && octahedral_pml_fits(scene)) {
-    // The octahedral form (engine/octahedral_pml.hpp): per site within
-    // thickness + 1 of a face, memory, W and Z of 42 (face) to 90 (corner)
-    // scalars and the boxes' shared holes; 72 counted, which holds a small
-    // grid of mostly edges and corners (test_octahedral_pml).
-    const double layer = 0.5 * (all - core); // all - core counted the margins and reach
-    return layer * 72.0 * (scene.precision == "double" ? 8 : 4);
-  }
-  if (scene.absorbing.sized)
-    return 0; // not the octahedral form: the sponge instead
-  const double per_position = scene.precision == "double" ? 1850.0 : 1100.0;
-  double window = 0;
-  if (points != scene.grid.points) {
-    const FccLayout W(points[0] + 2 * kPmlReach, points[1] + 2 * kPmlReach, points[2]);
-    window = double(W.padded_size()) * (3.0 * (scene.precision == "double" ? 8 : 4) +
-                                        host_bytes_per_slot(expected_representation(scene)));
-  }
-  return 0.5 * (all - core) * per_position + 4.0 * all + window;
-}
-
-double estimated_bytes(const Scene &scene, const std::array<int, 3> &points) {
-  const FccLayout L(points[0], points[1], points[2]);
-  const Representation rep = expected_representation(scene);
-  const int scalar = scene.precision == "double" ? 8 : 4;
-  return double(L.padded_size()) * (device_bytes_per_slot(rep, scalar) + host_bytes_per_slot(rep)) +
-         pml_bytes(scene, points);
 }
 
 RunResult run_scene(const Scene &scene, std::ostream &log, const std::string &restart,

@@ -15,4 +15,7 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
 double estimated_bytes(const Scene &scene);
 double estimated_bytes(const Scene &scene, const std::array<int, 3> &points);
 
+// The kernel's MemAvailable in bytes (infinite when unknown: nothing refused).
+double available_memory_bytes();
+
 } // namespace dlm
