@@ -39,6 +39,7 @@ add_library(dlm_host STATIC
   src/lattice/positive_form.cpp
   src/lattice/octahedral_form.cpp
   src/plan/accuracy_plan.cpp
+  src/plan/echo.cpp
   src/io/model_file.cpp
   src/io/output.cpp
   src/io/checkpoint.cpp
@@ -197,7 +198,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/positive_form.cpp src/lattice/octahedral_form.cpp
-  src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
+  src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp src/plan/echo.cpp
   src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
   src/io/disk_space.cpp

@@ -18,6 +18,7 @@ add_executable(dlm_tests
   test_continuum.cpp
   test_arrivals.cpp
   test_plan.cpp
+  test_echo.cpp
   test_operator_limit.cpp
   test_cell_media.cpp
   test_decomposition.cpp

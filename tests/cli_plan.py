@@ -5,6 +5,7 @@ accuracy values, the 400 Hz Ricker of issue 16, grid.spacing = "auto", and the
 time step (planned without time.dt_fraction, the fraction given, the assembled
 operator's limit): dlm plan and dlm run choose the same and say why."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -21,6 +22,11 @@ def plan(*sets, path=scene):
     p = subprocess.run(args, capture_output=True, text=True)
     d = json.loads(p.stdout) if p.returncode == 0 and p.stdout.strip() else None
     return p.returncode, d, p.stderr
+
+
+def dispersion(d):
+    """The worst receiver's dispersion term (the part the spacing controls)."""
+    return max(r["dispersion_misfit"] for r in d["receivers"])
 
 
 def check(cond, what):
@@ -51,12 +57,51 @@ if d:
     check(abs(d["media"][0]["slowest_velocity_m_s"] - 1730) < 1e-6, "plan: slowest is vs")
     a = d["recommended_spacing_m"]
     check(a > 0, "plan: recommended spacing")
-    # The recommendation meets the target; 5 % coarser does not (grid.extent is kept;
-    # thinner absorbing layers, which the prediction ignores, fit the coarser grid).
+    # The recommendation's dispersion meets the target; 5 % coarser does not (grid.extent
+    # is kept; thinner absorbing layers fit the coarser grid: their echo is apart).
     _, d1, _ = plan(f"grid.spacing={a}", "boundary.thickness=2")
     _, d2, _ = plan(f"grid.spacing={1.05 * a}", "boundary.thickness=2")
-    check(d1 and d1["predicted_misfit"] <= 0.05, f"plan at {a} m: {d1 and d1['predicted_misfit']}")
-    check(d2 and d2["predicted_misfit"] > 0.05, f"plan at 1.05 x {a} m")
+    check(d1 and dispersion(d1) <= 0.05, f"plan at {a} m: {d1 and dispersion(d1)}")
+    check(d2 and dispersion(d2) > 0.05, f"plan at 1.05 x {a} m")
+    # Each receiver's prediction: its dispersion and its boundaries' echo, combined.
+    for r in d["receivers"]:
+        e = r["echo"]
+        check({"misfit", "face", "via_free_surface", "wave", "angle_deg", "share"} <= set(e),
+              f"plan: echo keys {sorted(e)}")
+        check(abs(r["predicted_misfit"] - math.hypot(r["dispersion_misfit"], e["misfit"]))
+              <= 1e-5 * r["predicted_misfit"], f"plan: {r['name']} is not the two combined")
+    # The receiver 20 m above the source (z force) meets the P wave's echo off the z- layer
+    # (5 sites, 25 m) head on: its predicted echo against the one measured, this run's traces
+    # against the same run's in a box four times as large, whose faces echo after the end.
+    above = d["receivers"][2]
+    check(above["echo"]["face"] == "z-" and above["echo"]["wave"] == "qP",
+          f"plan: the echo above the source {above['echo']}")
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = {}
+        for name, sets in (("small", []), ("large", [
+                "grid.extent=[400.0,400.0,400.0]", "source.0.position=[200.0,200.0,200.0]",
+                "receiver.0.position=[210.0,200.0,200.0]",
+                "receiver.1.position=[220.0,200.0,200.0]",
+                "receiver.2.position=[200.0,200.0,180.0]"])):
+            args = [dlm, "run", scene, "--set", "snapshots.times=[]", "--set",
+                    f"output.folder={tmp}", "--set", f'output.prefix="{name}"']
+            for x in sets:
+                args += ["--set", x]
+            p = subprocess.run(args, capture_output=True, text=True)
+            check(p.returncode == 0, f"echo run {name}: rc={p.returncode} {p.stderr[-500:]}")
+            runs[name] = os.path.join(tmp, name + ".h5")
+        try:
+            import h5py
+            import numpy as np
+            with h5py.File(runs["small"], "r") as fs, h5py.File(runs["large"], "r") as fl:
+                u, ref = fs["receivers/displacement"][2], fl["receivers/displacement"][2]
+            measured = float(np.sqrt(((u - ref) ** 2).sum() / (ref ** 2).sum()))
+            ratio = above["echo"]["misfit"] / measured
+            print(f"echo above the source: predicted {above['echo']['misfit']:.4f}, "
+                  f"measured {measured:.4f} ({ratio:.2f}x)")
+            check(1 / 1.5 <= ratio <= 1.5, f"echo above the source: predicted/measured {ratio}")
+        except ImportError:
+            print("note: no h5py, the measured echo not checked")
 
 # Issue 16: a 400 Hz Ricker on a 5 m lattice with vs = 1730 m/s.
 rc, d, err = plan("source.0.f0=400")
@@ -67,7 +112,7 @@ check(d and d["media"][0]["points_per_wavelength"] < 1, "400 Hz: under one point
 rc, d, err = plan('grid.spacing="auto"', "accuracy.target=0.1", "boundary.thickness=2")
 check(rc == 0 and d and d["spacing_auto"] is True, f"auto: rc={rc} {err}")
 if d:
-    check(d["predicted_misfit"] <= 0.1, f"auto: misfit {d['predicted_misfit']}")
+    check(dispersion(d) <= 0.1, f"auto: dispersion misfit {dispersion(d)}")
     check(abs(d["spacing_m"] / d["recommended_spacing_m"] - 1) < 0.02, "auto: spacing")
 
 # The time step. The scene gives time.dt_fraction = 0.5: an override.
@@ -80,13 +125,16 @@ if d:
     check(abs(d["dt_s"] / (0.5 * t["dt_max_s"]) - 1) < 1e-5, f"dt_s {d['dt_s']} != 0.5 dt_max")
     check("time.dt_fraction given" in t["why"], f"time step: why {t['why']!r}")
 with tempfile.TemporaryDirectory() as tmp:
-    # Without it: planned. Receivers 10-20 m away meet the default target at the margin.
+    # Without it: planned. Receivers 10-20 m away meet the default target at the margin
+    # (in a periodic box: no layer's echo).
     planned = os.path.join(tmp, "planned.toml")
     with open(scene) as f:
         text = f.read()
     check("dt_fraction = 0.5" in text, "the example scene gives dt_fraction = 0.5")
     with open(planned, "w") as f:
-        f.write(text.replace("dt_fraction = 0.5", ""))
+        f.write(text.replace("dt_fraction = 0.5", "").replace(
+            "[grid]\n", "[grid]\nperiodic = [true, true, true]\n").replace(
+            "thickness = 5 ", "thickness = 0 "))
     rc, d, err = plan(path=planned)
     check(rc == 0 and d, f"planned: rc={rc} {err}")
     if d:

@@ -157,7 +157,9 @@ Scene iso_scene(double spacing, double f0, double R) {
   Scene s;
   s.grid.spacing = spacing;
   s.grid.points = {400, 400, 400};
-  s.time.duration = 1.0;
+  // The faces' echoes (over 1200 m of path from x = 500) arrive after 0.3 s:
+  // these scenes predict the dispersion term alone.
+  s.time.duration = 0.3;
   RegionSpec r;
   r.medium = isotropic(3000, 1700, 2400);
   s.regions.push_back(r);

@@ -1,4 +1,5 @@
 #include "dlm/plan/accuracy_plan.hpp"
+#include "dlm/plan/echo.hpp"
 
 #include "dlm/io/model_file.hpp"
 #include "dlm/lattice/certificate.hpp"
@@ -233,6 +234,19 @@ struct PlanMedia::ModelSampler {
   }
 };
 
+namespace {
+
+// The fastest qP velocity of a medium over directions (m/s).
+double fastest_p(const Medium &m) {
+  static const std::vector<Vec3> dirs = sphere_directions(400);
+  double v = 0;
+  for (const Vec3 &n : dirs)
+    v = std::max(v, christoffel_velocities(m, n)[2]);
+  return v;
+}
+
+} // namespace
+
 PlanMedia::PlanMedia(const Scene &scene, const StabilityLimit &limit) : scene_(scene) {
   init();
   limit_per_m_ = limit.dt > 0 ? limit.dt / scene.grid.spacing : dt_max_per_m_;
@@ -257,6 +271,7 @@ void PlanMedia::init() {
       sigma_min_.push_back(1.0);
       region_medium_.push_back(int(q));
       dt_max_per_m_ = std::min(dt_max_per_m_, dt_max_per_m(scene.regions[q].medium, field));
+      vp_max_ = std::max(vp_max_, fastest_p(scene.regions[q].medium));
     }
     return;
   }
@@ -284,6 +299,7 @@ void PlanMedia::init() {
     const auto &vp = cm.grid.fields.at("vp");
     sigma_min_.push_back(*std::min_element(vp.begin(), vp.end()) / vp_base_);
     dt_max_per_m_ = cm.dt_max; // the inversion is at a = 1 m
+    vp_max_ = *std::max_element(vp.begin(), vp.end()) * fastest_p(base) / vp_base_;
     return;
   }
   if (!sampler->generated)
@@ -314,6 +330,7 @@ void PlanMedia::init() {
     names_.push_back("model (scaled " + ms.base.label + ")");
     sigma_min_.push_back(vp_min / vp_base_);
     dt_max_per_m_ = dt_max_per_m(ms.base, "model.base") * vp_base_ / vp_max;
+    vp_max_ = vp_max * fastest_p(ms.base) / vp_base_;
     return;
   }
   // Isotropic media share one Courant limit; the listed medium is the slowest site's.
@@ -321,6 +338,14 @@ void PlanMedia::init() {
   names_[slow] = "model (isotropic, slowest site)";
   sigma_min_[slow] = vs_min / ratio_at_min;
   dt_max_per_m_ = dt_max_per_m(media_[slow], "model") / vp_max;
+  vp_max_ = vp_max;
+}
+
+Medium PlanMedia::scaled_medium_at(const Vec3 &x) const {
+  double sigma = 1.0;
+  Medium m = media_[medium_at(x, &sigma)];
+  m.C *= sigma * sigma;
+  return m;
 }
 
 int PlanMedia::isotropic_medium(double ratio) const {
@@ -582,16 +607,28 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
 
 Vec3 as_vec(const std::array<double, 3> &x) { return Vec3(x[0], x[1], x[2]); }
 
+void add_echo(ReceiverAccuracy &r, const EchoPrediction &e) {
+  r.echo_misfit = e.misfit;
+  r.echo_face = e.face;
+  r.echo_via_surface = e.via_surface;
+  r.echo_sheet = e.sheet;
+  r.echo_angle_deg = e.angle_deg;
+  r.echo_share = e.share;
+  r.predicted_misfit = std::hypot(r.dispersion_misfit, r.echo_misfit);
+}
+
 } // namespace
 
 TimeStep plan_time_step(const PlanMedia &media, double a, double target,
-                        const std::vector<int> &only) {
+                        const std::vector<int> &only, PlanTerms terms) {
   const TimeSpec &t = media.scene().time;
   TimeStep ts;
   ts.limit = media.dt_limit(a);
   ts.target = target;
   ts.assembled_limit = media.assembled_limit();
-  auto misfit = [&](double dt) { return plan_accuracy(media, a, dt, only).predicted_misfit; };
+  auto misfit = [&](double dt) {
+    return plan_accuracy(media, a, dt, only, 0.0, terms).predicted_misfit;
+  };
   auto take = [&](TimeStep::Rule rule, double dt, double m) {
     ts.rule = rule;
     ts.dt = dt;
@@ -666,7 +703,7 @@ std::string describe_time_step(const TimeStep &t) {
 }
 
 AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
-                           const std::vector<int> &only, double width) {
+                           const std::vector<int> &only, double width, PlanTerms terms) {
   const Scene &scene = media.scene();
   AccuracyPlan plan;
   plan.spacing = a;
@@ -717,6 +754,7 @@ AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
     }
     recs.push_back(far);
   }
+  const std::array<FaceLayer, 6> faces = scene_face_layers(scene, media.vp_max());
   std::vector<int> which = only;
   if (which.empty())
     for (int i = 0; i < int(recs.size()); ++i)
@@ -725,9 +763,13 @@ AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
     ReceiverAccuracy worst;
     worst.predicted_misfit = -1;
     for (std::size_t s = 0; s < scene.sources.size(); ++s) {
+      const Vec3 xs = as_vec(scene.sources[s].position), xr = as_vec(recs[i].position);
       ReceiverAccuracy r =
-          predict(media, scene.sources[s], plan.sources[s].band, as_vec(scene.sources[s].position),
-                  as_vec(recs[i].position), a, dt, width);
+          predict(media, scene.sources[s], plan.sources[s].band, xs, xr, a, dt, width);
+      r.dispersion_misfit = r.predicted_misfit;
+      if (terms == PlanTerms::All)
+        add_echo(r, predict_echo(scene, faces, media.scaled_medium_at(xs), scene.sources[s],
+                                 plan.sources[s].band, xs, xr, a));
       if (r.predicted_misfit > worst.predicted_misfit) {
         worst = r;
         worst.source = int(s);
@@ -745,7 +787,9 @@ AccuracyPlan plan_accuracy(const PlanMedia &media, double a, double dt,
 
 double recommended_spacing(const PlanMedia &media, double target) {
   const double a0 = media.scene().grid.spacing;
-  const AccuracyPlan full = plan_accuracy(media, a0, plan_time_step(media, a0, target).dt);
+  constexpr PlanTerms D = PlanTerms::Dispersion;
+  const AccuracyPlan full =
+      plan_accuracy(media, a0, plan_time_step(media, a0, target, {}, D).dt, {}, 0.0, D);
   // The search follows the receivers worst at the scene's spacing.
   std::vector<int> order(full.receivers.size());
   for (std::size_t i = 0; i < order.size(); ++i)
@@ -756,7 +800,9 @@ double recommended_spacing(const PlanMedia &media, double target) {
   order.resize(std::min<std::size_t>(order.size(), 4));
   if (!full.receivers_given)
     order.clear();
-  auto misfit = [&](double a) { return plan_time_step(media, a, target, order).predicted_misfit; };
+  auto misfit = [&](double a) {
+    return plan_time_step(media, a, target, order, D).predicted_misfit;
+  };
   // Bracket [lo, hi] with misfit(lo) <= target < misfit(hi), then bisect in log a.
   double lo = a0, hi = a0;
   if (full.predicted_misfit <= target) {

@@ -124,6 +124,23 @@ Scene load_planned_scene(const std::string &path, const std::vector<std::string>
   }
 }
 
+namespace {
+
+constexpr const char *kFaceNames[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
+
+// ": the largest off face x+ (qS1 at 12 degrees, 80 % of it)", or "".
+std::string echo_source(const ReceiverAccuracy &r) {
+  if (r.echo_face < 0 || !(r.echo_misfit > 0))
+    return "";
+  return fmt::format(" (the largest: {} off face {}{} at {:.0f} degrees, {:.0f} % of the echo "
+                     "energy)",
+                     wave_name(r.echo_sheet), kFaceNames[r.echo_face],
+                     r.echo_via_surface ? " by the free surface" : "", r.echo_angle_deg,
+                     100 * r.echo_share);
+}
+
+} // namespace
+
 std::string format_plan(const AccuracyPlan &p) {
   std::string o = fmt::format("accuracy plan (a = {:.4g} m, dt = {:.4g} s):\n", p.spacing, p.dt);
   for (const auto &m : p.media)
@@ -157,10 +174,10 @@ std::string format_plan(const AccuracyPlan &p) {
                      p.receivers.size() == 1 && p.receivers_given ? "" : "s", f.name, f.distance_m,
                      f.source, f.wavelengths, f.points_per_wavelength, f.arrival_shift_s,
                      f.predicted_misfit);
-    o += fmt::format("  predicted misfit (relative L2, worst receiver {}): {:.3g} (qS2 {:.3g}, "
-                     "qS1 {:.3g}, qP {:.3g})\n",
-                     r.name, p.predicted_misfit, r.misfit_by_wave[0], r.misfit_by_wave[1],
-                     r.misfit_by_wave[2]);
+    o += fmt::format("  predicted misfit (relative L2, worst receiver {}): {:.3g}: dispersion "
+                     "{:.3g} (qS2 {:.3g}, qS1 {:.3g}, qP {:.3g}), boundary echoes {:.3g}{}\n",
+                     r.name, p.predicted_misfit, r.dispersion_misfit, r.misfit_by_wave[0],
+                     r.misfit_by_wave[1], r.misfit_by_wave[2], r.echo_misfit, echo_source(r));
   }
   return o;
 }
@@ -170,20 +187,34 @@ std::string check_accuracy(const Scene &scene, const AccuracyPlan &plan, const P
   log << format_plan(plan);
   const double m = plan.predicted_misfit;
   const std::string where = plan.worst >= 0 ? plan.receivers[plan.worst].name : "";
+  // Where the echo is the larger part, the layers are the remedy, not the spacing.
+  std::string echo;
+  if (plan.worst >= 0) {
+    const ReceiverAccuracy &r = plan.receivers[plan.worst];
+    if (r.echo_misfit >= r.dispersion_misfit)
+      echo = fmt::format("; there the boundaries' echo is {:.3g} on its own{}: thicker absorbing "
+                         "layers (boundary.thickness) or faces farther away lower it, a finer "
+                         "spacing does not",
+                         r.echo_misfit, echo_source(r));
+  }
   if (scene.accuracy.require && m > *scene.accuracy.require) {
     const double a = recommended_spacing(media, *scene.accuracy.require);
     throw InputError(fmt::format(
-        "accuracy.require: the predicted misfit {:.3g} (at receiver {}) exceeds {}; allowed: a "
+        "accuracy.require: the predicted misfit {:.3g} (at receiver {}) exceeds {}{}; allowed: a "
         "scene predicted to meet it, e.g. grid.spacing = {:.4g} m (dt {:.4g} s), or a larger "
         "accuracy.require",
-        m, where, *scene.accuracy.require, a,
+        m, where, *scene.accuracy.require, echo, a,
         plan_time_step(media, a, *scene.accuracy.require).dt));
   }
   if (m > scene.accuracy.warn) {
     const double a = recommended_spacing(media, scene.accuracy.warn);
-    const std::string w = fmt::format("predicted misfit {:.3g} (at receiver {}) exceeds "
-                                      "accuracy.warn = {}; grid.spacing = {:.4g} m would meet it",
-                                      m, where, scene.accuracy.warn, a);
+    const std::string w =
+        echo.empty() ? fmt::format("predicted misfit {:.3g} (at receiver {}) exceeds "
+                                   "accuracy.warn = {}; grid.spacing = {:.4g} m would meet it",
+                                   m, where, scene.accuracy.warn, a)
+                     : fmt::format("predicted misfit {:.3g} (at receiver {}) exceeds "
+                                   "accuracy.warn = {}{}",
+                                   m, where, scene.accuracy.warn, echo);
     // Once, on stderr: the log is stdout, which a terminal shows beside it
     // (the output file keeps it as its accuracy_warning attribute).
     std::cerr << "dlm: warning: " << w << "\n";
@@ -252,11 +283,16 @@ int run_plan(const PlanOptions &opt, std::ostream &out) {
       o += fmt::format("{}\n    {{\"name\": {}, \"source\": {}, \"distance_m\": {}, "
                        "\"wavelengths\": {}, \"points_per_wavelength\": {}, \"arrival_shift_s\": "
                        "{}, \"misfit_by_wave\": {{\"qS2\": {}, \"qS1\": {}, \"qP\": {}}}, "
-                       "\"predicted_misfit\": {}}}",
+                       "\"dispersion_misfit\": {}, \"echo\": {{\"misfit\": {}, \"face\": {}, "
+                       "\"via_free_surface\": {}, \"wave\": \"{}\", \"angle_deg\": {}, "
+                       "\"share\": {}}}, \"predicted_misfit\": {}}}",
                        i ? "," : "", json_string(r.name), r.source, jnum(r.distance_m),
                        jnum(r.wavelengths), jnum(r.points_per_wavelength), jnum(r.arrival_shift_s),
                        jnum(r.misfit_by_wave[0]), jnum(r.misfit_by_wave[1]),
-                       jnum(r.misfit_by_wave[2]), jnum(r.predicted_misfit));
+                       jnum(r.misfit_by_wave[2]), jnum(r.dispersion_misfit), jnum(r.echo_misfit),
+                       r.echo_face >= 0 ? json_string(kFaceNames[r.echo_face]) : "null",
+                       r.echo_via_surface ? "true" : "false", wave_name(r.echo_sheet),
+                       jnum(r.echo_angle_deg), jnum(r.echo_share), jnum(r.predicted_misfit));
     }
     o += fmt::format("\n  ],\n  \"predicted_misfit\": {},\n  \"worst_receiver\": {},\n  "
                      "\"target\": {},\n  \"recommended_spacing_m\": {},\n  "

@@ -9,9 +9,10 @@
 // exact for a plane wave in a homogeneous medium; for a dispersion that only
 // shifts the arrival by tau (phi = omega tau) it is ||w(t - tau) - w(t)|| / ||w||.
 // The wave types are combined with their far-field energies at the receiver
-// (point force: (e.F)^2 / v^4; moment tensor: (e.M.d)^2 / v^6). Not modelled:
-// the near field, the source's and receivers' spreading over sites, absorbing
-// boundaries, and float round-off. Host only, double precision, no Kokkos.
+// (point force: (e.F)^2 / v^4; moment tensor: (e.M.d)^2 / v^6). The
+// boundaries' echoes (plan/echo.hpp) add as an independent error. Not
+// modelled: the near field, the source's and receivers' spreading over sites,
+// and float round-off. Host only, double precision, no Kokkos.
 #pragma once
 
 #include "dlm/medium/medium.hpp"
@@ -115,6 +116,15 @@ struct ReceiverAccuracy {
   double points_per_wavelength = 0.0; // spacings per slowest wavelength on the path at f_max
   double arrival_shift_s = 0.0;       // of the slowest wave at f_peak, from its group error
   std::array<double, 3> misfit_by_wave{0, 0, 0};
+  double dispersion_misfit = 0.0; // the lattice's and Verlet's (the waves' combined)
+  // The boundaries' echoes (plan/echo.hpp): their misfit, and the largest
+  // one's face (x-, x+, y-, y+, z-, z+; -1: none), wave, angle and share.
+  double echo_misfit = 0.0;
+  int echo_face = -1;
+  bool echo_via_surface = false;
+  int echo_sheet = 0;
+  double echo_angle_deg = 0.0, echo_share = 0.0;
+  // Both: sqrt(dispersion^2 + echo^2), the errors being independent.
   double predicted_misfit = 0.0;
 };
 
@@ -149,6 +159,11 @@ public:
   double dt_limit(double spacing) const { return limit_per_m_ * spacing; }
   bool assembled_limit() const { return assembled_limit_; }
   const Scene &scene() const { return scene_; }
+  // The fastest qP velocity over the sites and directions (m/s): it sets the
+  // sponge's damping, as in dlm run.
+  double vp_max() const { return vp_max_; }
+  // The medium at x, scaled to its site (velocities times sigma).
+  Medium scaled_medium_at(const Vec3 &x) const;
 
   struct Piece {
     int medium = 0;     // index into media()
@@ -186,6 +201,7 @@ private:
   double vp_base_ = 1.0;           // [model] scale: sqrt(C33 / rho) of the base
   double dt_max_per_m_ = 0.0;
   double limit_per_m_ = 0.0;
+  double vp_max_ = 0.0;
   bool assembled_limit_ = false;
   struct ModelSampler;
   std::shared_ptr<const ModelSampler> model_;
@@ -199,8 +215,12 @@ private:
 // source_width (m): a source spread by a Gaussian exp(-r^2 / (2 w^2)) (the
 // verification runs' sources; scenes have point sources, 0) filters each
 // wave's spectrum by exp(-(k w)^2 / 2), k = omega / v.
+// terms: Dispersion leaves the boundaries' echoes out (what the spacing and
+// the time step control; the layers control the echo).
+enum class PlanTerms { All, Dispersion };
 AccuracyPlan plan_accuracy(const PlanMedia &media, double spacing, double dt,
-                           const std::vector<int> &receivers = {}, double source_width = 0.0);
+                           const std::vector<int> &receivers = {}, double source_width = 0.0,
+                           PlanTerms terms = PlanTerms::All);
 // The planned time step never exceeds this fraction of the stability limit.
 // Verlet's phase error (waves too fast) partly cancels the lattice's (too
 // slow), so the largest stable dt is usually both the cheapest and the most
@@ -246,14 +266,16 @@ struct TimeStep {
 // grid.spacing = "auto" all take it.
 // receivers: as for plan_accuracy (empty: all).
 TimeStep plan_time_step(const PlanMedia &media, double spacing, double target,
-                        const std::vector<int> &receivers = {});
+                        const std::vector<int> &receivers = {}, PlanTerms terms = PlanTerms::All);
 // One line: the dt, its fraction of the limit and why it was chosen.
 std::string describe_time_step(const TimeStep &t);
 // "time.dt", "time.dt_fraction", "planned", "closest" (dlm plan --json).
 const char *rule_name(TimeStep::Rule rule);
-// The coarsest spacing (m) whose predicted misfit is at most target, with
-// the time step plan_time_step gives there for that target (bisection in
-// log a; 1 % resolution).
+// The coarsest spacing (m) whose predicted dispersion misfit is at most
+// target, with the time step plan_time_step gives there for that target
+// (bisection in log a; 1 % resolution). The echo is left out: a finer
+// spacing does not lower it (thicker layers do), and layers of a fixed
+// number of sites echo more the finer the spacing.
 double recommended_spacing(const PlanMedia &media, double target);
 
 } // namespace dlm
