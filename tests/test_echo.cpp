@@ -120,7 +120,9 @@ TEST_CASE("a rigid face's echo is the image source's far field", "[plan][echo]")
     return (c2 / std::pow(vp, 4) + (1 - c2) / std::pow(vs, 4)) / (L * L);
   };
   const double direct = 1 / std::pow(vs, 4) / (r * r);
-  const double expected = std::sqrt((far(200) + far(1890 - 100)) / direct);
+  // Then the two faces in turn (z- then z+, or z+ then z-): images at z = 2090
+  // and -1890 m.
+  const double expected = std::sqrt((far(200) + far(1890 - 100) + 2 * far(1990)) / direct);
   CHECK(e.misfit == Approx(expected).epsilon(1e-9));
   CHECK(e.face == 4); // the near face
   CHECK(e.sheet < 2); // an S wave

@@ -252,37 +252,46 @@ EchoPrediction predict_echo(const Scene &scene, const std::array<FaceLayer, 6> &
     }
     }
   };
+  // An echo off face f, or off faces f and then g (an edge or corner of the
+  // box, or a free surface's corner with a layer): the receiver's image
+  // across each; each face reflects at the straight image path's angle to it
+  // (a reflection keeps the path's components' sizes).
   double e_echo = 0, worst = 0;
-  auto add = [&](const Vec3 &image, int f, bool via_surface) {
+  auto add = [&](int f, int g) {
+    Vec3 image = mirror(xr, f / 2, face_plane(scene, faces[f], f));
+    if (g >= 0)
+      image = mirror(image, g / 2, face_plane(scene, faces[g], g));
     const Vec3 path = image - xs;
     const double L = path.norm();
     const Vec3 d = path / L;
-    const int ax = f / 2;
-    const double theta = std::acos(std::min(1.0, std::abs(d[ax])));
+    auto angle = [&](int face) { return std::acos(std::min(1.0, std::abs(d[face / 2]))); };
     const Waves t(medium, d);
+    // The face named for it: a layer rather than the free surface.
+    const bool surface_first = faces[f].kind == FaceReflector::FreeSurface;
+    const int named = surface_first && g >= 0 ? g : f;
     for (int q = 0; q < 3; ++q) {
-      const double e = reflected(faces[f], q, theta, t.v[q]) * energy(t, q, d, L);
+      double e = reflected(faces[f], q, angle(f), t.v[q]) * energy(t, q, d, L);
+      if (g >= 0)
+        e *= reflected(faces[g], q, angle(g), t.v[q]);
       e_echo += e;
       if (e > worst) {
         worst = e;
-        out.face = f;
-        out.via_surface = via_surface;
+        out.face = named;
+        out.via_surface = g >= 0 && (surface_first || faces[g].kind == FaceReflector::FreeSurface);
         out.sheet = q;
-        out.angle_deg = theta * 180 / M_PI;
+        out.angle_deg = angle(named) * 180 / M_PI;
       }
     }
   };
-  const int top = 4;
-  const bool surface = faces[top].kind == FaceReflector::FreeSurface;
-  const double z_surface = surface ? face_plane(scene, faces[top], top) : 0.0;
+  auto reflects = [&](int f) { return faces[f].kind != FaceReflector::Open; };
   for (int f = 0; f < 6; ++f) {
-    const FaceReflector k = faces[f].kind;
-    if (k == FaceReflector::Open || k == FaceReflector::FreeSurface)
-      continue;
-    const Vec3 image = mirror(xr, f / 2, face_plane(scene, faces[f], f));
-    add(image, f, false);
-    if (surface) // by the free surface, then this face (or the other order: the same path)
-      add(mirror(image, 2, z_surface), f, true);
+    // The free surface's own echo is the scene's physics, not an error.
+    if (reflects(f) && faces[f].kind != FaceReflector::FreeSurface)
+      add(f, -1);
+    // Two faces of one axis make two paths (either first); of two axes, one.
+    for (int g = 0; g < 6; ++g)
+      if (g != f && (g > f || g / 2 == f / 2) && reflects(f) && reflects(g))
+        add(f, g);
   }
   out.misfit = std::sqrt(e_echo / e_direct);
   out.share = e_echo > 0 ? worst / e_echo : 0.0;

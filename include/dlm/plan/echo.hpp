@@ -5,10 +5,10 @@
 // layer) all of it, and the free surface all of it. The free surface's own
 // reflection is physics, not error, so it counts only on the way to a layer
 // (its corners with the layers). An echo's path is the straight line from the
-// source to the receiver's image across the face (and across the free surface
-// first, for a corner): its length L', the angle at the face and the arrival
-// time follow. Its far-field energy at the receiver, against the direct wave's,
-// is
+// source to the receiver's image across the face, or across two faces in turn
+// (the box's edges and corners, the free surface's corners with a layer): its
+// length L', the angle at each face and the arrival time follow. Its far-field energy at the
+// receiver, against the direct wave's, is
 //   R^2 w(d') / L'^2  over  w(d) / r^2
 // per wave type, with w the source's radiation toward the direction leaving it
 // (the planner's (e.F)^2 / v^4, or (e.M.d)^2 / v^6) and only the part of the
@@ -20,8 +20,9 @@
 // exactly in frequency (sponge_reflection); the PML's from its measured echoes
 // (perf/RESULTS.md, "Echoes by angle, wave and points per wavelength"), whose
 // 12-site rows serve thicker layers too (an over-estimate). Not modelled: the
-// near field, head and surface waves, echoes of echoes beyond one face (and a
-// free-surface corner), and the lattice's own dispersion of the echo.
+// near field, head and surface waves, mode conversion (a P wave's S echo and
+// the reverse), echoes off more than two faces, and the lattice's own
+// dispersion of the echo.
 #pragma once
 
 #include "dlm/plan/accuracy_plan.hpp"
