@@ -47,7 +47,8 @@ add_library(dlm_host STATIC
   src/parallel/decomposition.cpp
   src/parallel/ranks.cpp
   src/io/parallel_volume.cpp
-  src/io/disk_space.cpp)
+  src/io/disk_space.cpp
+  src/io/gather.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus)
 # SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
@@ -170,6 +171,13 @@ target_compile_options(dlm_engine PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextr
 # The run driver and the command line's subcommands.
 add_library(dlm_run STATIC
   src/run/run.cpp
+  src/run/sources.cpp
+  src/run/receivers.cpp
+  src/run/snapshots.cpp
+  src/run/checkpoint_task.cpp
+  src/run/progress.cpp
+  src/run/stop_signals.cpp
+  src/run/segy_traces.cpp
   src/run/engine_options.cpp
   src/run/info.cpp
   src/run/cli_medium.cpp
@@ -200,7 +208,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
-  src/io/disk_space.cpp
+  src/io/disk_space.cpp src/io/gather.cpp
   src/parallel/decomposition.cpp src/parallel/ranks.cpp
   src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp)

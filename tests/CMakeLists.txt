@@ -13,6 +13,7 @@ add_executable(dlm_tests
   test_portable.cpp
   test_boundary.cpp
   test_run.cpp
+  test_run_tasks.cpp
   test_accuracy.cpp
   test_checkpoint.cpp
   test_continuum.cpp
