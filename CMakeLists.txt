@@ -28,8 +28,8 @@ add_library(dlm_host STATIC
   src/scene/scene.cpp
   src/scene/source.cpp
   src/scene/thrust_fold.cpp
-  src/medium/medium.cpp
-  src/medium/site_medium.cpp
+  src/core/medium.cpp
+  src/lattice/site_medium.cpp
   src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp
@@ -193,7 +193,7 @@ endif()
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
 # (src/scene/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
-  src/medium/medium.cpp src/medium/site_medium.cpp src/medium/scene_medium.cpp
+  src/core/medium.cpp src/lattice/site_medium.cpp src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/positive_form.cpp src/lattice/octahedral_form.cpp

@@ -66,6 +66,12 @@ if(DLM_PYTHON)
     $<TARGET_FILE:dlm> ${PROJECT_SOURCE_DIR}/inputs/homogeneous_iso.toml)
   set_tests_properties(cli_plan PROPERTIES ENVIRONMENT "${DLM_TEST_ENV}" PROCESSORS 2)
 endif()
+# The folders are layers (core < lattice < ... < run, declared in the script):
+# no #include goes up, so the folder graph has no cycle.
+if(DLM_PYTHON)
+  add_test(NAME include_layers COMMAND ${DLM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/include_layers.py
+    ${PROJECT_SOURCE_DIR})
+endif()
 # SEG-Y: files written by dlm read back with segyio, files written by segyio
 # read by dlm (python3-segyio, python3-h5py).
 if(DLM_PYTHON)

@@ -4,8 +4,8 @@
 // stencil, no row tiles).
 #pragma once
 
+#include "dlm/lattice/site_medium.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/site_medium.hpp"
 
 #include <array>
 #include <cstdint>

@@ -1,8 +1,8 @@
 // Checkpoints and restart: a run stopped at a checkpoint and continued gives
 // the same output, bit for bit, as one that ran through; a checkpoint of
 // another scene is refused.
+#include "dlm/core/medium.hpp"
 #include "dlm/io/checkpoint.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/run/run.hpp"
 
 #include <catch2/catch.hpp>

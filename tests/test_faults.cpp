@@ -2,7 +2,7 @@
 // refuses"): source amplitudes the arithmetic cannot hold and the output size
 // estimate against the files a run writes (the blow-up message of an
 // overflow: test_engine.cpp).
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/medium.hpp"
 #include "dlm/run/run.hpp"
 
 #include <catch2/catch.hpp>

@@ -2,8 +2,8 @@
 // .h5 protocol, the XDMF text and scripts/check_output.py.
 #include <catch2/catch.hpp>
 
+#include "dlm/core/medium.hpp"
 #include "dlm/io/output.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <hdf5.h>
 

@@ -2,10 +2,10 @@
 // host in double.
 #include "dlm/engine/octahedral_pml.hpp"
 
+#include "dlm/core/medium.hpp"
 #include "dlm/lattice/octahedral_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <algorithm>
 #include <cmath>

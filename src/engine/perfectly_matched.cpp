@@ -1,11 +1,11 @@
 #include "dlm/engine/perfectly_matched.hpp"
 
+#include "dlm/core/medium.hpp"
 #include "dlm/engine/spring_gather.hpp"
 #include "dlm/lattice/heterogeneity.hpp"
 #include "dlm/lattice/positive_form.hpp"
 #include "dlm/lattice/springs.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <Eigen/Eigenvalues>
 

@@ -2,7 +2,7 @@
 #include "dlm/io/checkpoint.hpp"
 
 #include "dlm/io/disk_space.hpp"
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/input_error.hpp"
 
 #include <hdf5.h>
 

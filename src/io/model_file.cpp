@@ -1,6 +1,6 @@
 #include "dlm/io/model_file.hpp"
 
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/input_error.hpp"
 
 #include <fmt/format.h>
 #include <hdf5.h>

@@ -11,7 +11,7 @@
 // any of them, and must where the headers are silent (zero).
 #include "dlm/io/segy.hpp"
 
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/input_error.hpp"
 #include "dlm/scene/scene.hpp"
 
 #include <segyio/segy.h>

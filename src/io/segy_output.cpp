@@ -4,7 +4,7 @@
 #include "dlm/io/segy.hpp"
 
 #include "dlm/io/disk_space.hpp"
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/input_error.hpp"
 
 #include <segyio/segy.h>
 

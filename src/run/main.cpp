@@ -1,6 +1,6 @@
 // dlm command line: `dlm info`, `dlm medium`, `dlm run`, `dlm plan`.
+#include "dlm/core/medium.hpp"
 #include "dlm/io/disk_space.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/parallel/ranks.hpp"
 #include "dlm/run/cli.hpp"
 #include "dlm/run/info.hpp"

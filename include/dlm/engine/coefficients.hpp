@@ -1,5 +1,5 @@
 // Coefficient policies: where a spring's coefficient and a site's 1/m come
-// from, one per medium representation (medium/site_medium.hpp). Each applies
+// from, one per medium representation (lattice/site_medium.hpp). Each applies
 // the heterogeneity rule of lattice/heterogeneity.hpp.
 #pragma once
 

@@ -15,7 +15,7 @@
 #include "dlm/engine/pml_memory.hpp"
 #include "dlm/engine/pml_passes.hpp"
 #include "dlm/engine/state.hpp"
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
 #include "dlm/parallel/ranks.hpp"
 #include "dlm/scene/source.hpp"

@@ -47,7 +47,7 @@
 #include "dlm/engine/perfectly_matched.hpp"
 #include "dlm/lattice/fcc_layout.hpp"
 #include "dlm/lattice/octahedral_form.hpp"
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 
 #include <Kokkos_Core.hpp>
 

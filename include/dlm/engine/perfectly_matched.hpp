@@ -34,10 +34,10 @@
 // (engine/pml_passes.hpp).
 #pragma once
 
+#include "dlm/core/linalg.hpp"
 #include "dlm/lattice/fcc_layout.hpp"
 #include "dlm/lattice/lattice.hpp"
-#include "dlm/linalg.hpp"
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
 
 #include <array>

@@ -8,8 +8,8 @@
 // Verlet (central difference) is then stable for dt < 2 sqrt(m / lambda_max).
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <string>
 #include <vector>

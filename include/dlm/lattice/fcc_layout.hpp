@@ -15,7 +15,7 @@
 // on the row parity p = (i + j) & 1: dm = floor((dk + p) / 2).
 #pragma once
 
-#include "dlm/host_device.hpp"
+#include "dlm/core/host_device.hpp"
 #include "dlm/lattice/lattice.hpp"
 
 #include <array>

@@ -6,7 +6,7 @@
 // (lattice/owner_terms.hpp) apply it through these two names.
 #pragma once
 
-#include "dlm/host_device.hpp"
+#include "dlm/core/host_device.hpp"
 
 #include <type_traits>
 

@@ -18,8 +18,8 @@
 // (an estimate of u at q to O(h^4)), which cancels in the difference.
 #pragma once
 
+#include "dlm/core/linalg.hpp"
 #include "dlm/lattice/springs.hpp"
-#include "dlm/linalg.hpp"
 
 #include <array>
 

@@ -22,8 +22,8 @@
 // springs over particles counts every spring exactly once.
 #pragma once
 
+#include "dlm/core/linalg.hpp"
 #include "dlm/lattice/lattice.hpp"
-#include "dlm/linalg.hpp"
 
 #include <array>
 #include <string>

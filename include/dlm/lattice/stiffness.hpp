@@ -9,8 +9,8 @@
 // linear system in the coefficients c_g, solved once.
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/lattice/springs.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <array>
 

@@ -16,9 +16,9 @@
 // rounding of float32 inputs.
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/io/model_file.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <string>
 #include <vector>

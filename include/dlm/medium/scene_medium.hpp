@@ -2,7 +2,7 @@
 // model, inverted and certified once per distinct medium.
 #pragma once
 
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 #include "dlm/parallel/decomposition.hpp"
 #include "dlm/parallel/ranks.hpp"
 #include "dlm/scene/scene.hpp"

@@ -9,7 +9,7 @@
 // free surface (the z- face) stays on every rank.
 #pragma once
 
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 
 #include <array>
 

@@ -14,7 +14,7 @@
 // boundaries, and float round-off. Host only, double precision, no Kokkos.
 #pragma once
 
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/medium.hpp"
 #include "dlm/scene/scene.hpp"
 
 #include <array>

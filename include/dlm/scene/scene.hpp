@@ -7,7 +7,7 @@
 // down), so the "top" face is z = origin_z.
 #pragma once
 
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/medium.hpp"
 #include "dlm/scene/absorbing.hpp"
 
 #include <array>

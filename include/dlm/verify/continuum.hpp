@@ -14,7 +14,7 @@
 // whole periodic solution, images and all.
 #pragma once
 
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/medium.hpp"
 
 #include <array>
 #include <functional>

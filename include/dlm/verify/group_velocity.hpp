@@ -13,8 +13,8 @@
 // q = 1 at a saddle (its Hilbert transform), q = 2 at a minimum (-f).
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/lattice/springs.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <array>
 #include <cmath>

@@ -2,9 +2,9 @@
 // the engine uploads once. No Kokkos here.
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/lattice/fcc_layout.hpp"
 #include "dlm/lattice/stiffness.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <array>
 #include <cstdint>

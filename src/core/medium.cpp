@@ -1,4 +1,4 @@
-#include "dlm/medium/medium.hpp"
+#include "dlm/core/medium.hpp"
 
 #include <cmath>
 #include <fstream>

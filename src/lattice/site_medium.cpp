@@ -1,4 +1,4 @@
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 
 namespace dlm {
 

@@ -5,19 +5,13 @@
 // different media, so every input says which order it is in.
 #pragma once
 
-#include "dlm/linalg.hpp"
+#include "dlm/core/input_error.hpp"
+#include "dlm/core/linalg.hpp"
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace dlm {
-
-// One clear message naming the field, the value and the allowed range.
-class InputError : public std::runtime_error {
-public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class VoigtOrder { Standard, Paper };
 VoigtOrder parse_voigt_order(const std::string &s); // "voigt" | "paper"
