@@ -22,6 +22,8 @@ option(DLM_BUILD_PERF "Build the benchmark and verification programs in perf/" O
 #   scene -> medium on the sites -> lattice (springs, stiffness inversion,
 #   certificate) -> engine (state, kernels) -> io; run/ drives it, verify/
 #   holds the exact references that only tests and perf link.
+# The folders are layers, core < lattice < parallel < scene < io < medium <
+# engine < plan < verify < run: no #include goes up (ctest include_layers).
 
 # Host side without Kokkos: scene, media, lattice, file formats.
 add_library(dlm_host STATIC
@@ -29,6 +31,7 @@ add_library(dlm_host STATIC
   src/scene/source.cpp
   src/scene/thrust_fold.cpp
   src/core/medium.cpp
+  src/core/lanczos.cpp
   src/lattice/site_medium.cpp
   src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
@@ -193,7 +196,7 @@ endif()
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
 # (src/scene/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
-  src/core/medium.cpp src/lattice/site_medium.cpp src/medium/scene_medium.cpp
+  src/core/medium.cpp src/core/lanczos.cpp src/lattice/site_medium.cpp src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/positive_form.cpp src/lattice/octahedral_form.cpp
@@ -206,7 +209,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
-  tests/test_continuum.cpp tests/test_cell_media.cpp)
+  tests/test_continuum.cpp tests/test_cell_media.cpp tests/test_lanczos.cpp)
 set(DLM_NVCC_WRAPPER OFF)
 # Without the OpenMP backend (e.g. a CUDA + Serial Kokkos) the host row
 # kernels' `#pragma omp simd` still vectorise: GCC's -fopenmp-simd honours

@@ -10,6 +10,7 @@
 // kinetic part K grows and its potential part, no longer positive, falls by as
 // much. A blow-up is therefore measured as growth of K / E0 (K = 0 at the
 // start), and E / E0 - 1 is the rounding of the conservation law.
+#include "dlm/core/lanczos.hpp"
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/plan/accuracy_plan.hpp"
@@ -17,7 +18,6 @@
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/verify/verify.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Kokkos_Core.hpp>
 
 #include <algorithm>
@@ -30,6 +30,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace dlm;
@@ -263,11 +264,7 @@ SiteMedium two_half_spaces(const Medium &lower, const Medium &upper, double a,
 // reorthogonalisation, rigid translations projected out. Ritz values lie
 // inside the spectrum, so a negative one proves a growing mode, and
 // 2 / sqrt(largest) bounds dt_max from above.
-struct Ritz {
-  double lambda_min = 0, lambda_max = 0;
-  int iterations = 0;
-};
-Ritz lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed) {
+RitzValues lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed) {
   const FccLayout L = eng.layout();
   std::vector<int> site;
   std::vector<double> mass;
@@ -276,7 +273,9 @@ Ritz lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed)
     mass.push_back(eng.mass_at(s));
   });
   const std::size_t ns = site.size(), n = 3 * ns;
-  auto dot = [&](const std::vector<double> &x, const std::vector<double> &y) {
+  LanczosOperator op;
+  op.full_reorthogonalisation = true;
+  op.dot = [&](const std::vector<double> &x, const std::vector<double> &y) {
     double d = 0;
     for (std::size_t e = 0; e < n; ++e)
       d += mass[e / 3] * x[e] * y[e];
@@ -285,7 +284,7 @@ Ritz lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed)
   double total_mass = 0;
   for (double m : mass)
     total_mass += m;
-  auto project_translations = [&](std::vector<double> &x) {
+  op.project = [&](std::vector<double> &x) {
     for (int c = 0; c < 3; ++c) {
       double t = 0;
       for (std::size_t e = 0; e < ns; ++e)
@@ -298,7 +297,7 @@ Ritz lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed)
   auto &st = eng.state();
   auto hx = Kokkos::create_mirror_view(st.ux), hy = Kokkos::create_mirror_view(st.uy),
        hz = Kokkos::create_mirror_view(st.uz);
-  auto apply = [&](const std::vector<double> &x, std::vector<double> &y) {
+  op.apply = [&](const std::vector<double> &x, std::vector<double> &y) {
     for (std::size_t e = 0; e < ns; ++e) {
       hx(site[e]) = x[3 * e];
       hy(site[e]) = x[3 * e + 1];
@@ -314,46 +313,10 @@ Ritz lanczos_extremes(Engine<double, Space> &eng, int iterations, unsigned seed)
   };
   std::mt19937 gen(seed);
   std::normal_distribution<double> nd;
-  std::vector<double> v(n), w(n);
+  std::vector<double> v(n);
   for (auto &x : v)
     x = nd(gen);
-  project_translations(v);
-  double nv = std::sqrt(dot(v, v));
-  for (auto &x : v)
-    x /= nv;
-  std::vector<std::vector<double>> Q;
-  std::vector<double> alpha, beta;
-  for (int it = 0; it < iterations; ++it) {
-    Q.push_back(v);
-    apply(v, w);
-    alpha.push_back(dot(v, w));
-    for (int pass = 0; pass < 2; ++pass)
-      for (const auto &q : Q) {
-        const double c = dot(q, w);
-        for (std::size_t e = 0; e < n; ++e)
-          w[e] -= c * q[e];
-      }
-    project_translations(w);
-    const double b = std::sqrt(dot(w, w));
-    if (b < 1e-12 * std::abs(alpha.back()))
-      break;
-    beta.push_back(b);
-    for (std::size_t e = 0; e < n; ++e)
-      v[e] = w[e] / b;
-  }
-  const int m = int(alpha.size());
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m, m);
-  for (int i = 0; i < m; ++i) {
-    T(i, i) = alpha[i];
-    if (i + 1 < m)
-      T(i, i + 1) = T(i + 1, i) = beta[i];
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T, Eigen::EigenvaluesOnly);
-  Ritz r;
-  r.lambda_min = eig.eigenvalues()[0];
-  r.lambda_max = eig.eigenvalues()[m - 1];
-  r.iterations = m;
-  return r;
+  return lanczos(op, std::move(v), iterations);
 }
 
 // Normal-incidence reflection of a plane P pulse (a z force on every site of
@@ -730,7 +693,7 @@ void group_contrast(Table &t) {
       lo.dt = r.dt_max;
       lo.periodic = {true, true, true};
       Engine<double, Space> leng(sm, lo);
-      const Ritz ritz = lanczos_extremes(leng, 150, 7);
+      const RitzValues ritz = lanczos_extremes(leng, 150, 7);
       const double lanczos_dt_max = 2.0 / std::sqrt(ritz.lambda_max);
       r.notes = kv("Z", z) + kv("lanczos_min_ratio", ritz.lambda_min / ritz.lambda_max) +
                 kv("lanczos_dt_max", lanczos_dt_max) +

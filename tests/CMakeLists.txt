@@ -19,6 +19,7 @@ add_executable(dlm_tests
   test_arrivals.cpp
   test_plan.cpp
   test_operator_limit.cpp
+  test_lanczos.cpp
   test_cell_media.cpp
   test_decomposition.cpp
   test_octahedral_pml.cpp

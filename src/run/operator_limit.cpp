@@ -1,5 +1,6 @@
 #include "dlm/run/operator_limit.hpp"
 
+#include "dlm/core/lanczos.hpp"
 #include "dlm/engine/backends.hpp"
 #include "dlm/parallel/ranks.hpp"
 
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dlm {
@@ -86,7 +88,7 @@ OperatorLimit operator_limit(Engine<Scalar, Space> &eng, int iterations, unsigne
         for (int c = 0; c < 3; ++c)
           v.push_back(start_value(seed, origin[0] + i, origin[1] + j, m, c));
       }
-  const std::size_t ns = site.size(), n = 3 * ns;
+  const std::size_t ns = site.size();
   auto dot = [&](const std::vector<double> &x, const std::vector<double> &y) {
     return exact_dot(mass, x, y);
   };
@@ -111,41 +113,14 @@ OperatorLimit operator_limit(Engine<Scalar, Space> &eng, int iterations, unsigne
       for (int c = 0; c < 3; ++c)
         y[3 * e + c] = -acc[c][site[e]];
   };
-  std::vector<double> v_prev(n, 0.0), w(n);
-  const double nv = std::sqrt(dot(v, v));
-  for (auto &x : v)
-    x /= nv;
-  std::vector<double> alpha, beta;
-  double b_prev = 0;
-  for (int it = 0; it < iterations; ++it) {
-    apply(v, w);
-    for (std::size_t e = 0; e < n; ++e)
-      w[e] -= b_prev * v_prev[e];
-    const double a = dot(v, w);
-    alpha.push_back(a);
-    for (std::size_t e = 0; e < n; ++e)
-      w[e] -= a * v[e];
-    const double b = std::sqrt(std::max(0.0, dot(w, w)));
-    if (b < 1e-12 * std::abs(a))
-      break;
-    beta.push_back(b);
-    v_prev.swap(v);
-    for (std::size_t e = 0; e < n; ++e)
-      v[e] = w[e] / b;
-    b_prev = b;
-  }
-  // The largest eigenvalue of the tridiagonal matrix (Ritz value).
-  const int k = int(alpha.size());
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(k, k);
-  for (int i = 0; i < k; ++i) {
-    T(i, i) = alpha[i];
-    if (i + 1 < k)
-      T(i, i + 1) = T(i + 1, i) = beta[i];
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T, Eigen::EigenvaluesOnly);
+  LanczosOperator op;
+  op.apply = apply;
+  op.dot = dot;
+  const RitzValues ritz = lanczos(op, std::move(v), iterations);
+  const int k = ritz.iterations;
   OperatorLimit r;
   r.iterations = k;
-  r.lambda_max = eig.eigenvalues()[k - 1];
+  r.lambda_max = ritz.lambda_max;
   if (!(r.lambda_max > 0) || !std::isfinite(r.lambda_max))
     throw std::logic_error("operator_limit: top Ritz value " + std::to_string(r.lambda_max) +
                            " of a lattice whose masses and springs are positive");
