@@ -50,7 +50,8 @@ add_library(dlm_host STATIC
   src/parallel/decomposition.cpp
   src/parallel/ranks.cpp
   src/io/parallel_volume.cpp
-  src/io/disk_space.cpp)
+  src/io/disk_space.cpp
+  src/io/hdf5_handle.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus)
 # SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
@@ -203,7 +204,7 @@ set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thr
   src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp
   src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
-  src/io/disk_space.cpp
+  src/io/disk_space.cpp src/io/hdf5_handle.cpp
   src/parallel/decomposition.cpp src/parallel/ranks.cpp
   src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp)

@@ -2,7 +2,6 @@
 #include "dlm/io/disk_space.hpp"
 
 #include <fmt/format.h>
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -90,30 +89,6 @@ void release_reserved_space() {
   const std::vector<SpaceReserve *> all = reserves();
   for (SpaceReserve *r : all)
     r->release();
-}
-
-std::string close_hdf5_file(long long file, const std::string &path,
-                            const std::string &what) noexcept {
-  const hid_t f = hid_t(file);
-  std::string error;
-  errno = 0;
-  if (H5Fflush(f, H5F_SCOPE_LOCAL) < 0) {
-    try {
-      error = write_failure(path, what, 0, errno);
-    } catch (...) {
-      error = "output: writing '" + path + "' failed";
-    }
-    // Measured on a full 2 MiB tmpfs (HDF5 1.10.8): after the reserve is
-    // gone the close succeeds, even where this second flush still fails.
-    release_reserved_space();
-    H5Fflush(f, H5F_SCOPE_LOCAL);
-  }
-  if (H5Fclose(f) < 0) {
-    g_unclosed = true;
-    if (error.empty())
-      error = "output: closing '" + path + "' failed (" + what + ")";
-  }
-  return error;
 }
 
 bool hdf5_unclosed() { return g_unclosed; }

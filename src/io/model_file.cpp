@@ -1,9 +1,9 @@
 #include "dlm/io/model_file.hpp"
 
 #include "dlm/core/input_error.hpp"
+#include "dlm/io/hdf5_handle.hpp"
 
 #include <fmt/format.h>
-#include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
@@ -47,22 +47,23 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
                      const std::vector<std::string> &any_sign,
                      const std::vector<std::string> &optional) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const Hdf5Handle handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  const hid_t file = handle.get();
   if (file < 0)
     throw InputError("model.file: '" + path +
                      "' is not an HDF5 file; allowed: HDF5 with datasets " +
                      "vp, rho (and vs) of shape [nx][ny][nz]");
   GridModel gm;
-  auto close = [&] { H5Fclose(file); };
   auto read_attr = [&](hid_t obj, const char *name, std::array<double, 3> &out) {
     if (H5Aexists(obj, name) <= 0)
       return false;
-    const hid_t at = H5Aopen(obj, name, H5P_DEFAULT);
-    const hid_t sp = H5Aget_space(at);
-    const hssize_t count = H5Sget_simple_extent_npoints(sp);
-    bool ok = count == 3 && H5Aread(at, H5T_NATIVE_DOUBLE, out.data()) >= 0;
-    H5Sclose(sp);
-    H5Aclose(at);
+    bool ok = false;
+    {
+      const Hdf5Handle at(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+      const Hdf5Handle sp(H5Aget_space(at.get()), H5Sclose);
+      const hssize_t count = H5Sget_simple_extent_npoints(sp.get());
+      ok = count == 3 && H5Aread(at.get(), H5T_NATIVE_DOUBLE, out.data()) >= 0;
+    }
     if (!ok)
       throw InputError("model.file: '" + path + "' attribute " + name +
                        " must hold 3 numbers (x, y, z)");
@@ -76,43 +77,37 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
       names.push_back(o);
   bool first = true;
   for (const auto &name : names) {
-    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) {
-      close();
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0)
       throw InputError(
           "model.file: '" + path + "' has no dataset '" + name +
           "'; required datasets: " + fmt::format("{}", fmt::join(names_required, ", ")));
-    }
-    const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-    const hid_t sp = H5Dget_space(ds);
+    Hdf5Handle ds(H5Dopen2(file, name.c_str(), H5P_DEFAULT), H5Dclose);
     std::array<hsize_t, 3> dims{0, 0, 0};
-    const int rank = H5Sget_simple_extent_ndims(sp);
-    if (rank == 3)
-      H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
-    H5Sclose(sp);
-    if (rank != 3 || (!first && dims != gm.n)) {
-      H5Dclose(ds);
-      close();
+    int rank = 0;
+    {
+      const Hdf5Handle sp(H5Dget_space(ds.get()), H5Sclose);
+      rank = H5Sget_simple_extent_ndims(sp.get());
+      if (rank == 3)
+        H5Sget_simple_extent_dims(sp.get(), dims.data(), nullptr);
+    }
+    if (rank != 3 || (!first && dims != gm.n))
       throw InputError(fmt::format(
           "model.file: '{}' dataset '{}' has rank {} shape [{}]; allowed: "
           "rank 3, [nx][ny][nz]{}",
           path, name, rank, fmt::join(dims, ", "),
           first ? "" : fmt::format(" = [{}] like the first dataset", fmt::join(gm.n, ", "))));
-    }
     gm.n = dims;
     first = false;
-    read_attr(ds, "origin", gm.origin);
-    read_attr(ds, "spacing", gm.spacing);
+    read_attr(ds.get(), "origin", gm.origin);
+    read_attr(ds.get(), "spacing", gm.spacing);
     std::vector<double> v(dims[0] * dims[1] * dims[2]);
-    const herr_t rc = H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    H5Dclose(ds);
-    if (rc < 0) {
-      close();
+    const herr_t rc = H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    ds.reset();
+    if (rc < 0)
       throw InputError("model.file: '" + path + "' dataset '" + name + "' is not numeric");
-    }
     const bool positive = std::find(any_sign.begin(), any_sign.end(), name) == any_sign.end();
     for (std::size_t q = 0; q < v.size(); ++q)
       if (!std::isfinite(v[q]) || (positive && v[q] <= 0)) {
-        close();
         const hsize_t k = q % dims[2], j = (q / dims[2]) % dims[1], i = q / (dims[1] * dims[2]);
         throw InputError(fmt::format("model.file: '{}' dataset '{}' [{}][{}][{}] = {}; allowed: "
                                      "finite{}",
@@ -120,7 +115,6 @@ GridModel read_model(const std::string &path, const std::vector<std::string> &na
       }
     gm.fields[name] = std::move(v);
   }
-  close();
   for (int c = 0; c < 3; ++c)
     if (!(gm.spacing[c] > 0))
       throw InputError(

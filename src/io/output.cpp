@@ -1,10 +1,9 @@
 // HDF5 + XDMF output of a run. See include/dlm/io/output.hpp for the schema.
 #include "dlm/io/output.hpp"
 
-#include "dlm/io/disk_space.hpp"
 #include "dlm/core/input_error.hpp"
-
-#include <hdf5.h>
+#include "dlm/io/disk_space.hpp"
+#include "dlm/io/hdf5_handle.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -31,12 +30,9 @@ namespace dlm {
 namespace {
 
 // A failed HDF5 call: an OutputError naming the file, what was written (and
-// its bytes, where known) and the free space. The reserve goes first, so
-// that the file can still be closed (io/disk_space.hpp).
+// its bytes, where known) and the free space (io/hdf5_handle.hpp).
 [[noreturn]] void hdf5_fail(const std::string &what, const std::string &file, double bytes = 0) {
-  const std::string message = write_failure(file, "HDF5 " + what, bytes, errno);
-  release_reserved_space();
-  throw OutputError(message);
+  throw_hdf5_write_failure(file, "HDF5 " + what, bytes, errno);
 }
 
 hid_t check(hid_t id, const std::string &what, const std::string &file, double bytes = 0) {
@@ -45,80 +41,50 @@ hid_t check(hid_t id, const std::string &what, const std::string &file, double b
   return id;
 }
 
-// Owns one HDF5 identifier; the closer matches its kind (file, group, ...).
-class Handle {
-public:
-  Handle() = default;
-  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
-  Handle(const Handle &) = delete;
-  Handle &operator=(const Handle &) = delete;
-  Handle(Handle &&o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
-  Handle &operator=(Handle &&o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = o.id_;
-      closer_ = o.closer_;
-      o.id_ = -1;
-    }
-    return *this;
-  }
-  ~Handle() { reset(); }
-  void reset() {
-    if (id_ >= 0 && closer_)
-      closer_(id_);
-    id_ = -1;
-  }
-  hid_t get() const { return id_; }
-
-private:
-  hid_t id_ = -1;
-  herr_t (*closer_)(hid_t) = nullptr;
-};
-
 // Variable-length UTF-8 strings: h5py reads them back as str.
-Handle vlen_string_type(const std::string &file) {
-  Handle t(check(H5Tcopy(H5T_C_S1), "H5Tcopy", file), H5Tclose);
+Hdf5Handle vlen_string_type(const std::string &file) {
+  Hdf5Handle t(check(H5Tcopy(H5T_C_S1), "H5Tcopy", file), H5Tclose);
   check(H5Tset_size(t.get(), H5T_VARIABLE), "H5Tset_size", file);
   check(H5Tset_cset(t.get(), H5T_CSET_UTF8), "H5Tset_cset", file);
   return t;
 }
 
 // Replaces an attribute if it exists, so attribute() can be called twice.
-Handle fresh_attribute(hid_t obj, const std::string &name, hid_t type, hid_t space,
-                       const std::string &file) {
+Hdf5Handle fresh_attribute(hid_t obj, const std::string &name, hid_t type, hid_t space,
+                           const std::string &file) {
   htri_t exists = H5Aexists(obj, name.c_str());
   check(exists, "H5Aexists(" + name + ")", file);
   if (exists > 0)
     check(H5Adelete(obj, name.c_str()), "H5Adelete(" + name + ")", file);
-  return Handle(check(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
-                      "H5Acreate(" + name + ")", file),
-                H5Aclose);
+  return Hdf5Handle(check(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
+                          "H5Acreate(" + name + ")", file),
+                    H5Aclose);
 }
 
 void write_attr(hid_t obj, const std::string &name, const std::string &value,
                 const std::string &file) {
-  Handle type = vlen_string_type(file);
-  Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
-  Handle a = fresh_attribute(obj, name, type.get(), space.get(), file);
+  Hdf5Handle type = vlen_string_type(file);
+  Hdf5Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
+  Hdf5Handle a = fresh_attribute(obj, name, type.get(), space.get(), file);
   const char *p = value.c_str();
   check(H5Awrite(a.get(), type.get(), &p), "H5Awrite(" + name + ")", file);
 }
 
 void write_attr(hid_t obj, const std::string &name, double value, const std::string &file) {
-  Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
-  Handle a = fresh_attribute(obj, name, H5T_IEEE_F64LE, space.get(), file);
+  Hdf5Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
+  Hdf5Handle a = fresh_attribute(obj, name, H5T_IEEE_F64LE, space.get(), file);
   check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value), "H5Awrite(" + name + ")", file);
 }
 
 void write_attr(hid_t obj, const std::string &name, int value, const std::string &file) {
-  Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
-  Handle a = fresh_attribute(obj, name, H5T_STD_I32LE, space.get(), file);
+  Hdf5Handle space(check(H5Screate(H5S_SCALAR), "H5Screate", file), H5Sclose);
+  Hdf5Handle a = fresh_attribute(obj, name, H5T_STD_I32LE, space.get(), file);
   check(H5Awrite(a.get(), H5T_NATIVE_INT, &value), "H5Awrite(" + name + ")", file);
 }
 
 // Opens /a/b/c, creating the missing groups on the way.
-Handle ensure_group(hid_t file_id, const std::string &path, const std::string &file) {
-  Handle g(check(H5Gopen2(file_id, "/", H5P_DEFAULT), "H5Gopen(/)", file), H5Gclose);
+Hdf5Handle ensure_group(hid_t file_id, const std::string &path, const std::string &file) {
+  Hdf5Handle g(check(H5Gopen2(file_id, "/", H5P_DEFAULT), "H5Gopen(/)", file), H5Gclose);
   std::string sofar;
   std::stringstream ss(path);
   std::string part;
@@ -131,21 +97,21 @@ Handle ensure_group(hid_t file_id, const std::string &path, const std::string &f
     hid_t next = exists > 0
                      ? H5Gopen2(g.get(), part.c_str(), H5P_DEFAULT)
                      : H5Gcreate2(g.get(), part.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    g = Handle(check(next, "opening group " + sofar, file), H5Gclose);
+    g = Hdf5Handle(check(next, "opening group " + sofar, file), H5Gclose);
   }
   return g;
 }
 
 template <class T>
-Handle write_dataset(hid_t loc, const std::string &name, hid_t file_type, hid_t mem_type,
-                     const std::vector<hsize_t> &dims, const T *data, const std::string &file) {
-  Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
-                     "H5Screate_simple", file),
-               H5Sclose);
-  Handle d(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 "H5Dcreate(" + name + ")", file),
-           H5Dclose);
+Hdf5Handle write_dataset(hid_t loc, const std::string &name, hid_t file_type, hid_t mem_type,
+                         const std::vector<hsize_t> &dims, const T *data, const std::string &file) {
+  Hdf5Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                         "H5Screate_simple", file),
+                   H5Sclose);
+  Hdf5Handle d(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                                H5P_DEFAULT),
+                     "H5Dcreate(" + name + ")", file),
+               H5Dclose);
   // A zero-sized dataset has nothing to write (and data may be null).
   hsize_t n = 1;
   for (hsize_t v : dims)
@@ -159,18 +125,18 @@ Handle write_dataset(hid_t loc, const std::string &name, hid_t file_type, hid_t 
 
 // A dataset whose space is allocated now and never filled, for the ranks to
 // write their parts into (io/parallel_volume.hpp) once the file is closed.
-Handle create_unwritten(hid_t loc, const std::string &name, hid_t file_type,
-                        const std::vector<hsize_t> &dims, const std::string &file) {
-  Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
-                     "H5Screate_simple", file),
-               H5Sclose);
-  Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", file), H5Pclose);
+Hdf5Handle create_unwritten(hid_t loc, const std::string &name, hid_t file_type,
+                            const std::vector<hsize_t> &dims, const std::string &file) {
+  Hdf5Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                         "H5Screate_simple", file),
+                   H5Sclose);
+  Hdf5Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", file), H5Pclose);
   check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "H5Pset_alloc_time", file);
   check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", file);
-  return Handle(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                 H5P_DEFAULT),
-                      "H5Dcreate(" + name + ")", file),
-                H5Dclose);
+  return Hdf5Handle(check(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                     dcpl.get(), H5P_DEFAULT),
+                          "H5Dcreate(" + name + ")", file),
+                    H5Dclose);
 }
 
 void require_size(std::size_t got, std::size_t want, const std::string &what) {
@@ -263,13 +229,13 @@ struct RunOutput::Impl {
                            std::vector<std::vector<double>> coords) {
     auto it = groups.find(name);
     if (it == groups.end()) {
-      Handle g = ensure_group(file, "/snapshots/" + name, partial);
+      Hdf5Handle g = ensure_group(file, "/snapshots/" + name, partial);
       static const char *plane_names[] = {"coord_a", "coord_b"};
       static const char *vol_names[] = {"coord_x", "coord_y", "coord_z"};
       for (std::size_t i = 0; i < coords.size(); ++i) {
-        Handle d = write_dataset(g.get(), volume ? vol_names[i] : plane_names[i], H5T_IEEE_F64LE,
-                                 H5T_NATIVE_DOUBLE, {static_cast<hsize_t>(coords[i].size())},
-                                 coords[i].data(), partial);
+        Hdf5Handle d = write_dataset(
+            g.get(), volume ? vol_names[i] : plane_names[i], H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+            {static_cast<hsize_t>(coords[i].size())}, coords[i].data(), partial);
         write_attr(d.get(), "units", std::string("m"), partial);
       }
       SnapshotGroup sg;
@@ -295,10 +261,10 @@ struct RunOutput::Impl {
     if (st != sg.steps.end() && st->second.time != time)
       throw std::invalid_argument("RunOutput: snapshot " + std::to_string(index) + " of '" + gname +
                                   "' written with two different times");
-    Handle g = ensure_group(file, "/snapshots/" + gname + "/" + field, partial);
-    Handle d = values ? write_dataset(g.get(), iname, Stored<T>::file(), Stored<T>::mem(), dims,
-                                      values, partial)
-                      : create_unwritten(g.get(), iname, Stored<T>::file(), dims, partial);
+    Hdf5Handle g = ensure_group(file, "/snapshots/" + gname + "/" + field, partial);
+    Hdf5Handle d = values ? write_dataset(g.get(), iname, Stored<T>::file(), Stored<T>::mem(), dims,
+                                          values, partial)
+                          : create_unwritten(g.get(), iname, Stored<T>::file(), dims, partial);
     write_attr(d.get(), "time", time, partial);
     write_attr(d.get(), "units", units, partial);
     write_attr(d.get(), "plane", gname, partial);
@@ -374,7 +340,7 @@ RunOutput::RunOutput(const std::string &folder, const std::string &prefix) : imp
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // CLOSE_STRONG: closing the file also closes anything left open, so a
   // destructor after an exception still releases the file.
-  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", m.partial), H5Pclose);
+  Hdf5Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", m.partial), H5Pclose);
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "H5Pset_fclose_degree", m.partial);
   m.file = check(H5Fcreate(m.partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "H5Fcreate",
                  m.partial);
@@ -496,7 +462,7 @@ void RunOutput::flush(const std::string &what, double bytes) {
 
 void RunOutput::resume() {
   Impl &m = *impl_;
-  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", m.partial), H5Pclose);
+  Hdf5Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate", m.partial), H5Pclose);
   check(H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG), "H5Pset_fclose_degree", m.partial);
   m.file = check(H5Fopen(m.partial.c_str(), H5F_ACC_RDWR, fapl.get()), "H5Fopen", m.partial);
 }
@@ -531,27 +497,27 @@ void RunOutput::Impl::receivers(const std::vector<std::string> &names,
   if (!velocity.empty())
     require_size(velocity.size(), 3 * nr * nt, "receiver velocity");
 
-  Handle g = ensure_group(m.file, "/receivers", m.partial);
+  Hdf5Handle g = ensure_group(m.file, "/receivers", m.partial);
   {
-    Handle type = vlen_string_type(m.partial);
+    Hdf5Handle type = vlen_string_type(m.partial);
     std::vector<const char *> ptrs;
     for (const auto &n : names)
       ptrs.push_back(n.c_str());
-    Handle d =
+    Hdf5Handle d =
         write_dataset(g.get(), "names", type.get(), type.get(), {nr}, ptrs.data(), m.partial);
   }
-  Handle p = write_dataset(g.get(), "positions", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {nr, 3},
-                           positions.data(), m.partial);
+  Hdf5Handle p = write_dataset(g.get(), "positions", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {nr, 3},
+                               positions.data(), m.partial);
   write_attr(p.get(), "units", std::string("m"), m.partial);
-  Handle t = write_dataset(g.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {nt}, time.data(),
-                           m.partial);
+  Hdf5Handle t = write_dataset(g.get(), "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {nt},
+                               time.data(), m.partial);
   write_attr(t.get(), "units", std::string("s"), m.partial);
-  Handle u = write_dataset(g.get(), "displacement", Stored<T>::file(), Stored<T>::mem(),
-                           {nr, 3, nt}, displacement.data(), m.partial);
+  Hdf5Handle u = write_dataset(g.get(), "displacement", Stored<T>::file(), Stored<T>::mem(),
+                               {nr, 3, nt}, displacement.data(), m.partial);
   write_attr(u.get(), "units", std::string("m"), m.partial);
   if (!velocity.empty()) {
-    Handle v = write_dataset(g.get(), "velocity", Stored<T>::file(), Stored<T>::mem(), {nr, 3, nt},
-                             velocity.data(), m.partial);
+    Hdf5Handle v = write_dataset(g.get(), "velocity", Stored<T>::file(), Stored<T>::mem(),
+                                 {nr, 3, nt}, velocity.data(), m.partial);
     write_attr(v.get(), "units", std::string("m/s"), m.partial);
   }
   m.have_receivers = true;

@@ -2,9 +2,8 @@
 #include "dlm/io/parallel_volume.hpp"
 
 #include "dlm/io/disk_space.hpp"
+#include "dlm/io/hdf5_handle.hpp" // the parallel library's hdf5.h includes mpi.h
 #include "dlm/parallel/ranks.hpp"
-
-#include <hdf5.h> // the parallel library includes mpi.h
 
 #include <cerrno>
 #include <stdexcept>
@@ -25,45 +24,46 @@ void write_parts(const std::string &file, const std::vector<DatasetPart> &parts)
     if (!first.empty())
       throw OutputError(first);
   };
-  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-  if (fapl < 0 || H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL) < 0)
+  Hdf5Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (fapl.get() < 0 || H5Pset_fapl_mpio(fapl.get(), MPI_COMM_WORLD, MPI_INFO_NULL) < 0)
     throw std::runtime_error("parallel HDF5: H5Pset_fapl_mpio failed");
+  // The file itself is closed below, collectively, after the ranks agree.
   errno = 0;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, fapl);
-  H5Pclose(fapl);
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, fapl.get());
+  fapl.reset();
   fail(f < 0 ? write_failure(file, "parallel HDF5 H5Fopen", 0, errno) : std::string());
-  const hid_t dxpl = H5Pcreate(H5P_DATASET_XFER);
-  H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_INDEPENDENT);
+  Hdf5Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_INDEPENDENT);
   std::string error;
   for (const DatasetPart &p : parts) {
-    const hid_t d = H5Dopen2(f, p.dataset.c_str(), H5P_DEFAULT);
-    if (d < 0) {
-      error = "H5Dopen(" + p.dataset + ")";
-      break;
-    }
-    const hid_t space = H5Dget_space(d);
     std::vector<hsize_t> start(p.start.begin(), p.start.end()),
         stride(p.stride.begin(), p.stride.end()), count(p.count.begin(), p.count.end()),
         block(p.block.begin(), p.block.end());
     hsize_t n = 1;
     for (std::size_t a = 0; a < count.size(); ++a)
       n *= count[a] * block[a];
-    const hid_t mem = H5Screate_simple(1, &n, nullptr);
-    errno = 0;
-    const bool good = H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), stride.data(),
-                                          count.data(), block.data()) >= 0 &&
-                      H5Dwrite(d, p.bytes == 8 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT, mem, space,
-                               dxpl, p.values) >= 0;
-    H5Sclose(mem);
-    H5Sclose(space);
-    H5Dclose(d);
+    bool good = false;
+    {
+      const Hdf5Handle d(H5Dopen2(f, p.dataset.c_str(), H5P_DEFAULT), H5Dclose);
+      if (d.get() < 0) {
+        error = "H5Dopen(" + p.dataset + ")";
+        break;
+      }
+      const Hdf5Handle space(H5Dget_space(d.get()), H5Sclose);
+      const Hdf5Handle mem(H5Screate_simple(1, &n, nullptr), H5Sclose);
+      errno = 0;
+      good = H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), stride.data(),
+                                 count.data(), block.data()) >= 0 &&
+             H5Dwrite(d.get(), p.bytes == 8 ? H5T_NATIVE_DOUBLE : H5T_NATIVE_FLOAT, mem.get(),
+                      space.get(), dxpl.get(), p.values) >= 0;
+    } // mem, space and d closed, in that order, before errno is read
     if (!good) {
       error = write_failure(file, "parallel HDF5 H5Dwrite(" + p.dataset + ")", double(n) * p.bytes,
                             errno);
       break;
     }
   }
-  H5Pclose(dxpl);
+  dxpl.reset();
   // A failure on any rank: the reserve (rank 0's, in the output folder) goes
   // before the collective close, which may need the room for its metadata.
   if (max_over_ranks(error.empty() ? 0 : 1) != 0) {

@@ -57,15 +57,10 @@ inline constexpr double kSpaceReserveBytes = 256.0 * 1024.0;
 // before the file is closed.
 void release_reserved_space();
 
-// Closes an HDF5 file (an hid_t) that this process opened alone: flushed
-// first, and if that fails (a full disk) flushed again after the reserve is
-// released, then closed. Returns "" or, if its data could not all be
-// written, the message (write_failure, `what`, the free space before the
-// reserve went). Should HDF5 fail to close it even so, hdf5_unclosed() turns
-// true: HDF5 1.10 would crash retrying at exit, so `dlm run` then exits
-// without finalizing.
-std::string close_hdf5_file(long long file, const std::string &path,
-                            const std::string &what) noexcept;
+// Whether an HDF5 file could not be closed even after the reserve went
+// (close_hdf5_file, io/hdf5_handle.hpp; the parallel writes'
+// collective close): HDF5 1.10 would crash retrying at exit, so `dlm run`
+// then exits without finalizing. note_hdf5_unclosed() records one.
 bool hdf5_unclosed();
 void note_hdf5_unclosed();
 
