@@ -3,8 +3,8 @@
 // shot gathers").
 #include "dlm/io/segy.hpp"
 
-#include "dlm/io/disk_space.hpp"
 #include "dlm/core/input_error.hpp"
+#include "dlm/io/disk_space.hpp"
 
 #include <segyio/segy.h>
 
