@@ -22,14 +22,17 @@ option(DLM_BUILD_PERF "Build the benchmark and verification programs in perf/" O
 #   scene -> medium on the sites -> lattice (springs, stiffness inversion,
 #   certificate) -> engine (state, kernels) -> io; run/ drives it, verify/
 #   holds the exact references that only tests and perf link.
+# The folders are layers, core < lattice < parallel < scene < io < medium <
+# engine < plan < verify < run: no #include goes up (ctest include_layers).
 
 # Host side without Kokkos: scene, media, lattice, file formats.
 add_library(dlm_host STATIC
   src/scene/scene.cpp
   src/scene/source.cpp
   src/scene/thrust_fold.cpp
-  src/medium/medium.cpp
-  src/medium/site_medium.cpp
+  src/core/medium.cpp
+  src/core/lanczos.cpp
+  src/lattice/site_medium.cpp
   src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp
@@ -49,7 +52,8 @@ add_library(dlm_host STATIC
   src/parallel/ranks.cpp
   src/io/parallel_volume.cpp
   src/io/disk_space.cpp
-  src/io/gather.cpp)
+  src/io/gather.cpp
+  src/io/hdf5_handle.cpp)
 target_include_directories(dlm_host PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(dlm_host PUBLIC Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus)
 # SEG-Y reading and writing only in src/io/segy_*.cpp, hence PRIVATE.
@@ -202,20 +206,20 @@ endif()
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
 # (src/scene/scene.cpp).
 set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
-  src/medium/medium.cpp src/medium/site_medium.cpp src/medium/scene_medium.cpp
+  src/core/medium.cpp src/core/lanczos.cpp src/lattice/site_medium.cpp src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
   src/lattice/certificate.cpp src/lattice/positive_form.cpp src/lattice/octahedral_form.cpp
   src/lattice/gather_table_gen.cpp src/plan/accuracy_plan.cpp src/plan/echo.cpp
   src/io/model_file.cpp
   src/io/output.cpp src/io/checkpoint.cpp src/io/segy_model.cpp src/io/segy_output.cpp
-  src/io/disk_space.cpp src/io/gather.cpp
+  src/io/disk_space.cpp src/io/gather.cpp src/io/hdf5_handle.cpp
   src/parallel/decomposition.cpp src/parallel/ranks.cpp
   src/verify/reference.cpp src/verify/continuum.cpp
   src/verify/group_velocity.cpp src/run/cli_medium.cpp src/engine/owner_blocks.cpp)
 set(DLM_HOST_ONLY_TESTS tests/test_lattice.cpp tests/test_stiffness.cpp
   tests/test_certificate.cpp tests/test_scene.cpp tests/test_output.cpp
-  tests/test_continuum.cpp tests/test_cell_media.cpp)
+  tests/test_continuum.cpp tests/test_cell_media.cpp tests/test_lanczos.cpp)
 set(DLM_NVCC_WRAPPER OFF)
 # Without the OpenMP backend (e.g. a CUDA + Serial Kokkos) the host row
 # kernels' `#pragma omp simd` still vectorise: GCC's -fopenmp-simd honours

@@ -2,9 +2,9 @@
 // (io/gather.hpp), each against a reference of its own: the engine's field
 // read directly, weights applied by hand, a whole array cut and put back,
 // synthetic clocks and energies.
+#include "dlm/core/medium.hpp"
 #include "dlm/engine/engine.hpp"
 #include "dlm/io/gather.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/medium/scene_medium.hpp"
 #include "dlm/parallel/ranks.hpp"
 #include "dlm/run/checkpoint_task.hpp"

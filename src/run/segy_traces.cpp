@@ -1,7 +1,7 @@
 #include "dlm/run/segy_traces.hpp"
 
+#include "dlm/core/medium.hpp"
 #include "dlm/io/segy.hpp"
-#include "dlm/medium/medium.hpp"
 
 #include <filesystem>
 

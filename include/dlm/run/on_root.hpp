@@ -2,8 +2,8 @@
 // raised on every rank.
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/io/disk_space.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/parallel/ranks.hpp"
 
 #include <stdexcept>
