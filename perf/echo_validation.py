@@ -5,8 +5,9 @@ before the end, and the receivers' relative L2 difference (the measured echo)
 is set beside `dlm plan --json`'s echo per receiver. Nothing in the planner
 was fitted to these runs.
 
-    perf/echo_validation.py DLM [--media iso,vti30,igel-paper,igel] [--spacings 4,3]
-                            [--layers default,thin,surface] [--csv FILE]
+    perf/echo_validation.py DLM [--media iso,vti30,igel-paper,igel] [--spacings 5,4]
+                            [--layers default,thin,surface] [--source force|explosion]
+                            [--csv FILE]
 
 layers: default (no [boundary] table: the octahedral PML sized in wavelengths
 over isotropic media, the 30-site sponge over anisotropic ones), thin (a
@@ -35,13 +36,20 @@ MEDIA = {
     "igel-paper": 'type = "igel1995"\nvp = 3000.0\nrho = 2000.0\norder = "paper"',
     "igel": 'type = "igel1995"\nvp = 3000.0\nrho = 2000.0',
 }
-E, F0, DURATION, R = 400.0, 20.0, 0.22, 75.0  # box (m), Ricker (Hz), record (s), offset (m)
+E, F0, DURATION, R = 560.0, 20.0, 0.22, 75.0  # box (m), Ricker (Hz), record (s), offset (m)
 PAD = 360.0  # the echo-free box's extra margin on each side (m)
 DIRECTIONS = {"[100]": (1, 0, 0), "[110]": (1, 1, 0), "[111]": (1, 1, 1),
               "off": (0.36, -0.48, 0.8), "[00-1]": (0, 0, -1)}
 
 
-def scene(medium, a, layers, big, folder, prefix):
+SOURCES = {
+    "force": 'type = "force"\ndirection = [0.3, -0.4, 0.866]\namplitude = 1e9',
+    # P waves alone: no S wave to convert into P at the layers' rigid walls.
+    "explosion": 'type = "moment"\nmoment = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]\namplitude = 1e9',
+}
+
+
+def scene(medium, a, layers, big, folder, prefix, source="force"):
     surface = layers == "surface"
     lo = [-PAD if big else 0.0] * 3
     ext = [E + 2 * PAD if big else E] * 3
@@ -53,9 +61,8 @@ def scene(medium, a, layers, big, folder, prefix):
     src = (E / 2, E / 2, 110.0 if surface else E / 2)
     text = (f"[grid]\nspacing = {a}\npoints = [{pts[0]}, {pts[1]}, {pts[2]}]\n"
             f"origin = [{lo[0]}, {lo[1]}, {lo[2]}]\n[time]\nduration = {DURATION}\n"
-            f"[[medium]]\n{MEDIA[medium]}\n[[source]]\ntype = \"force\"\n"
-            f"position = [{src[0]}, {src[1]}, {src[2]}]\ndirection = [0.3, -0.4, 0.866]\n"
-            f"amplitude = 1e9\nwavelet = \"ricker\"\nf0 = {F0}\n")
+            f"[[medium]]\n{MEDIA[medium]}\n[[source]]\n{SOURCES[source]}\n"
+            f"position = [{src[0]}, {src[1]}, {src[2]}]\nwavelet = \"ricker\"\nf0 = {F0}\n")
     for name, d in DIRECTIONS.items():
         n = math.sqrt(sum(x * x for x in d))
         x = [src[i] + R * d[i] / n for i in range(3)]
@@ -85,6 +92,7 @@ def main():
     ap.add_argument("--media", default="iso,vti30,igel-paper,igel")
     ap.add_argument("--spacings", default="5,4")
     ap.add_argument("--layers", default="default,thin,surface")
+    ap.add_argument("--source", default="force", choices=sorted(SOURCES))
     ap.add_argument("--csv", default="")
     args = ap.parse_args()
     rows = []
@@ -97,13 +105,13 @@ def main():
                     if big_kind not in refs:
                         pre = f"{medium}_{a}_big_{big_kind}"
                         p = subprocess.run([args.dlm, "run", scene(medium, a, layers, True, tmp,
-                                                                   pre)],
+                                                                   pre, args.source)],
                                            capture_output=True, text=True)
                         if p.returncode != 0:
                             sys.exit(f"{pre}: rc {p.returncode}\n{p.stderr[-2000:]}")
                         refs[big_kind] = traces(os.path.join(tmp, pre + ".h5"))
                     pre = f"{medium}_{a}_{layers}"
-                    path = scene(medium, a, layers, False, tmp, pre)
+                    path = scene(medium, a, layers, False, tmp, pre, args.source)
                     plan = subprocess.run([args.dlm, "plan", path, "--json"], capture_output=True,
                                           text=True)
                     if plan.returncode != 0:
