@@ -26,6 +26,13 @@ option(DLM_BUILD_PERF "Build the benchmark and verification programs in perf/" O
 # Host side without Kokkos: scene, media, lattice, file formats.
 add_library(dlm_host STATIC
   src/scene/scene.cpp
+  src/scene/toml_fields.cpp
+  src/scene/scene_grid_time.cpp
+  src/scene/scene_boundary.cpp
+  src/scene/scene_media.cpp
+  src/scene/scene_sources.cpp
+  src/scene/scene_output.cpp
+  src/scene/scene_overrides.cpp
   src/scene/source.cpp
   src/scene/thrust_fold.cpp
   src/medium/medium.cpp
@@ -191,8 +198,11 @@ endif()
 # the build with nvcc warnings from inside Eigen). Sources without Kokkos go
 # straight to the host compiler (marked --host-only, run by the launcher
 # cmake/nvcc-host-only.sh): faster, and nvcc's front end rejects toml++
-# (src/scene/scene.cpp).
-set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/source.cpp src/scene/thrust_fold.cpp
+# (src/scene/).
+set(DLM_HOST_ONLY_SOURCES src/scene/scene.cpp src/scene/toml_fields.cpp
+  src/scene/scene_grid_time.cpp src/scene/scene_boundary.cpp src/scene/scene_media.cpp
+  src/scene/scene_sources.cpp src/scene/scene_output.cpp src/scene/scene_overrides.cpp
+  src/scene/source.cpp src/scene/thrust_fold.cpp
   src/medium/medium.cpp src/medium/site_medium.cpp src/medium/scene_medium.cpp
   src/medium/cell_media.cpp
   src/lattice/lattice.cpp src/lattice/springs.cpp src/lattice/stiffness.cpp
