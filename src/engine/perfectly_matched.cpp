@@ -204,13 +204,43 @@ template <class Scalar> struct LayerBuilder {
     return local_slot(c);
   }
 
+  const SiteMedium &med;
+  const PmlProfile &p;
+  const double dt;
+  int side = 0; // the thickest side layer (the free surface's multi-axial band)
+
+  // The builder's steps, in the constructor's order.
+  struct RowForms; // per position with springs: its positive form's class and scale
+  Stretch stretch(int ax, const double x[3]) const;
+  int band(const int c[3]) const;
+  void place_positions();
+  void shape_arms();
+  static int dir_of(const Offset &r, int &sign);
+  void add_lattice_springs(const SpringSet &set);
+  RowForms positive_forms(const SpringSet &set);
+  void slot_arms();
+  void stretch_arms();
+  void coefficient_row(int r, const RowForms &rows, const std::vector<std::uint8_t> &present,
+                       std::vector<double> &cw) const;
+  void share_coefficients(const RowForms &rows);
+  void shared_matrices(const std::vector<std::vector<double>> &shared_rows);
+  void stretch_sites();
+
   LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p);
   PmlTables<Scalar> tables();
 };
 
+// Per position with springs (positive form): its medium class (-1: none),
+// the medium's scale, and whether it is on or above the free surface.
+template <class Scalar> struct LayerBuilder<Scalar>::RowForms {
+  std::vector<int> form_class;
+  std::vector<double> form_scale;
+  std::vector<char> surface_row;
+};
+
 template <class Scalar>
 LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlProfile &p)
-    : L(med.layout), periodic(p.periodic), own(med.layout) {
+    : L(med.layout), periodic(p.periodic), own(med.layout), med(med), p(p), dt(dt) {
   n[0] = L.nx;
   n[1] = L.ny;
   n[2] = L.nz;
@@ -226,34 +256,47 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     }
     own = FccLayout(w.own.points[0], w.own.points[1], w.own.points[2]);
   }
-  // Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
-  // axis also damps the other two, at `multiaxial` of its own damping.
-  // Under a free surface, within a side layer's thickness of it, the ratio
-  // is at least surface_multiaxial: tilted VTI's layers blew up there within
-  // 400 steps at 0.05 (perf/RESULTS.md, "Echoes in anisotropic media, and a
-  // weak sponge beside the PML"; near-surface M-PML: Zeng et al. 2011).
-  int side = 0;
   for (int f = 0; f < 4; ++f)
     side = std::max(side, p.thickness[f]);
-  auto stretch = [&](int ax, const double x[3]) {
-    const double ratio =
-        p.free_surface && x[2] < side ? std::max(p.multiaxial, p.surface_multiaxial) : p.multiaxial;
-    const double depth[3] = {layer_depth(p, 0, n[0], x[0]), layer_depth(p, 1, n[1], x[1]),
-                             layer_depth(p, 2, n[2], x[2])};
-    return multiaxial_stretch(p, depth, ax, ratio, dt);
-  };
-  // Distance in sites from a layer (0 inside one), along the layered axes.
-  auto band = [&](const int c[3]) {
-    int b = 1 << 20;
-    for (int ax = 0; ax < 3; ++ax) {
-      const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
-      if (tl > 0)
-        b = std::min(b, std::max(0, c[ax] - (tl - 1)));
-      if (th > 0)
-        b = std::min(b, std::max(0, (n[ax] - th) - c[ax]));
-    }
-    return b;
-  };
+  place_positions();
+  shape_arms();
+  const SpringSet set(med.spacing);
+  add_lattice_springs(set);
+  const RowForms rows = positive_forms(set);
+  slot_arms();
+  stretch_arms();
+  share_coefficients(rows);
+  stretch_sites();
+}
+
+// Multi-axial (M-PML, Meza-Fajardo & Papageorgiou 2008): a layer of one
+// axis also damps the other two, at `multiaxial` of its own damping.
+// Under a free surface, within a side layer's thickness of it, the ratio
+// is at least surface_multiaxial: tilted VTI's layers blew up there within
+// 400 steps at 0.05 (perf/RESULTS.md, "Echoes in anisotropic media, and a
+// weak sponge beside the PML"; near-surface M-PML: Zeng et al. 2011).
+template <class Scalar> Stretch LayerBuilder<Scalar>::stretch(int ax, const double x[3]) const {
+  const double ratio =
+      p.free_surface && x[2] < side ? std::max(p.multiaxial, p.surface_multiaxial) : p.multiaxial;
+  const double depth[3] = {layer_depth(p, 0, n[0], x[0]), layer_depth(p, 1, n[1], x[1]),
+                           layer_depth(p, 2, n[2], x[2])};
+  return multiaxial_stretch(p, depth, ax, ratio, dt);
+}
+
+// Distance in sites from a layer (0 inside one), along the layered axes.
+template <class Scalar> int LayerBuilder<Scalar>::band(const int c[3]) const {
+  int b = 1 << 20;
+  for (int ax = 0; ax < 3; ++ax) {
+    const int tl = p.thickness[2 * ax], th = p.thickness[2 * ax + 1];
+    if (tl > 0)
+      b = std::min(b, std::max(0, c[ax] - (tl - 1)));
+    if (th > 0)
+      b = std::min(b, std::max(0, (n[ax] - th) - c[ax]));
+  }
+  return b;
+}
+
+template <class Scalar> void LayerBuilder<Scalar>::place_positions() {
   // How far from a layer (band 0) each pass reaches: a site's stretched axes
   // read Y at arm owners up to 2 away, which read W at pivots up to 3 away,
   // which read arm differences up to 4 away (their X sites: 6). The extra
@@ -320,7 +363,9 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
       if (r < n_springs)
         near_id[std::size_t(r) * kPoints + k] = id_at(pos[r].c, d);
     }
+}
 
+template <class Scalar> void LayerBuilder<Scalar>::shape_arms() {
   // Arms: axes and X sites.
   for (int d = 0; d < kArmDirs; ++d) {
     ArmShape &A = arm[d];
@@ -345,21 +390,24 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     put(6, 0, sq, 1);
     put(7, 0, sq, -1);
   }
-  auto dir_of = [&](const Offset &r, int &sign) {
-    for (int d = 0; d < kArmDirs; ++d) {
-      bool same = true, opposite = true;
-      for (int a = 0; a < 3; ++a) {
-        same = same && r[a] == kArmDir[d][a];
-        opposite = opposite && r[a] == -kArmDir[d][a];
-      }
-      if (same || opposite) {
-        sign = same ? 1 : -1;
-        return d;
-      }
+}
+
+template <class Scalar> int LayerBuilder<Scalar>::dir_of(const Offset &r, int &sign) {
+  for (int d = 0; d < kArmDirs; ++d) {
+    bool same = true, opposite = true;
+    for (int a = 0; a < 3; ++a) {
+      same = same && r[a] == kArmDir[d][a];
+      opposite = opposite && r[a] == -kArmDir[d][a];
     }
-    throw std::logic_error("PML: a spring arm that is not a nearest-neighbour bond");
-  };
-  const SpringSet set(med.spacing);
+    if (same || opposite) {
+      sign = same ? 1 : -1;
+      return d;
+    }
+  }
+  throw std::logic_error("PML: a spring arm that is not a nearest-neighbour bond");
+}
+
+template <class Scalar> void LayerBuilder<Scalar>::add_lattice_springs(const SpringSet &set) {
   for (const Spring &sp : set.springs()) {
     SpringShape S{};
     S.group = sp.group;
@@ -377,106 +425,115 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     }
     springs.push_back(S);
   }
-  // The positive form (PositiveSprings): each position with springs takes
-  // the 36 eigenvector springs of its medium's positive per-site form
-  // Q' = Q + N instead of the lattice's springs. On and above a free surface
-  // the positions keep the lattice's cut and weighted springs and add the
-  // null form N alone (group -2), its arms above the surface seeing u = 0:
-  // the sum of N over all positions of a field extended by zero is zero, so
-  // the forms still add up to the lattice exactly and nothing is left bare.
-  // One medium only, checked below.
-  std::vector<int> form_class(std::size_t(n_springs), -1);
-  std::vector<double> form_scale(std::size_t(n_springs), 0.0);
-  std::vector<char> surface_row(std::size_t(n_springs), 0);
-  if (p.form == PmlForm::PositiveSprings) {
-    std::vector<Coefficients> units;
-    double form_scale_first = 0;
-    for (int r = 0; r < n_springs; ++r) {
-      // Above a free surface the medium is the one below it.
-      int below[3] = {pos[r].c[0], pos[r].c[1], pos[r].c[2]};
-      if (p.free_surface) {
-        surface_row[std::size_t(r)] = below[2] <= 0;
-        while (below[2] < 0)
-          below[2] += 2;
-      }
-      const int s0 = padded_slot(below, kZero);
-      if (s0 < 0)
-        continue; // beyond the halo: none of its springs reaches the grid
-      Coefficients u = med.coefficients_at(std::size_t(s0));
-      double norm = 0;
-      for (double x : u)
-        norm += x * x;
-      norm = std::sqrt(norm);
-      for (double &x : u)
-        x /= norm;
-      int cls = -1;
-      for (int q = 0; q < int(units.size()) && cls < 0; ++q) {
-        double d = 0;
-        for (int g = 0; g < kCoefficientCount; ++g)
-          d = std::max(d, std::abs(u[g] - units[q][g]));
-        if (d < 1e-9)
-          cls = q;
-      }
-      // One medium, the same everywhere the layer reaches: the null form N
-      // adds nothing only summed with one weight over all sites, so a
-      // varying medium leaves sum_x (c_x - c) N(g_x) over, indefinite. The
-      // thrust-fold model's layers grew so (1e247 in 2000 steps), and no
-      // shared N covers even a 2x range of scales for the anisotropic media
-      // (perf/RESULTS.md, "A positive per-site form").
-      if (cls < 0 && !units.empty())
-        throw PmlUnavailable(
-            "the PML needs one uniform medium in its layers and the 3 sites inside them, and "
-            "these hold more than one medium (its positive form is exact only there)");
-      if (cls == 0 && std::abs(norm - form_scale_first) > 1e-9 * form_scale_first)
-        throw PmlUnavailable("the PML needs one uniform medium in its layers and the 3 sites "
-                             "inside them, and these hold one medium at more than one scale (its "
-                             "positive form is exact only where the medium is uniform)");
-      if (cls < 0) {
-        // Anisotropic layers only where asked for (tests): a scene's Igel
-        // (Voigt order) layer grew after 11 000 steps, though the stability
-        // box decays over 100 000 (perf/RESULTS.md, "The PML in a long scene").
-        // (1e-6: the tensor is rebuilt from normalised spring coefficients.)
-        if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(u), 1e-6))
-          throw PmlUnavailable(
-              "the PML runs over an isotropic medium in its layers only in this version, and "
-              "this one is anisotropic (over Igel's medium a scene's layer grew after 11 000 "
-              "steps)");
-        form_scale_first = norm;
-        cls = int(units.size());
-        units.push_back(u);
-        for (double x : u)
-          layer_medium.push_back(x * norm);
-        const PositiveForm P = positive_per_site_form(per_site_form(set, u));
-        if (!P.positive())
-          throw PmlUnavailable("PML form \"positive springs\": no positive per-site form "
-                               "found for a medium of the layers (smallest eigenvalue " +
-                               std::to_string(P.smallest) + " of the largest)");
-        auto add_eigensprings = [&](const Eigen::MatrixXd &X, int group) {
-          const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X);
-          for (int j = 0; j < kArmComponents; ++j) {
-            SpringShape S{};
-            S.group = group;
-            S.form = cls;
-            S.sites = 1 + kNearestCount;
-            S.arms = kNearestCount;
-            S.c = es.eigenvalues()[j];
-            for (int l = 0; l < kNearestCount; ++l) {
-              SpringArm &A = S.a[l];
-              A.dir = dir_of(nearest_offsets()[l], A.sign);
-              for (int a = 0; a < 3; ++a)
-                A.s[a] = es.eigenvectors()(3 * l + a, j);
-            }
-            springs.push_back(S);
-          }
-        };
-        add_eigensprings(P.form, -1);
-        if (p.free_surface)
-          add_eigensprings(P.form - per_site_form(set, u), -2);
-      }
-      form_class[std::size_t(r)] = cls;
-      form_scale[std::size_t(r)] = norm;
+}
+
+// The positive form (PositiveSprings): each position with springs takes
+// the 36 eigenvector springs of its medium's positive per-site form
+// Q' = Q + N instead of the lattice's springs. On and above a free surface
+// the positions keep the lattice's cut and weighted springs and add the
+// null form N alone (group -2), its arms above the surface seeing u = 0:
+// the sum of N over all positions of a field extended by zero is zero, so
+// the forms still add up to the lattice exactly and nothing is left bare.
+// One medium only, checked below.
+template <class Scalar>
+typename LayerBuilder<Scalar>::RowForms LayerBuilder<Scalar>::positive_forms(const SpringSet &set) {
+  RowForms rows;
+  rows.form_class.assign(std::size_t(n_springs), -1);
+  rows.form_scale.assign(std::size_t(n_springs), 0.0);
+  rows.surface_row.assign(std::size_t(n_springs), 0);
+  if (p.form != PmlForm::PositiveSprings)
+    return rows;
+  std::vector<Coefficients> units;
+  double form_scale_first = 0;
+  for (int r = 0; r < n_springs; ++r) {
+    // Above a free surface the medium is the one below it.
+    int below[3] = {pos[r].c[0], pos[r].c[1], pos[r].c[2]};
+    if (p.free_surface) {
+      rows.surface_row[std::size_t(r)] = below[2] <= 0;
+      while (below[2] < 0)
+        below[2] += 2;
     }
+    const int s0 = padded_slot(below, kZero);
+    if (s0 < 0)
+      continue; // beyond the halo: none of its springs reaches the grid
+    Coefficients u = med.coefficients_at(std::size_t(s0));
+    double norm = 0;
+    for (double x : u)
+      norm += x * x;
+    norm = std::sqrt(norm);
+    for (double &x : u)
+      x /= norm;
+    int cls = -1;
+    for (int q = 0; q < int(units.size()) && cls < 0; ++q) {
+      double d = 0;
+      for (int g = 0; g < kCoefficientCount; ++g)
+        d = std::max(d, std::abs(u[g] - units[q][g]));
+      if (d < 1e-9)
+        cls = q;
+    }
+    // One medium, the same everywhere the layer reaches: the null form N
+    // adds nothing only summed with one weight over all sites, so a
+    // varying medium leaves sum_x (c_x - c) N(g_x) over, indefinite. The
+    // thrust-fold model's layers grew so (1e247 in 2000 steps), and no
+    // shared N covers even a 2x range of scales for the anisotropic media
+    // (perf/RESULTS.md, "A positive per-site form").
+    if (cls < 0 && !units.empty())
+      throw PmlUnavailable(
+          "the PML needs one uniform medium in its layers and the 3 sites inside them, and "
+          "these hold more than one medium (its positive form is exact only there)");
+    if (cls == 0 && std::abs(norm - form_scale_first) > 1e-9 * form_scale_first)
+      throw PmlUnavailable("the PML needs one uniform medium in its layers and the 3 sites "
+                           "inside them, and these hold one medium at more than one scale (its "
+                           "positive form is exact only where the medium is uniform)");
+    if (cls < 0) {
+      // Anisotropic layers only where asked for (tests): a scene's Igel
+      // (Voigt order) layer grew after 11 000 steps, though the stability
+      // box decays over 100 000 (perf/RESULTS.md, "The PML in a long scene").
+      // (1e-6: the tensor is rebuilt from normalised spring coefficients.)
+      if (!p.anisotropic && !is_isotropic(StiffnessInversion(med.spacing).reconstruct(u), 1e-6))
+        throw PmlUnavailable(
+            "the PML runs over an isotropic medium in its layers only in this version, and "
+            "this one is anisotropic (over Igel's medium a scene's layer grew after 11 000 "
+            "steps)");
+      form_scale_first = norm;
+      cls = int(units.size());
+      units.push_back(u);
+      for (double x : u)
+        layer_medium.push_back(x * norm);
+      const PositiveForm P = positive_per_site_form(per_site_form(set, u));
+      if (!P.positive())
+        throw PmlUnavailable("PML form \"positive springs\": no positive per-site form "
+                             "found for a medium of the layers (smallest eigenvalue " +
+                             std::to_string(P.smallest) + " of the largest)");
+      auto add_eigensprings = [&](const Eigen::MatrixXd &X, int group) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X);
+        for (int j = 0; j < kArmComponents; ++j) {
+          SpringShape S{};
+          S.group = group;
+          S.form = cls;
+          S.sites = 1 + kNearestCount;
+          S.arms = kNearestCount;
+          S.c = es.eigenvalues()[j];
+          for (int l = 0; l < kNearestCount; ++l) {
+            SpringArm &A = S.a[l];
+            A.dir = dir_of(nearest_offsets()[l], A.sign);
+            for (int a = 0; a < 3; ++a)
+              A.s[a] = es.eigenvectors()(3 * l + a, j);
+          }
+          springs.push_back(S);
+        }
+      };
+      add_eigensprings(P.form, -1);
+      if (p.free_surface)
+        add_eigensprings(P.form - per_site_form(set, u), -2);
+    }
+    rows.form_class[std::size_t(r)] = cls;
+    rows.form_scale[std::size_t(r)] = norm;
   }
+  return rows;
+}
+
+template <class Scalar> void LayerBuilder<Scalar>::slot_arms() {
   for (int l = 0; l < kNearestCount; ++l) {
     const Offset &r = nearest_offsets()[l];
     ArmSlot &S = slot[l];
@@ -518,7 +575,9 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
         it = arm_terms.insert(arm_terms.end(), ArmTerm{T.dir, owner, {0, 0, 0}});
       it->w[a] += T.w;
     }
+}
 
+template <class Scalar> void LayerBuilder<Scalar>::stretch_arms() {
   // Arm stretches at the arm midpoints.
   arm_stretch.resize(std::size_t(n_arms) * kArmDirs * 2);
   for (int r = 0; r < n_arms; ++r)
@@ -534,10 +593,56 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   for (std::size_t x = 0; x < arm_stretch.size(); ++x)
     if (arm_stretch[x].on())
       arms_stretched[x / (2 * kArmDirs)] = 1;
+}
 
-  // Spring coefficients (the heterogeneity rule) and free-surface weights,
-  // for the springs the lattice has: those with a site in the grid; one
-  // position's row at a time.
+// Spring coefficients (the heterogeneity rule) and free-surface weights,
+// for the springs the lattice has: those with a site in the grid; one
+// position's row at a time.
+template <class Scalar>
+void LayerBuilder<Scalar>::coefficient_row(int r, const RowForms &rows,
+                                           const std::vector<std::uint8_t> &present,
+                                           std::vector<double> &cw) const {
+  const int ns = int(springs.size());
+  std::fill(cw.begin(), cw.end(), 0.0);
+  bool eigen_touches = slot_at(pos[r].c, kZero) >= 0;
+  for (int l = 0; l < kNearestCount; ++l)
+    eigen_touches = eigen_touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
+  for (int k = 0; k < ns; ++k) {
+    const SpringShape &S = springs[k];
+    if (S.group < 0) {
+      // All 12 arms: it belongs to the lattice if the pivot or an arm's end
+      // is a grid site.
+      if (S.form != rows.form_class[std::size_t(r)] || (S.group == -2) != bool(rows.surface_row[r]))
+        continue;
+      if (eigen_touches)
+        cw[k] = rows.form_scale[std::size_t(r)] * S.c;
+      continue;
+    }
+    if (rows.form_class[std::size_t(r)] >= 0 && !rows.surface_row[std::size_t(r)])
+      continue; // the position takes the positive form
+    int sl[3] = {-1, -1, -1};
+    bool touches = false, held = true;
+    for (int l = 0; l < S.sites; ++l) {
+      touches = touches || slot_at(pos[r].c, S.site[l]) >= 0;
+      sl[l] = padded_slot(pos[r].c, S.site[l]);
+      held = held && sl[l] >= 0;
+    }
+    if (!touches)
+      continue;
+    if (!held)
+      throw std::logic_error("PML: a spring of the grid reaches past the halo");
+    const Coefficients c0 = med.coefficients_at(std::size_t(sl[0]));
+    double c = c0[S.group];
+    if (S.sites == 2)
+      c = bond_coefficient<double>(c0[S.group], med.coefficients_at(std::size_t(sl[1]))[S.group]);
+    if (p.free_surface)
+      c *= spring_weight<double>(present.data(), S.sites, S.group, sl[0], sl[1],
+                                 S.sites == 3 ? sl[2] : sl[0]);
+    cw[k] = c;
+  }
+}
+
+template <class Scalar> void LayerBuilder<Scalar>::share_coefficients(const RowForms &rows) {
   const int ns = int(springs.size());
   std::vector<std::uint8_t> present;
   if (p.free_surface) {
@@ -546,45 +651,6 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
       present[s] = surface_code(L, s);
   }
   std::vector<double> cw(springs.size());
-  auto coefficient_row = [&](int r) {
-    std::fill(cw.begin(), cw.end(), 0.0);
-    bool eigen_touches = slot_at(pos[r].c, kZero) >= 0;
-    for (int l = 0; l < kNearestCount; ++l)
-      eigen_touches = eigen_touches || slot_at(pos[r].c, nearest_offsets()[l].data()) >= 0;
-    for (int k = 0; k < ns; ++k) {
-      const SpringShape &S = springs[k];
-      if (S.group < 0) {
-        // All 12 arms: it belongs to the lattice if the pivot or an arm's end
-        // is a grid site.
-        if (S.form != form_class[std::size_t(r)] || (S.group == -2) != bool(surface_row[r]))
-          continue;
-        if (eigen_touches)
-          cw[k] = form_scale[std::size_t(r)] * S.c;
-        continue;
-      }
-      if (form_class[std::size_t(r)] >= 0 && !surface_row[std::size_t(r)])
-        continue; // the position takes the positive form
-      int sl[3] = {-1, -1, -1};
-      bool touches = false, held = true;
-      for (int l = 0; l < S.sites; ++l) {
-        touches = touches || slot_at(pos[r].c, S.site[l]) >= 0;
-        sl[l] = padded_slot(pos[r].c, S.site[l]);
-        held = held && sl[l] >= 0;
-      }
-      if (!touches)
-        continue;
-      if (!held)
-        throw std::logic_error("PML: a spring of the grid reaches past the halo");
-      const Coefficients c0 = med.coefficients_at(std::size_t(sl[0]));
-      double c = c0[S.group];
-      if (S.sites == 2)
-        c = bond_coefficient<double>(c0[S.group], med.coefficients_at(std::size_t(sl[1]))[S.group]);
-      if (p.free_surface)
-        c *= spring_weight<double>(present.data(), S.sites, S.group, sl[0], sl[1],
-                                   S.sites == 3 ? sl[2] : sl[0]);
-      cw[k] = c;
-    }
-  };
   // Rows that are scalings of one another share a matrix, up to kMostShared;
   // the rest keep their springs.
   std::vector<std::vector<double>> shared_rows;
@@ -593,7 +659,7 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
   own_ptr.assign(1, 0);
   std::vector<double> unit(springs.size());
   for (int r = 0; r < n_springs; ++r) {
-    coefficient_row(r);
+    coefficient_row(r, rows, present, cw);
     double big = 0;
     for (double c : cw)
       big = std::max(big, std::abs(c));
@@ -625,6 +691,12 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
     }
     own_ptr.push_back(int(own_spring.size()));
   }
+  shared_matrices(shared_rows);
+}
+
+template <class Scalar>
+void LayerBuilder<Scalar>::shared_matrices(const std::vector<std::vector<double>> &shared_rows) {
+  const int ns = int(springs.size());
   // The shared matrices: sum over springs of c s s^T in slot coordinates.
   shared.assign(shared_rows.size() * kArmComponents * kArmComponents, Scalar(0));
   for (std::size_t m = 0; m < shared_rows.size(); ++m) {
@@ -643,7 +715,9 @@ LayerBuilder<Scalar>::LayerBuilder(const SiteMedium &med, double dt, const PmlPr
       for (int j = 0; j < kArmComponents; ++j)
         shared[(m * kArmComponents + i) * kArmComponents + j] = Scalar(Q(i, j));
   }
+}
 
+template <class Scalar> void LayerBuilder<Scalar>::stretch_sites() {
   site_stretch.resize(corrected.size() * 3);
   for (std::size_t t = 0; t < corrected.size(); ++t) {
     const Position &q = pos[corrected[t]];
