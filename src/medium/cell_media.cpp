@@ -55,21 +55,121 @@ Key scale_free_key(const Mat6 &C) {
   return k;
 }
 
+// Media equal up to scale: the first one met and its point.
+struct Group {
+  Medium rep;
+  std::size_t first = 0;
+};
+// The medium of an input tuple seen before.
+struct Memo {
+  Mat6 C;
+  double rho;
+  int group;
+  double scale;
+};
+struct TupleHash {
+  std::size_t operator()(const std::vector<double> &v) const {
+    std::size_t h = 1469598103934665603ull;
+    for (double x : v)
+      h = (h ^ std::hash<double>()(x)) * 1099511628211ull;
+    return h;
+  }
+};
+
+// The quantities a mode reads, those of any sign, and those that may be absent.
+struct CellInputs {
+  std::vector<std::string> names, any_sign, optional;
+};
+
+CellInputs cell_inputs(bool thomsen) {
+  CellInputs in;
+  if (thomsen) {
+    in.names = {"vp0", "vs0", "rho", "epsilon", "delta", "gamma"};
+    in.any_sign = {"epsilon", "delta", "gamma", "tilt", "azimuth"};
+    in.optional = {"tilt", "azimuth"};
+  } else {
+    in.names = cij_names();
+    in.names.push_back("rho");
+    in.any_sign = cij_names();
+  }
+  return in;
+}
+
+// The medium of model point q from its inputs (`in`, in CellInputs::names
+// order), checked; `where` names the point in messages.
+template <class Where>
+Medium point_medium(bool thomsen, const std::vector<const std::vector<double> *> &in,
+                    const std::vector<double> *tilt, const std::vector<double> *azimuth,
+                    const std::array<std::pair<int, int>, 21> &voigt, std::size_t q,
+                    const Where &where) {
+  Medium m;
+  // The point's parameters, for messages only.
+  const auto params = [&]() -> std::string {
+    if (!thomsen)
+      return "";
+    return fmt::format(" (vp0 = {}, vs0 = {}, rho = {}, epsilon = {}, delta = {}, gamma = {}, "
+                       "tilt = {}, azimuth = {})",
+                       (*in[0])[q], (*in[1])[q], (*in[2])[q], (*in[3])[q], (*in[4])[q], (*in[5])[q],
+                       tilt ? (*tilt)[q] : 0.0, azimuth ? (*azimuth)[q] : 0.0);
+  };
+  if (thomsen) {
+    try {
+      m = vti_thomsen((*in[0])[q], (*in[1])[q], (*in[2])[q], (*in[3])[q], (*in[4])[q], (*in[5])[q],
+                      tilt ? (*tilt)[q] : 0.0, azimuth ? (*azimuth)[q] : 0.0);
+    } catch (const InputError &e) {
+      throw InputError(fmt::format("{}{}: {}", where(), params(), e.what()));
+    }
+  } else {
+    for (int c = 0; c < 21; ++c) {
+      const auto [a, b] = voigt[c];
+      m.C(a, b) = m.C(b, a) = (*in[c])[q];
+    }
+    m.rho = (*in[21])[q];
+    m.label = "C_ij per cell";
+  }
+  try {
+    validate(m, "C");
+  } catch (const InputError &e) {
+    // validate's message starts with the field name given: "C: " or "C.".
+    const std::string w = e.what();
+    const std::string what = w.rfind("C: ", 0) == 0  ? w.substr(3)
+                             : w.rfind("C.", 0) == 0 ? w.substr(2)
+                                                     : w;
+    throw InputError(fmt::format("{}{}: {}; {}", where(), params(), what, c_text(m.C)));
+  }
+  return m;
+}
+
+// One certificate per group; each point's dt_max and qP speed follow by
+// scale: D(k) scales with s / (rho / rho_group).
+std::vector<Certificate> certify_groups(const std::vector<Group> &groups,
+                                        const StiffnessInversion &inv, const GridModel &src,
+                                        const GridModel &g) {
+  std::vector<Certificate> certs;
+  certs.reserve(groups.size());
+  for (const Group &gr : groups) {
+    const Certificate cert = certify(gr.rep, inv, inv.solve(gr.rep));
+    if (!cert.stable) {
+      const std::size_t q = gr.first;
+      const std::size_t k = q % src.n[2], j = (q / src.n[2]) % src.n[1],
+                        i = q / (src.n[1] * src.n[2]);
+      require_stable(cert,
+                     fmt::format("model: point [{}][{}][{}] at ({}, {}, {}) m ({}; {})", i, j, k,
+                                 g.origin[0] + i * g.spacing[0], g.origin[1] + j * g.spacing[1],
+                                 g.origin[2] + k * g.spacing[2], gr.rep.label, c_text(gr.rep.C)));
+    }
+    certs.push_back(cert);
+  }
+  return certs;
+}
+
 } // namespace
 
 CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
   const bool thomsen = ms.mode == "thomsen";
-  std::vector<std::string> names, any_sign, optional;
-  if (thomsen) {
-    names = {"vp0", "vs0", "rho", "epsilon", "delta", "gamma"};
-    any_sign = {"epsilon", "delta", "gamma", "tilt", "azimuth"};
-    optional = {"tilt", "azimuth"};
-  } else {
-    names = cij_names();
-    names.push_back("rho");
-    any_sign = cij_names();
-  }
-  const GridModel src = read_scene_model(ms, names, any_sign, optional);
+  const CellInputs inputs = cell_inputs(thomsen);
+  const std::vector<std::string> &names = inputs.names;
+  const GridModel src = read_scene_model(ms, names, inputs.any_sign, inputs.optional);
   CellModel out;
   GridModel &g = out.grid;
   g.n = src.n;
@@ -102,24 +202,6 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
     cout[c] = &g.fields[cij_names()[c]];
   std::vector<double> &rho_out = g.fields["rho"], &vp_out = g.fields["vp"];
 
-  struct Group {
-    Medium rep;
-    std::size_t first = 0;
-  };
-  struct Memo {
-    Mat6 C;
-    double rho;
-    int group;
-    double scale;
-  };
-  struct TupleHash {
-    std::size_t operator()(const std::vector<double> &v) const {
-      std::size_t h = 1469598103934665603ull;
-      for (double x : v)
-        h = (h ^ std::hash<double>()(x)) * 1099511628211ull;
-      return h;
-    }
-  };
   // Bounded: a model of all-distinct points gains nothing from it.
   constexpr std::size_t kMemoMax = 1 << 20;
   std::unordered_map<std::vector<double>, Memo, TupleHash> memo;
@@ -153,41 +235,7 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
       cell_scale[q] = e.scale;
       continue;
     }
-    Medium m;
-    // The point's parameters, for messages only.
-    const auto params = [&]() -> std::string {
-      if (!thomsen)
-        return "";
-      return fmt::format(" (vp0 = {}, vs0 = {}, rho = {}, epsilon = {}, delta = {}, gamma = {}, "
-                         "tilt = {}, azimuth = {})",
-                         (*in[0])[q], (*in[1])[q], (*in[2])[q], (*in[3])[q], (*in[4])[q],
-                         (*in[5])[q], tilt ? (*tilt)[q] : 0.0, azimuth ? (*azimuth)[q] : 0.0);
-    };
-    if (thomsen) {
-      try {
-        m = vti_thomsen((*in[0])[q], (*in[1])[q], (*in[2])[q], (*in[3])[q], (*in[4])[q],
-                        (*in[5])[q], tilt ? (*tilt)[q] : 0.0, azimuth ? (*azimuth)[q] : 0.0);
-      } catch (const InputError &e) {
-        throw InputError(fmt::format("{}{}: {}", where(), params(), e.what()));
-      }
-    } else {
-      for (int c = 0; c < 21; ++c) {
-        const auto [a, b] = voigt[c];
-        m.C(a, b) = m.C(b, a) = (*in[c])[q];
-      }
-      m.rho = (*in[21])[q];
-      m.label = "C_ij per cell";
-    }
-    try {
-      validate(m, "C");
-    } catch (const InputError &e) {
-      // validate's message starts with the field name given: "C: " or "C.".
-      const std::string w = e.what();
-      const std::string what = w.rfind("C: ", 0) == 0  ? w.substr(3)
-                               : w.rfind("C.", 0) == 0 ? w.substr(2)
-                                                       : w;
-      throw InputError(fmt::format("{}{}: {}; {}", where(), params(), what, c_text(m.C)));
-    }
+    const Medium m = point_medium(thomsen, in, tilt, azimuth, voigt, q, where);
     for (int c = 0; c < 21; ++c)
       (*cout[c])[q] = m.C(voigt[c].first, voigt[c].second);
     rho_out[q] = m.rho;
@@ -209,24 +257,8 @@ CellModel read_cell_model(const ModelSpec &ms, const StiffnessInversion &inv) {
       memo.emplace(std::move(tuple), Memo{m.C, m.rho, cell_group[q], cell_scale[q]});
   }
 
-  // One certificate per group; each point's dt_max and qP speed follow by
-  // scale: D(k) scales with s / (rho / rho_group).
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Certificate> certs;
-  certs.reserve(groups.size());
-  for (const Group &gr : groups) {
-    const Certificate cert = certify(gr.rep, inv, inv.solve(gr.rep));
-    if (!cert.stable) {
-      const std::size_t q = gr.first;
-      const std::size_t k = q % src.n[2], j = (q / src.n[2]) % src.n[1],
-                        i = q / (src.n[1] * src.n[2]);
-      require_stable(cert,
-                     fmt::format("model: point [{}][{}][{}] at ({}, {}, {}) m ({}; {})", i, j, k,
-                                 g.origin[0] + i * g.spacing[0], g.origin[1] + j * g.spacing[1],
-                                 g.origin[2] + k * g.spacing[2], gr.rep.label, c_text(gr.rep.C)));
-    }
-    certs.push_back(cert);
-  }
+  const std::vector<Certificate> certs = certify_groups(groups, inv, src, g);
   out.certify_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.groups = int(groups.size());
