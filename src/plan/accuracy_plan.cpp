@@ -427,18 +427,19 @@ Mat3 moment_matrix(const std::array<double, 6> &m) {
   return M;
 }
 
-// One source's prediction at one receiver.
-ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const SourceBand &band,
-                         const Vec3 &xs, const Vec3 &xr, double a, double dt, double width) {
-  ReceiverAccuracy r;
-  const Vec3 dx = xr - xs;
-  const double R = dx.norm();
-  r.distance_m = R;
-  if (R < 1e-9 * a)
-    return r;
-  const Vec3 d = dx / R;
-  // The phase is additive along the path: pieces of one medium and (to 0.5 %)
-  // one velocity scale are summed, whatever their order.
+// One arrival: its sheet (0 the slowest), its dispersion per piece of the
+// path, n.d, and its share of the energy.
+struct Arrival {
+  int sheet;
+  std::vector<const DirectionalDispersion *> tables; // per piece
+  double nd = 1.0, weight = 0.0;
+};
+
+// The path's pieces, merged: the phase is additive along the path, so pieces
+// of one medium and (to 0.5 %) one velocity scale are summed, whatever their
+// order.
+std::vector<PlanMedia::Piece> merged_pieces(const PlanMedia &media, const Vec3 &xs,
+                                            const Vec3 &xr) {
   std::map<std::pair<int, long>, PlanMedia::Piece> merged;
   for (const auto &p : media.path(xs, xr)) {
     auto &m = merged[{p.medium, std::lround(std::log(p.sigma) * 200)}];
@@ -449,31 +450,19 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
   std::vector<PlanMedia::Piece> pieces;
   for (const auto &kv : merged)
     pieces.push_back(kv.second);
-  const int m0 = media.path(xs, xs + 1e-9 * a * d).front().medium; // the source's medium
-  bool isotropic = true;
-  for (const auto &p : pieces)
-    isotropic = isotropic && media.is_isotropic(p.medium);
-  const bool moment = src.kind == SourceSpec::Kind::MomentTensor;
-  // A moment tensor radiates the wavelet's derivative: its power times omega^2.
-  std::vector<double> power = band.power;
-  if (moment)
-    for (std::size_t i = 0; i < power.size(); ++i)
-      power[i] *= band.omega[i] * band.omega[i];
-  const std::size_t nw = band.omega.size();
-  const Vec3 F(src.direction[0], src.direction[1], src.direction[2]);
-  const Vec3 Md = moment ? Vec3(moment_matrix(src.moment) * d) : Vec3::Zero();
+  return pieces;
+}
 
-  // The arrivals of each sheet: isotropic media carry the wave along d with
-  // phase direction d (the lattice's own polarisations, which split the S
-  // degeneracy); anisotropic ones every phase sample whose group direction is
-  // within the cone about d (the nearest if none), each with its energy.
-  struct Arrival {
-    int sheet;
-    std::vector<const DirectionalDispersion *> tables; // per piece
-    double nd = 1.0, weight = 0.0;
-  };
+// The arrivals of each sheet: isotropic media carry the wave along d with
+// phase direction d (the lattice's own polarisations, which split the S
+// degeneracy); anisotropic ones every phase sample whose group direction is
+// within the cone about d (the nearest if none), each with its energy.
+// (along_d holds the isotropic pieces' tables the arrivals point to.)
+std::vector<Arrival> sheet_arrivals(const PlanMedia &media,
+                                    const std::vector<PlanMedia::Piece> &pieces, int m0,
+                                    bool isotropic, bool moment, const Vec3 &d, const Vec3 &F,
+                                    const Vec3 &Md, std::map<int, DirectionalDispersion> &along_d) {
   std::vector<Arrival> arrivals;
-  std::map<int, DirectionalDispersion> along_d;
   if (isotropic) {
     // The source's own medium too: the pieces are sampled at their midpoints,
     // so in a graded model the first piece can lie in another medium.
@@ -520,9 +509,14 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
       }
     }
   }
+  return arrivals;
+}
 
-  // Path in slowest wavelengths and points per wavelength, and the arrival
-  // shift of qS2 at the peak frequency (the first arrival of the sheet).
+// Path in slowest wavelengths and points per wavelength, and the arrival
+// shift of qS2 at the peak frequency (the first arrival of the sheet).
+void path_wavelengths(ReceiverAccuracy &r, const std::vector<Arrival> &arrivals,
+                      const std::vector<PlanMedia::Piece> &pieces, const SourceBand &band,
+                      double a) {
   r.points_per_wavelength = INFINITY;
   const double wpeak = 2 * M_PI * band.f_peak;
   for (const Arrival &ar : arrivals) {
@@ -537,8 +531,13 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
     }
     break;
   }
+}
 
-  // phi(omega) of each arrival; its misfit; the sheets' and the total, energy-weighted.
+// phi(omega) of each arrival; its misfit; the sheets' and the total, energy-weighted.
+void phase_misfit(ReceiverAccuracy &r, const std::vector<Arrival> &arrivals,
+                  const std::vector<PlanMedia::Piece> &pieces, const SourceBand &band,
+                  const std::vector<double> &power, double a, double dt, double width) {
+  const std::size_t nw = band.omega.size();
   std::array<double, 3> num{0, 0, 0}, den{0, 0, 0};
   std::vector<double> phase(nw), pq(nw);
   for (const Arrival &ar : arrivals) {
@@ -577,6 +576,36 @@ ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const So
           : std::sqrt((std::pow(r.misfit_by_wave[0], 2) + std::pow(r.misfit_by_wave[1], 2) +
                        std::pow(r.misfit_by_wave[2], 2)) /
                       3);
+}
+
+// One source's prediction at one receiver.
+ReceiverAccuracy predict(const PlanMedia &media, const SourceSpec &src, const SourceBand &band,
+                         const Vec3 &xs, const Vec3 &xr, double a, double dt, double width) {
+  ReceiverAccuracy r;
+  const Vec3 dx = xr - xs;
+  const double R = dx.norm();
+  r.distance_m = R;
+  if (R < 1e-9 * a)
+    return r;
+  const Vec3 d = dx / R;
+  const std::vector<PlanMedia::Piece> pieces = merged_pieces(media, xs, xr);
+  const int m0 = media.path(xs, xs + 1e-9 * a * d).front().medium; // the source's medium
+  bool isotropic = true;
+  for (const auto &p : pieces)
+    isotropic = isotropic && media.is_isotropic(p.medium);
+  const bool moment = src.kind == SourceSpec::Kind::MomentTensor;
+  // A moment tensor radiates the wavelet's derivative: its power times omega^2.
+  std::vector<double> power = band.power;
+  if (moment)
+    for (std::size_t i = 0; i < power.size(); ++i)
+      power[i] *= band.omega[i] * band.omega[i];
+  const Vec3 F(src.direction[0], src.direction[1], src.direction[2]);
+  const Vec3 Md = moment ? Vec3(moment_matrix(src.moment) * d) : Vec3::Zero();
+  std::map<int, DirectionalDispersion> along_d;
+  const std::vector<Arrival> arrivals =
+      sheet_arrivals(media, pieces, m0, isotropic, moment, d, F, Md, along_d);
+  path_wavelengths(r, arrivals, pieces, band, a);
+  phase_misfit(r, arrivals, pieces, band, power, a, dt, width);
   return r;
 }
 
