@@ -65,60 +65,22 @@ std::string field_of(const std::vector<int> &v) {
   return fmt::format("{} .. {} step {}", v.front(), v.back(), v[1] - v[0]);
 }
 
-Volume read_volume(const std::string &key, const std::string &path, bool positive) {
-  const std::string where = fmt::format("{}: '{}'", key, path);
-  const std::string expect = "allowed: a SEG-Y rev 0/1 file (big-endian, 3600-byte headers, "
-                             "4-byte IBM or IEEE float samples)";
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size < SEGY_TEXT_HEADER_SIZE + SEGY_BINARY_HEADER_SIZE + SEGY_TRACE_HEADER_SIZE)
-    throw InputError(fmt::format("{} is not SEG-Y: {} bytes, shorter than the 3600-byte headers "
-                                 "and one trace header; {}",
-                                 where, ec ? 0 : size, expect));
-  std::unique_ptr<segy_file, Closer> fp(segy_open(path.c_str(), "rb"));
-  if (!fp)
-    throw InputError(where + " cannot be opened; allowed: a readable SEG-Y file");
-  char bin[SEGY_BINARY_HEADER_SIZE];
-  if (segy_binheader(fp.get(), bin) != SEGY_OK)
-    throw InputError(where + " is not SEG-Y: its binary header cannot be read; " + expect);
-  const int format = segy_format(bin);
-  const int ns = segy_samples(bin);
-  if (!format_name(format))
-    throw InputError(fmt::format("{} is not SEG-Y: the binary header's sample format code "
-                                 "(bytes 3225-3226) is {}, no SEG-Y format; {}",
-                                 where, format, expect));
-  if (format != SEGY_IBM_FLOAT_4_BYTE && format != SEGY_IEEE_FLOAT_4_BYTE)
-    throw InputError(fmt::format("{}: sample format {} ({}) is not read by dlm; allowed: format 1 "
-                                 "(4-byte IBM float) or 5 (4-byte IEEE float)",
-                                 where, format, format_name(format)));
-  if (ns <= 0)
-    throw InputError(fmt::format("{} is not SEG-Y: the binary header gives {} samples per trace "
-                                 "(bytes 3221-3222); {}",
-                                 where, ns, expect));
-  const long trace0 = segy_trace0(bin);
-  const int bsize = segy_trsize(format, ns);
-  int ntr = 0;
-  const int err = segy_traces(fp.get(), &ntr, trace0, bsize);
-  if (err != SEGY_OK || ntr <= 0)
-    throw InputError(fmt::format(
-        "{} is not SEG-Y, or its traces are not all {} samples long: {} bytes after the {}-byte "
-        "headers are not a whole number of {}-byte traces; allowed: traces of the binary "
-        "header's sample count",
-        where, ns, size - std::min<std::uintmax_t>(size, trace0), trace0,
-        bsize + SEGY_TRACE_HEADER_SIZE));
-  segy_set_format(fp.get(), format);
+// A trace's header: its line numbers and CDP coordinates (scaled).
+struct Head {
+  int il, xl;
+  double x, y;
+};
 
-  // Headers: line numbers, CDP coordinates, sample counts.
-  struct Head {
-    int il, xl;
-    double x, y;
-  };
+// Headers: line numbers, CDP coordinates, sample counts; `interval` the
+// binary header's sample interval, else the first trace's.
+std::vector<Head> read_heads(segy_file *fp, const char *bin, int ntr, int ns, long trace0,
+                             int bsize, const std::string &where, const std::string &expect,
+                             int &interval) {
   std::vector<Head> heads(ntr);
-  int interval = 0;
   segy_get_bfield(bin, SEGY_BIN_INTERVAL, &interval);
   for (int t = 0; t < ntr; ++t) {
     char th[SEGY_TRACE_HEADER_SIZE];
-    if (segy_traceheader(fp.get(), t, th, trace0, bsize) != SEGY_OK)
+    if (segy_traceheader(fp, t, th, trace0, bsize) != SEGY_OK)
       throw InputError(fmt::format("{}: trace {} header cannot be read; {}", where, t, expect));
     int32_t il = 0, xl = 0, cx = 0, cy = 0, scalar = 0, count = 0, dt = 0;
     segy_get_field(th, SEGY_TR_INLINE, &il);
@@ -138,8 +100,15 @@ Volume read_volume(const std::string &key, const std::string &path, bool positiv
     const double s = scalar < 0 ? -1.0 / scalar : scalar > 0 ? scalar : 1.0;
     heads[t] = {il, xl, cx * s, cy * s};
   }
-  Volume v;
-  v.samples = ns;
+  return heads;
+}
+
+// The volume's inlines and crosslines, checked regular, and its spacing
+// from the CDP coordinates and the sample interval; returns the trace of
+// each (inline, crossline) cell.
+std::vector<int> lay_out_traces(Volume &v, const std::vector<Head> &heads, int interval,
+                                const std::string &where) {
+  const int ntr = int(heads.size());
   for (const auto &h : heads) {
     v.inlines.push_back(h.il);
     v.crosslines.push_back(h.xl);
@@ -189,6 +158,59 @@ Volume read_volume(const std::string &key, const std::string &path, bool positiv
   if (nxl > 1)
     v.spacing[1] = distance(trace_at[0], trace_at[1]);
   v.spacing[2] = interval > 0 ? interval * 1e-3 : 0.0;
+  return trace_at;
+}
+
+Volume read_volume(const std::string &key, const std::string &path, bool positive) {
+  const std::string where = fmt::format("{}: '{}'", key, path);
+  const std::string expect = "allowed: a SEG-Y rev 0/1 file (big-endian, 3600-byte headers, "
+                             "4-byte IBM or IEEE float samples)";
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size < SEGY_TEXT_HEADER_SIZE + SEGY_BINARY_HEADER_SIZE + SEGY_TRACE_HEADER_SIZE)
+    throw InputError(fmt::format("{} is not SEG-Y: {} bytes, shorter than the 3600-byte headers "
+                                 "and one trace header; {}",
+                                 where, ec ? 0 : size, expect));
+  std::unique_ptr<segy_file, Closer> fp(segy_open(path.c_str(), "rb"));
+  if (!fp)
+    throw InputError(where + " cannot be opened; allowed: a readable SEG-Y file");
+  char bin[SEGY_BINARY_HEADER_SIZE];
+  if (segy_binheader(fp.get(), bin) != SEGY_OK)
+    throw InputError(where + " is not SEG-Y: its binary header cannot be read; " + expect);
+  const int format = segy_format(bin);
+  const int ns = segy_samples(bin);
+  if (!format_name(format))
+    throw InputError(fmt::format("{} is not SEG-Y: the binary header's sample format code "
+                                 "(bytes 3225-3226) is {}, no SEG-Y format; {}",
+                                 where, format, expect));
+  if (format != SEGY_IBM_FLOAT_4_BYTE && format != SEGY_IEEE_FLOAT_4_BYTE)
+    throw InputError(fmt::format("{}: sample format {} ({}) is not read by dlm; allowed: format 1 "
+                                 "(4-byte IBM float) or 5 (4-byte IEEE float)",
+                                 where, format, format_name(format)));
+  if (ns <= 0)
+    throw InputError(fmt::format("{} is not SEG-Y: the binary header gives {} samples per trace "
+                                 "(bytes 3221-3222); {}",
+                                 where, ns, expect));
+  const long trace0 = segy_trace0(bin);
+  const int bsize = segy_trsize(format, ns);
+  int ntr = 0;
+  const int err = segy_traces(fp.get(), &ntr, trace0, bsize);
+  if (err != SEGY_OK || ntr <= 0)
+    throw InputError(fmt::format(
+        "{} is not SEG-Y, or its traces are not all {} samples long: {} bytes after the {}-byte "
+        "headers are not a whole number of {}-byte traces; allowed: traces of the binary "
+        "header's sample count",
+        where, ns, size - std::min<std::uintmax_t>(size, trace0), trace0,
+        bsize + SEGY_TRACE_HEADER_SIZE));
+  segy_set_format(fp.get(), format);
+
+  int interval = 0;
+  const std::vector<Head> heads =
+      read_heads(fp.get(), bin, ntr, ns, trace0, bsize, where, expect, interval);
+  Volume v;
+  v.samples = ns;
+  const std::vector<int> trace_at = lay_out_traces(v, heads, interval, where);
+  const int nil = int(v.inlines.size()), nxl = int(v.crosslines.size());
 
   // Samples, checked: finite and > 0 (velocities and densities).
   v.values.resize(std::size_t(ntr) * ns);
