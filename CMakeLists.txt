@@ -265,4 +265,12 @@ if(DLM_BUILD_PERF)
     target_link_libraries(dlm_${prog} PRIVATE dlm_run dlm_verify)
     target_compile_options(dlm_${prog} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
   endforeach()
+  # Research scans that measure as tests/ does, through its shared headers
+  # (tests/pml_reflection.hpp, tests/pml_decay.hpp, tests/normal_incidence.hpp).
+  foreach(prog pml_echo pml_decay absorbing_strength)
+    add_executable(dlm_${prog} perf/${prog}.cpp)
+    target_include_directories(dlm_${prog} PRIVATE tests)
+    target_link_libraries(dlm_${prog} PRIVATE dlm_run dlm_verify)
+    target_compile_options(dlm_${prog} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+  endforeach()
 endif()

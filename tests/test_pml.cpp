@@ -1,12 +1,9 @@
-// The absorbing layers' reflection per incidence angle, wave type and
-// medium, against a reflection-free reference: the same run on a box whose
-// x+ side reaches so far that its own echo comes back after the window. The
-// other faces are the same in both runs, so u - u_ref is the x+ layer's echo
-// alone. A 2-D problem (a line source along the periodic y axis, x-z
-// plane): receivers at the source's distance from the layer, at heights that
-// put the specular reflection at 0 to 75 degrees; the echo is measured
-// against the incident wave at the receiver's mirror image in the
-// reference run (what a perfect mirror would send back).
+// The PML's tests: its echo per incidence angle and wave type against a
+// reflection-free reference (tests/pml_reflection.hpp), its interior energy
+// falling in a closed box (tests/pml_decay.hpp), the fallbacks to the
+// sponge, a sponge in its layers, the positive per-site form, and a rank's
+// window. The scans behind perf/RESULTS.md run from perf/pml_echo.cpp and
+// perf/pml_decay.cpp.
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
 #include "dlm/lattice/positive_form.hpp"
@@ -17,6 +14,9 @@
 #include "dlm/scene/source.hpp"
 #include "dlm/verify/initial_field.hpp"
 #include "execspaces.hpp"
+#include "pml_decay.hpp"
+#include "pml_layer.hpp"
+#include "pml_reflection.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
@@ -24,246 +24,19 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
-#include <cstdlib>
 #include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
 using namespace dlm;
-
-namespace {
-
-enum class Wave { P, SH, PSV };
-
-struct Layer {
-  bool pml = true;
-  int thickness = 12;
-  double R = 1e-3;                         // PML: theoretical reflection of the profile
-  double alpha = 1;                        // PML: CFS shift at the inner edge, in units of pi f0
-  double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
-  PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
-  double power = 2;                        // PML: the damping profile's power
-  double multiaxial = EngineOptions{}.pml_multiaxial; // PML: the other axes' damping, over the own
-  double strength = 0;                                // sponge: 0 takes the default
-  double pml_sponge = 0;         // PML: strength of a sponge in the same layer (0: none)
-  double surface_multiaxial = 0; // PML: the least ratio near a free surface (0: none)
-};
-
-// The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
-// or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping);
-// "pml=0" runs the stability box with the sponge instead; "smpml=1" sets
-// the ratio near a free surface (EngineOptions::pml_surface_multiaxial).
-Layer layer_from_env() {
-  Layer lay;
-  const char *env = std::getenv("DLM_PML_VARIANT");
-  std::string v = env ? env : "";
-  for (std::size_t p = 0; p < v.size();) {
-    const std::size_t q = std::min(v.find(',', p), v.size()), e = v.find('=', p);
-    const std::string key = v.substr(p, e - p);
-    const double x = std::stod(v.substr(e + 1, q - e - 1));
-    if (key == "alpha")
-      lay.alpha = x;
-    else if (key == "floor")
-      lay.alpha_floor = x;
-    else if (key == "R")
-      lay.R = x;
-    else if (key == "T")
-      lay.thickness = int(x);
-    else if (key == "positive") // 0: the lattice's own springs
-      lay.form = x != 0 ? PmlForm::PositiveSprings : PmlForm::Springs;
-    else if (key == "octahedral") // 1: the octahedral form (engine/octahedral_pml.hpp)
-      lay.form = x != 0 ? PmlForm::Octahedral : lay.form;
-    else if (key == "n")
-      lay.power = x;
-    else if (key == "mpml")
-      lay.multiaxial = x;
-    else if (key == "sponge")
-      lay.pml_sponge = x;
-    else if (key == "smpml")
-      lay.surface_multiaxial = x;
-    else if (key == "pml") // 0: the sponge alone (strength 15), for comparison
-      lay.pml = x != 0;
-    p = q + 1;
-  }
-  return lay;
-}
-
-// The five media issue 14 asks the layers to hold: isotropic, Igel (both
-// Voigt orders), VTI tilted by 30 and 60 degrees (DLM_PML_MEDIA and
-// DLM_PML_SCAN_MEDIUM pick them by index).
-std::vector<Medium> layer_media() {
-  return {isotropic(3000, 1730, 2000), igel1995(3000, 2000, VoigtOrder::Standard),
-          igel1995(3000, 2000, VoigtOrder::Paper),
-          vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 30, 20),
-          vti_thomsen(3000, 1500, 2200, 0.2, 0.1, 0.15, 60, 20)};
-}
-
-// A wave's name in messages, and its tag in DLM_PML_SCAN ("P10s").
-const char *wave_name(Wave w) { return w == Wave::P ? "P" : w == Wave::SH ? "SH" : "P-SV"; }
-const char *wave_tag(Wave w) { return w == Wave::P ? "P" : w == Wave::SH ? "SH" : "PSV"; }
-
-// The PML of `lay` over T-site layers (fastest speed vmax, spacing a, CFS
-// shift lay.alpha x pi f0), with its sponge if it asks for one: what the
-// reflection scan and the stability box both set.
-void set_pml(EngineOptions &opt, const Layer &lay, double vmax, int T, double a, double f0) {
-  opt.pml = true;
-  opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
-  opt.pml_power = lay.power;
-  opt.pml_anisotropic = true;
-  opt.pml_alpha = lay.alpha * M_PI * f0;
-  opt.pml_alpha_floor = lay.alpha_floor;
-  opt.pml_form = lay.form;
-  opt.pml_multiaxial = lay.multiaxial;
-  opt.pml_surface_multiaxial = lay.surface_multiaxial;
-  if (lay.pml_sponge > 0)
-    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
-}
-
-struct Reflection {
-  std::vector<double> angle, R;
-};
-
-Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay,
-                      const std::vector<double> &angles) {
-  const double a = 5.0;
-  const StiffnessInversion inv(a);
-  const Coefficients c = inv.solve(med);
-  const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
-  const double v = wave == Wave::P ? vmax : std::sqrt(med.C(3, 3) / med.rho);
-  const double f0 = v / (ppw * a);
-  // An anisotropic medium's waves are slower and faster than along the axes:
-  // the window waits for the slowest echo of the wave (qP, or either qS),
-  // and the reference box reaches beyond what the fastest qP covers (no
-  // group speed exceeds the largest phase speed). Isotropic: vp and vs.
-  double v_fast = 0, v_slow = 1e300;
-  for (const Vec3 &n : sphere_directions(2000)) {
-    const Vec3 c = christoffel_velocities(med, n);
-    v_fast = std::max(v_fast, c[2]);
-    v_slow = std::min(v_slow, wave == Wave::P ? c[2] : c[0]);
-  }
-  const int T = lay.thickness, D = 24; // source and receivers D sites from the layer
-  const double tmax = std::tan(angles.back() * M_PI / 180);
-  const int half = int(std::ceil(2 * D * tmax)) + 30;
-  const int nz = 2 * ((half + 40) / 2) * 2, nx = 2 * ((D + T + 40) / 2 + 1);
-  const double t0 = 1.2 / f0;
-  // Window: the longest reflected path plus the wavelet.
-  const double path = 2 * D * a / std::cos(angles.back() * M_PI / 180);
-  const double dt = 0.5 * certify(med, inv, c).dt_max;
-  const int steps = int((path / (0.95 * std::min(v, v_slow)) + t0 + 1.5 / f0) / dt);
-  const double far = std::max(vmax, v_fast) * steps * dt; // keeps the reference's echo out
-  const int ext = 2 * (int(far / a / 2) + T + 2);
-  auto run = [&](bool reference, const std::vector<std::array<double, 3>> &rec) {
-    const int nxr = reference ? nx + ext : nx;
-    EngineOptions opt;
-    opt.dt = dt;
-    opt.periodic = {false, true, false};
-    opt.absorbing = {T, T, 0, 0, T, T};
-    if (lay.pml) {
-      set_pml(opt, lay, vmax, T, a, f0);
-    } else {
-      const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
-      opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);
-    }
-    Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, a, {nxr, 2, nz}),
-                                                      opt);
-    const std::array<int, 3> pts{nxr, 2, nz};
-    const double xs = (nx - 1 - T - D) * a, zs = (nz / 2) * a;
-    std::vector<SiteForce> f;
-    for (int j = 0; j < 2; ++j) {
-      const std::array<double, 3> x{xs, j * a, zs};
-      if (wave == Wave::P) {
-        for (const auto &sf : moment_forces(x, {1, 1, 1, 0, 0, 0}, a, pts))
-          f.push_back(sf);
-      } else {
-        for (const auto &w : spread_weights(x, a, pts))
-          f.push_back({w.site, wave == Wave::SH ? std::array<double, 3>{0, w.w, 0}
-                                                : std::array<double, 3>{w.w, 0, 0}});
-      }
-    }
-    eng.add_source(f);
-    std::vector<std::vector<SiteWeight>> w;
-    for (const auto &x : rec)
-      w.push_back(spread_weights(x, a, pts));
-    eng.set_receivers(w, steps);
-    for (int n = 0; n < steps; ++n) {
-      eng.record(n);
-      eng.step({ricker(n * dt, f0, t0)});
-    }
-    return eng.recorded();
-  };
-  const double X = (nx - 1 - T) * a, xs = X - D * a, zs = (nz / 2) * a;
-  std::vector<std::array<double, 3>> rec, mirror;
-  for (double th : angles) {
-    const double h = 2 * D * a * std::tan(th * M_PI / 180);
-    rec.push_back({xs, 0.5 * a, zs + h});
-    mirror.push_back({2 * X - xs, 0.5 * a, zs + h});
-  }
-  std::vector<std::array<double, 3>> both = rec;
-  both.insert(both.end(), mirror.begin(), mirror.end());
-  const auto u = run(false, rec), ur = run(true, both);
-  Reflection out;
-  const int nr = int(rec.size());
-  for (int r = 0; r < nr; ++r) {
-    double echo = 0, inc = 0;
-    for (int n = 0; n < steps; ++n) {
-      double e2 = 0, i2 = 0;
-      for (int k = 0; k < 3; ++k) {
-        e2 += std::pow(u(3 * r + k, n) - ur(3 * r + k, n), 2);
-        i2 += std::pow(ur(3 * (nr + r) + k, n), 2);
-      }
-      echo = std::max(echo, std::sqrt(e2));
-      inc = std::max(inc, std::sqrt(i2));
-    }
-    // DLM_PML_TRACE=r prints receiver r's echo and incident amplitude every
-    // 10 steps: a reflection passes, a growing layer climbs to the end.
-    if (const char *tr = std::getenv("DLM_PML_TRACE"); tr && std::atoi(tr) == r)
-      for (int n = 0; n < steps; n += 10) {
-        double e2 = 0, i2 = 0;
-        for (int k = 0; k < 3; ++k) {
-          e2 += std::pow(u(3 * r + k, n) - ur(3 * r + k, n), 2);
-          i2 += std::pow(ur(3 * (nr + r) + k, n), 2);
-        }
-        std::printf("trace step %5d echo %.4e incident %.4e\n", n, std::sqrt(e2), std::sqrt(i2));
-      }
-    out.angle.push_back(angles[r]);
-    out.R.push_back(echo / inc);
-  }
-  return out;
-}
-
-} // namespace
-
-TEST_CASE("absorbing layer reflection per angle (scan)", "[.][pml-scan]") {
-  const std::vector<double> angles{0, 15, 30, 45, 60, 75};
-  // DLM_PML_SCAN_MEDIUM, e.g. "1": one of layer_media() (default 0, isotropic).
-  const char *medium = std::getenv("DLM_PML_SCAN_MEDIUM");
-  const Medium med = layer_media().at(medium ? std::size_t(std::atoi(medium)) : 0);
-  const char *only = std::getenv("DLM_PML_SCAN"); // e.g. "P10s": wave, ppw, p(ml)|s(ponge)
-  for (Wave w : {Wave::P, Wave::SH, Wave::PSV})
-    for (double ppw : {5.0, 10.0, 20.0})
-      for (int pml = 1; pml >= 0; --pml) {
-        const std::string tag = wave_tag(w) + std::to_string(int(ppw)) + (pml ? "p" : "s");
-        if (only && (std::string(",") + only + ",").find("," + tag + ",") == std::string::npos)
-          continue;
-        Layer lay = layer_from_env();
-        lay.pml = pml;
-        const auto r = reflection(med, w, ppw, lay, angles);
-        std::printf("%s: %-4s ppw %4.0f %-6s T=%d R %.0e n %.1f mpml %.2f alpha %.2f floor %.2f:",
-                    med.label.c_str(), wave_tag(w), ppw, pml ? "pml" : "sponge", lay.thickness,
-                    lay.R, lay.power, lay.multiaxial, lay.alpha, lay.alpha_floor);
-        for (std::size_t k = 0; k < r.R.size(); ++k)
-          std::printf("  %2.0f: %.4f", r.angle[k], r.R[k]);
-        std::printf("\n");
-        std::fflush(stdout);
-      }
-}
+using namespace dlm::test;
 
 // The positive stretched-spring PML, 12 sites, 10 points per wavelength.
 // Without multi-axial damping it is perfectly matched: P, SH and P-SV (which
 // made the difference form grow) echo at most 0.3 % of the incident wave at
 // 0-60 degrees (issue 14's target there; the whole table, 5-20 ppw and 75
-// degrees, is the hidden [pml-table]). The default adds the multi-axial
+// degrees, is perf/run_pml_echo.sh's). The default adds the multi-axial
 // damping that keeps anisotropic media stable, which is not matched: it
 // holds 0.3 % at 0 and 30 degrees for P and SH and at 0 for P-SV, and at
 // 60 degrees P-SV rises to about 1.5 % (perf/RESULTS.md, "A positive
@@ -348,152 +121,34 @@ TEST_CASE("the default sponge's echo in Igel's medium and tilted VTI, 10 points 
   }
 }
 
-// Issue 14's whole target, hidden ([.]) because it is not met everywhere yet
-// (perf/RESULTS.md, "The stretched-spring PML"): at most 0.3 % at 0-60
-// degrees and 1 % at 75, at 5, 10 and 20 points per wavelength.
-TEST_CASE("the PML meets issue 14's reflection table", "[.][pml-table]") {
-  const std::vector<double> angles{0, 15, 30, 45, 60, 75};
-  const Medium iso = isotropic(3000, 1730, 2000);
-  for (Wave w : {Wave::P, Wave::SH, Wave::PSV})
-    for (double ppw : {5.0, 10.0, 20.0}) {
-      const auto r = reflection(iso, w, ppw, Layer{}, angles);
-      for (std::size_t k = 0; k < angles.size(); ++k) {
-        INFO(wave_name(w) << " at " << ppw << " ppw, " << angles[k] << " degrees: echo " << r.R[k]);
-        CHECK(r.R[k] < (angles[k] > 60 ? 0.01 : 0.003));
-      }
-    }
-}
-
 // Stability: layers on every face (edges and corners too) of a small box
-// holding a smooth random pulse; with no source the kinetic energy of the
-// interior (outside the layers) must fall away and stay down, in an
+// holding a smooth random pulse (tests/pml_decay.hpp); with no source the
+// kinetic energy of the interior (outside the layers) must fall away, in an
 // isotropic, a triclinic (Igel, both Voigt orders) and VTI tilted by 30 and
 // 60 degrees; with `surface`, under a free surface instead of the top layer.
-// With `strict`, the energy in the second half must stay under 1e-6 of the
-// peak (absorbed) and the last quarter's under the third's (still falling: VTI
-// 60 with the weak sponge passed the first from 6e-19 of the peak, growing
-// e-fold every 23 000 steps; perf/RESULTS.md, "The anisotropic-layer candidate
-// over 100 000 steps"); otherwise (a short run) the last quarter's must stay under
-// 1e-2 of the peak and under the second quarter's: falling, not growing.
-// `media` picks from the five below (all if empty; DLM_PML_MEDIA overrides).
-// One medium of the stability runs: its sites (n^3 points, a = 5 m), its
-// fastest speed and the certified dt_max.
-struct StabilityMedium {
-  std::string label;
-  SiteMedium sites;
-  double vmax, dt_max;
-};
-
-// The interior energy's peak, its largest values in the second quarter, the
-// second half, the third quarter and the last quarter of the run.
-struct InteriorEnergy {
-  double peak = 0, second = 0, late = 0, third = 0, last = 0;
-};
-
-// With `sponge`, the layers are the sponge (strength 15) instead of the PML
-// `lay` (its CFS shift in units of pi f0, f0 the frequency at 10 points per
-// wavelength of the fastest wave: 60 Hz here).
-static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, int n, int T,
-                                         bool surface, bool sponge = false,
-                                         const Layer &lay = layer_from_env()) {
-  const double a = M.sites.spacing;
-  // DLM_PML_FACES, e.g. "110000": which faces take a layer (x-, x+, y-, y+, z-, z+).
-  const char *faces = std::getenv("DLM_PML_FACES");
-  EngineOptions opt;
-  opt.dt = 0.5 * M.dt_max;
-  opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
-  if (faces)
-    for (int f = 0; f < 6; ++f)
-      if (faces[f] == '0') {
-        opt.absorbing[f] = 0;
-        opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
-      }
-  opt.free_surface = surface;
-  set_pml(opt, lay, M.vmax, T, a, M.vmax / (10 * a)); // f0 at 10 points per wavelength
-  if (sponge || !lay.pml) {
-    opt.pml = false;
-    opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
-  }
-  Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
-  const FccLayout &L = eng.layout();
-  start_from_bump(eng, n); // smooth random field in the interior, at rest
-  auto interior_energy = [&] {
-    // Kinetic energy of the sites outside the layers, from u - u(t - dt).
-    auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().ux);
-    auto p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().px);
-    auto uy = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uy);
-    auto py = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().py);
-    auto uz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().uz);
-    auto pz = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), eng.state().pz);
-    double e = 0;
-    for (int i = T; i < n - T; ++i)
-      for (int j = T; j < n - T; ++j)
-        for (int m = 1; m <= n / 2; ++m) {
-          const int k = FccLayout::k_of(i, j, m);
-          if (k < (surface ? 0 : T) || k >= n - T)
-            continue;
-          const int s = L.index(i, j, m);
-          e += std::pow(u(s) - p(s), 2) + std::pow(uy(s) - py(s), 2) + std::pow(uz(s) - pz(s), 2);
-        }
-    return e;
-  };
-  double peak = 0, late = 0, second = 0, third = 0, last = 0;
-  for (int s = 1; s <= steps; ++s) {
-    eng.step();
-    if (s % 200 == 0) {
-      const double e = interior_energy();
-      if (std::getenv("DLM_PML_TRACE"))
-        std::printf("%s step %d interior energy %.4e\n", M.label.c_str(), s, e);
-      peak = std::max(peak, e);
-      if (s > steps / 2)
-        late = std::max(late, e);
-      else if (s > steps / 4)
-        second = std::max(second, e);
-      if (s > 3 * steps / 4)
-        last = std::max(last, e);
-      else if (s > steps / 2)
-        third = std::max(third, e);
-    }
-  }
-  return {peak, second, late, third, last};
-}
-
+// A short run: the last quarter's energy must stay under 1e-2 of the peak
+// and under the second quarter's: falling, not growing. The long runs'
+// stricter check (absorbed and still falling) is perf/pml_decay.cpp's.
 static void check_pml_stability_of(const StabilityMedium &M, int steps, int n, int T, bool surface,
-                                   bool strict, const Layer &lay = layer_from_env()) {
+                                   const Layer &lay = Layer{}) {
   const InteriorEnergy e = interior_energy_of(M, steps, n, T, surface, false, lay);
   INFO(M.label << ": interior kinetic energy, peak " << e.peak << ", largest in the second quarter "
                << e.second << ", in the second half " << e.late << ", in the third quarter "
                << e.third << ", in the last quarter " << e.last);
   REQUIRE(e.peak > 0);
-  if (strict) {
-    CHECK(e.late < 1e-6 * e.peak); // absorbed
-    CHECK(e.last < e.third);       // and still falling
-  } else {
-    CHECK(e.last < 1e-2 * e.peak);
-    CHECK(e.last < e.second);
-  }
+  CHECK(e.last < 1e-2 * e.peak);
+  CHECK(e.last < e.second);
 }
 
-// A uniform medium on n^3 points, a = 5 m.
-static StabilityMedium stability_medium(const Medium &med, int n) {
-  const double a = 5.0;
-  const StiffnessInversion inv(a);
-  const double vmax = std::sqrt(med.C.diagonal().head<3>().maxCoeff() / med.rho);
-  return {med.label, uniform_site_medium(med, a, {n, n, n}), vmax,
-          certify(med, inv, inv.solve(med)).dt_max};
-}
-
-static void check_pml_stability(int steps, int n, int T, bool surface = false, bool strict = true,
+static void check_pml_stability(int steps, int n, int T, bool surface = false,
                                 const std::string &media = "") {
-  // DLM_PML_MEDIA, e.g. "0,2": which of the media below.
-  const char *env_media = std::getenv("DLM_PML_MEDIA");
-  const char *only = env_media ? env_media : (media.empty() ? nullptr : media.c_str());
+  // `media`, e.g. "01": which of layer_media() (all if empty).
   int index = -1;
   for (const Medium &med : layer_media()) {
     ++index;
-    if (only && std::string(only).find(std::to_string(index)) == std::string::npos)
+    if (!media.empty() && media.find(std::to_string(index)) == std::string::npos)
       continue;
-    check_pml_stability_of(stability_medium(med, n), steps, n, T, surface, strict);
+    check_pml_stability_of(stability_medium(med, n), steps, n, T, surface);
   }
 }
 
@@ -514,13 +169,13 @@ static StabilityMedium thrust_fold_medium(int n) {
 // The default layer (the positive form, multi-axial 0.05) over 2000 steps in
 // the five media: the interior energy falls, where the lattice's own springs
 // grew (isotropic) or blew up within hundreds of steps (the others). That it
-// keeps falling is the hidden test below (10 000 steps measured, issue 14
-// asks 100 000: perf/RESULTS.md, "A positive per-site form"). These are
+// keeps falling over 10 000 and 100 000 steps is perf/run_pml_decay.sh's
+// (perf/RESULTS.md, "A positive per-site form"). These are
 // 5-site layers, a check of the positive form: a 12-site Igel (Voigt order)
 // layer grows within 4000 steps, and the scene's setting is the test after
 // the next.
 TEST_CASE("the PML's interior energy falls for 2000 steps in five media", "[boundary][pml][slow]") {
-  check_pml_stability(2000, 20, 5, false, false);
+  check_pml_stability(2000, 20, 5, false);
 }
 
 // The octahedral PML, matched, 5-site layers on every face, 2000 steps: the
@@ -535,14 +190,14 @@ TEST_CASE("the octahedral PML's interior energy falls for 2000 steps", "[boundar
   lay.multiaxial = 0;
   const auto media = layer_media();
   for (std::size_t m : {0, 3, 4})
-    check_pml_stability_of(stability_medium(media[m], 20), 2000, 20, 5, false, false, lay);
+    check_pml_stability_of(stability_medium(media[m], 20), 2000, 20, 5, false, lay);
 }
 
 // The same under a free surface (the five other faces layered), isotropic
 // and Igel (Voigt order).
 TEST_CASE("the PML's interior energy falls for 2000 steps under a free surface",
           "[boundary][pml][slow]") {
-  check_pml_stability(2000, 20, 5, true, false, "01");
+  check_pml_stability(2000, 20, 5, true, "01");
 }
 
 // The scene's setting: the default 12-site layer, 40^3 points, a CFS shift
@@ -554,40 +209,14 @@ TEST_CASE("the PML's interior energy falls for 2000 steps under a free surface",
 // energy fell to 5e-6 of its peak by step 8000, then grew to 1.2e-2 of it
 // at 13 600; with none (pi x 15 Hz) to 33x the peak at 12 000. 14 000 steps: long
 // enough for that growth to fail the test (about 3 min on 2 threads; layers
-// on every face, which grew more slowly, are the hidden test's
-// DLM_PML_BOX=40,12).
+// on every face, which grew more slowly, are `dlm_pml_decay --box 40,12`).
 TEST_CASE("the scene's PML (12 sites, shift pi x 6 Hz) under a free surface lets an isotropic "
           "interior's energy fall",
           "[boundary][pml][slow]") {
   const int n = 40, T = 12, steps = 14000;
   Layer lay;
   lay.alpha = 0.1; // of pi x 60 Hz
-  check_pml_stability_of(stability_medium(isotropic(3000, 1730, 2000), n), steps, n, T, true, false,
-                         lay);
-}
-
-// Hidden ([.]): long runs for perf/RESULTS.md ("The stretched-spring PML").
-// DLM_PML_STEPS sets the length (default 2000; issue 14 asks 100 000).
-// DLM_PML_BOX, e.g. "40,12": the box's points per axis and layer sites
-// (default 20 and 5).
-static std::array<int, 2> stability_box() {
-  const char *env = std::getenv("DLM_PML_BOX");
-  int n = 20, T = 5;
-  if (env)
-    std::sscanf(env, "%d,%d", &n, &T);
-  return {n, T};
-}
-
-TEST_CASE("the PML lets the interior energy decay, layers on every face", "[.][pml-stability]") {
-  const char *env = std::getenv("DLM_PML_STEPS");
-  const auto [n, T] = stability_box();
-  check_pml_stability(env ? std::atoi(env) : 2000, n, T);
-}
-
-TEST_CASE("the PML lets the interior energy decay under a free surface", "[.][pml-stability]") {
-  const char *env = std::getenv("DLM_PML_STEPS");
-  const auto [n, T] = stability_box();
-  check_pml_stability(env ? std::atoi(env) : 2000, n, T, true);
+  check_pml_stability_of(stability_medium(isotropic(3000, 1730, 2000), n), steps, n, T, true, lay);
 }
 
 // The thrust-fold model: its layers hold the medium at many scales, where
@@ -742,10 +371,11 @@ static const std::vector<Medium> &local_form_media() {
 // Why a stretch need not keep the layer positive: with the hexagonal angles'
 // negative stiffness the per-site form Q is indefinite, even for an isotropic
 // medium. Only the sum over all sites is positive (the certificate);
-// stretching some arms' parts upsets that balance. Hidden: prints the extreme
-// eigenvalues. Q is checked first against the lattice's own stencil (another
-// code path): its symbol must be the stencil's K(k) = sum_d K_d exp(i k.d).
-TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-form]") {
+// stretching some arms' parts upsets that balance. Q is checked first
+// against the lattice's own stencil (another code path): its symbol must be
+// the stencil's K(k) = sum_d K_d exp(i k.d). The extreme eigenvalues are in
+// the INFO (`dlm_tests "[pml-local-form]" -s` prints them).
+TEST_CASE("the lattice's per-site spring form is indefinite", "[lattice][pml][pml-local-form]") {
   const double a = 5.0;
   const SpringSet set(a);
   std::mt19937 gen(7);
@@ -768,8 +398,8 @@ TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-for
     int negative = 0;
     for (int k = 0; k < 36; ++k)
       negative += ev[k] < -1e-9 * ev[35];
-    std::printf("%s: per-site form eigenvalues %.3e .. %.3e, %d negative of 36\n",
-                med.label.c_str(), ev[0], ev[35], negative);
+    INFO(med.label << ": per-site form eigenvalues " << ev[0] << " .. " << ev[35] << ", "
+                   << negative << " negative of 36");
     CHECK(ev[0] < 0);
   }
 }
@@ -778,15 +408,14 @@ TEST_CASE("the lattice's per-site spring form is indefinite", "[.][pml-local-for
 // each medium, Q' = Q + N with N a null form (its symbol is zero at k where
 // none was sampled) and Q' positive definite, its smallest eigenvalue at
 // least 1e-3 of Q's largest. Prints how far the projections got for tau = 0,
-// 1e-3 and 1e-2. DLM_SOS_ITER sets the most iterations (4000).
+// 1e-3 and 1e-2, at most 4000 iterations each.
 TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[lattice][pml]") {
   const double a = 5.0;
   const SpringSet set(a);
   const Eigen::MatrixXd &Z = null_forms();
   std::printf("null forms: %d of 666\n", int(Z.cols()));
   REQUIRE(Z.cols() > 0);
-  const char *env = std::getenv("DLM_SOS_ITER");
-  const int iterations = env ? std::atoi(env) : 4000;
+  const int iterations = 4000;
   for (const Medium &med : local_form_media()) {
     const Eigen::MatrixXd Q = per_site_form(set, StiffnessInversion(a).solve(med));
     for (double tau : {0.0, 1e-3, 1e-2}) {
