@@ -102,7 +102,8 @@ std::vector<float> seismograms(const SiteMedium &med, double dt, bool pml = fals
 
 } // namespace
 
-TEST_CASE("Serial and OpenMP give the same seismograms", "[boundary]") {
+TEST_CASE("Serial and OpenMP give the same seismograms to 4 float epsilons of the peak",
+          "[boundary]") {
   const double a = 5.0;
   const std::array<int, 3> n{24, 24, 24};
   const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
@@ -424,7 +425,8 @@ TEST_CASE("Lamb's reference: Boussinesq's static limit, and nothing before the P
 // 0.100 and 0.048 on [100], order 1.1, the Rayleigh pulse's amplitude low at
 // first order (0.91 and 0.95 of the reference's). The misfits and peak
 // ratios are in the INFO: `dlm_tests "[lamb]" -s` prints them.
-TEST_CASE("a surface seismogram matches Lamb's problem, the misfit falling at second order",
+TEST_CASE("a surface seismogram matches Lamb's problem within 10 % at a = 5 m, the misfit falling "
+          "at an order above 1.7",
           "[boundary][surface][lamb][slow]") {
   const LambMisfit coarse = lamb_misfit(10), fine = lamb_misfit(5);
   const double p_axis = std::log2(coarse.axis / fine.axis),

@@ -222,8 +222,8 @@ TEST_CASE("the scene's PML (12 sites, shift pi x 6 Hz) under a free surface lets
 // The thrust-fold model: its layers hold the medium at many scales, where
 // the PML's positive form is not exact and the layer grew (1e247 in 2000
 // steps), so the engine refuses it there (PmlUnavailable) and, asked to,
-// falls back to the sponge, which absorbs: the interior energy falls.
-TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which absorbs",
+// falls back to the sponge and says why.
+TEST_CASE("a PML over the thrust-fold model is refused, or falls back to the sponge if asked to",
           "[boundary][pml]") {
   const StabilityMedium M = thrust_fold_medium(20);
   EngineOptions opt;
@@ -334,10 +334,13 @@ TEST_CASE("a sponge in the PML's layers divides the PML's force difference as it
 
 // A uniform layer around a heterogeneous interior (a stiffer box in an
 // isotropic medium, 2 sites from the layers' region): the PML runs, and the
-// interior energy does not grow and stays below the sponge's (both keep a
-// few tenths of the peak over 2000 steps: waves that the box holds, not the
-// layers; the uniform medium without the box falls to 1 %).
-TEST_CASE("the PML around a heterogeneous interior absorbs as the sponge does", "[boundary][pml]") {
+// interior energy falls (its last quarter under its second) and ends within
+// 1.5x of the sponge's (both keep a few tenths of the peak over 2000 steps:
+// waves that the box holds, not the layers; the uniform medium without the
+// box falls to 1 %).
+TEST_CASE("the PML around a heterogeneous interior lets the energy fall, to within 1.5x of the "
+          "sponge's",
+          "[boundary][pml]") {
   const int n = 24;
   const std::string text =
       "[grid]\nspacing = 5.0\npoints = [24, 24, 24]\n[time]\nduration = 1.0\n"
@@ -375,7 +378,8 @@ static const std::vector<Medium> &local_form_media() {
 // against the lattice's own stencil (another code path): its symbol must be
 // the stencil's K(k) = sum_d K_d exp(i k.d). The extreme eigenvalues are in
 // the INFO (`dlm_tests "[pml-local-form]" -s` prints them).
-TEST_CASE("the lattice's per-site spring form is indefinite", "[lattice][pml][pml-local-form]") {
+TEST_CASE("the lattice's per-site spring form has the stencil's symbol and is indefinite",
+          "[lattice][pml][pml-local-form]") {
   const double a = 5.0;
   const SpringSet set(a);
   std::mt19937 gen(7);
@@ -406,9 +410,9 @@ TEST_CASE("the lattice's per-site spring form is indefinite", "[lattice][pml][pm
 
 // A positive per-site form for the lattice (lattice/positive_form.hpp): for
 // each medium, Q' = Q + N with N a null form (its symbol is zero at k where
-// none was sampled) and Q' positive definite, its smallest eigenvalue at
-// least 1e-3 of Q's largest. Prints how far the projections got for tau = 0,
-// 1e-3 and 1e-2, at most 4000 iterations each.
+// none was sampled) and Q' positive definite: asked for tau = 1e-3, its
+// smallest eigenvalue at least 0.9e-3 of Q's largest. Prints how far the
+// projections got for tau = 0, 1e-3 and 1e-2, at most 4000 iterations each.
 TEST_CASE("a positive per-site form for the lattice (sum of squares)", "[lattice][pml]") {
   const double a = 5.0;
   const SpringSet set(a);
