@@ -4,8 +4,8 @@
 // options a layer gives.
 #pragma once
 
+#include "dlm/core/medium.hpp"
 #include "dlm/engine/engine.hpp"
-#include "dlm/medium/medium.hpp"
 #include "dlm/scene/absorbing.hpp"
 
 #include <cmath>

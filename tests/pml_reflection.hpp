@@ -14,7 +14,7 @@
 
 #include "dlm/engine/engine.hpp"
 #include "dlm/lattice/certificate.hpp"
-#include "dlm/medium/site_medium.hpp"
+#include "dlm/lattice/site_medium.hpp"
 #include "dlm/scene/absorbing.hpp"
 #include "dlm/scene/source.hpp"
 
