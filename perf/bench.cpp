@@ -195,7 +195,7 @@ Row bench_one(Representation rep, KernelFamily family, int n, int steps, int rep
   const SiteMedium med = make_medium(rep, n);
   EngineOptions opt;
   opt.dt = 1e-4;
-  opt.absorbing = {0, 0, 0, 0, 0, 0};
+  opt.absorber.thickness = {0, 0, 0, 0, 0, 0};
   opt.kernel = family;
   Engine<Scalar, Space> eng(med, opt);
   eng.step(); // warm-up

@@ -74,21 +74,22 @@ int main(int argc, char **argv) {
       opt.dt = dt;
       opt.kernel = fam;
       if (layer == "periodic") {
-        opt.periodic = {true, true, true};
+        opt.grid.periodic = {true, true, true};
       } else {
         for (int f = 0; f < 6; ++f) {
-          opt.absorbing[f] = faces[f] == '1' ? T : 0;
-          opt.periodic[f / 2] = faces[2 * (f / 2)] != '1' && faces[2 * (f / 2) + 1] != '1';
+          opt.absorber.thickness[f] = faces[f] == '1' ? T : 0;
+          opt.grid.periodic[f / 2] = faces[2 * (f / 2)] != '1' && faces[2 * (f / 2) + 1] != '1';
         }
         if (layer == "sponge") {
-          opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, 3000, a);
+          opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, 3000, a);
         } else {
-          opt.use_pml(T, 1e-3, 3000, a, 20);
-          opt.pml_form = layer == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
-          opt.pml_multiaxial = layer == "positive" ? EngineOptions{}.pml_multiaxial : 0.0;
-          opt.pml_anisotropic = true; // the cost, not the layer's stability
+          opt.absorber.use_pml(T, 1e-3, 3000, a, 20);
+          opt.absorber.pml.form =
+              layer == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
+          opt.absorber.pml.multiaxial = layer == "positive" ? PmlOptions{}.multiaxial : 0.0;
+          opt.absorber.pml.anisotropic = true; // the cost, not the layer's stability
           if (layer == "octahedral-multi")
-            opt.pml_multiaxial = vti ? kMultiaxialFromMedium : 0.1;
+            opt.absorber.pml.multiaxial = vti ? kMultiaxialFromMedium : 0.1;
         }
       }
       Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);

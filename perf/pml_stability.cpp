@@ -68,12 +68,12 @@ int main(int argc, char **argv) {
   for (double fr : fractions) {
     EngineOptions opt;
     opt.dt = fr * dt_max;
-    opt.absorbing = {T, T, T, T, T, T};
-    opt.use_pml(T, kDefaultPmlReflection, vp, a, f0);
-    opt.pml_form = PmlForm::Octahedral;
-    opt.pml_multiaxial = ratio;
-    opt.pml_positive_fallback = false;                    // this form or an error
-    opt.pml_anisotropic = ratio != kMultiaxialFromMedium; // a ratio given: its stability
+    opt.absorber.thickness = {T, T, T, T, T, T};
+    opt.absorber.use_pml(T, kDefaultPmlReflection, vp, a, f0);
+    opt.absorber.pml.form = PmlForm::Octahedral;
+    opt.absorber.pml.multiaxial = ratio;
+    opt.absorber.pml.positive_fallback = false;                    // this form or an error
+    opt.absorber.pml.anisotropic = ratio != kMultiaxialFromMedium; // a ratio given: its stability
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     std::printf("# %s, multi-axial ratio %.4f (the medium needs %.4f)\n", eng.absorber(),
                 eng.pml_multiaxial(), eng.pml_multiaxial_need());

@@ -121,15 +121,15 @@ Result run(double h, const std::string &kind, double dt_fraction) {
   } else {
     opt.dt = dt;
     if (name == "periodic") {
-      opt.periodic = {true, true, true};
+      opt.grid.periodic = {true, true, true};
     } else {
-      opt.absorbing = {T, T, T, T, T, T};
+      opt.absorber.thickness = {T, T, T, T, T, T};
       if (name == "sponge" || name == "none") {
-        opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, kVp, h);
+        opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, kVp, h);
       } else if (name == "positive" || name == "octahedral") {
-        opt.use_pml(T, kDefaultPmlReflection, kVp, h, kF0);
-        opt.pml_form = name == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
-        opt.pml_multiaxial = name == "positive" ? EngineOptions{}.pml_multiaxial : 0.0;
+        opt.absorber.use_pml(T, kDefaultPmlReflection, kVp, h, kF0);
+        opt.absorber.pml.form = name == "positive" ? PmlForm::PositiveSprings : PmlForm::Octahedral;
+        opt.absorber.pml.multiaxial = name == "positive" ? PmlOptions{}.multiaxial : 0.0;
       } else {
         throw std::invalid_argument("--layers: \"" + kind + "\"");
       }

@@ -182,7 +182,7 @@ BoxRun run_box(const SiteMedium &sm, double dt, long max_steps, long dense, long
                unsigned seed = 1) {
   EngineOptions opt;
   opt.dt = dt;
-  opt.periodic = {true, true, true};
+  opt.grid.periodic = {true, true, true};
   Engine<Scalar, Space> eng(sm, opt);
   random_at_rest(eng.state(), seed);
   BoxRun r;
@@ -382,7 +382,7 @@ Reflection plane_reflection(const Medium &m1, const Medium &m2, double a, double
   auto traces = [&](const Medium &upper, const std::vector<int> &rec_planes) {
     EngineOptions opt;
     opt.dt = dt;
-    opt.periodic = {true, true, true};
+    opt.grid.periodic = {true, true, true};
     Engine<float, Space> eng(two_half_spaces(m1, upper, a, {4, 4, nz}), opt);
     std::vector<SiteForce> src;
     for (const auto &s : plane(k_src))
@@ -445,8 +445,9 @@ template <class Scalar> std::vector<double> point_force_traces(const StokesCase 
   const double dt = c.dt_fraction * certify(med, inv, inv.solve(med)).dt_max;
   EngineOptions opt;
   opt.dt = dt;
-  opt.absorbing = {c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, c.absorbing, c.vp, a);
+  opt.absorber.thickness = {c.absorbing, c.absorbing, c.absorbing,
+                            c.absorbing, c.absorbing, c.absorbing};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, c.absorbing, c.vp, a);
   Engine<Scalar, Space> eng(uniform_site_medium(med, a, {n, n, n}), opt);
   const std::array<int, 3> s0{half, half, half};
   eng.add_source({SiteForce{s0, {0.0, 0.0, 1e10}}});
@@ -728,7 +729,7 @@ void group_contrast(Table &t) {
       // The mixed operator's own spectrum (double engine, same box).
       EngineOptions lo;
       lo.dt = r.dt_max;
-      lo.periodic = {true, true, true};
+      lo.grid.periodic = {true, true, true};
       Engine<double, Space> leng(sm, lo);
       const Ritz ritz = lanczos_extremes(leng, 150, 7);
       const double lanczos_dt_max = 2.0 / std::sqrt(ritz.lambda_max);
@@ -821,7 +822,7 @@ void group_precision(Table &t) {
 template <class Scalar> double assembled_limit(const SiteMedium &sm, double dt_max) {
   EngineOptions opt;
   opt.dt = dt_max;
-  opt.periodic = {true, true, true};
+  opt.grid.periodic = {true, true, true};
   Engine<Scalar, Space> eng(sm, opt);
   return std::min(dt_max, operator_limit(eng).dt_limit);
 }
@@ -870,7 +871,7 @@ void group_margin(Table &t) {
     const double dt_max = std::min(c1.dt_max, c2.dt_max);
     EngineOptions lo;
     lo.dt = dt_max;
-    lo.periodic = {true, true, true};
+    lo.grid.periodic = {true, true, true};
     Engine<double, Space> leng(sm, lo);
     const double lanczos_dt_max = 2.0 / std::sqrt(lanczos_extremes(leng, 150, 7).lambda_max);
     for (int scalar = 0; scalar < 2; ++scalar) {

@@ -54,9 +54,9 @@ template <class Space> Reflection normal_incidence(double strength, int thicknes
   static const double dt_max = certify(med, inv, c).dt_max; // the scan's slow part
   EngineOptions opt;
   opt.dt = 0.5 * dt_max;
-  opt.periodic = {false, true, true};
-  opt.absorbing = {T, T, 0, 0, 0, 0};
-  opt.absorbing_eta_max = absorbing_eta_max(strength, T, vp, a);
+  opt.grid.periodic = {false, true, true};
+  opt.absorber.thickness = {T, T, 0, 0, 0, 0};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(strength, T, vp, a);
   Engine<double, Space> eng(uniform_site_medium(med, a, {nx, nyz, nyz}), opt);
   Engine<double, Space> ref(uniform_site_medium(med, a, {nref, nyz, nyz}), opt);
   const double dt = opt.dt, lambda = ppw * a, x0 = 70 * a, xr = 140.25 * a;
@@ -212,11 +212,11 @@ std::vector<float> seismograms(const SiteMedium &med, double dt, bool pml = fals
   const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
   EngineOptions opt;
   opt.dt = dt;
-  opt.absorbing = {4, 4, 4, 4, 4, 4};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
+  opt.absorber.thickness = {4, 4, 4, 4, 4, 4};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
   if (pml) {
-    opt.use_pml(4, 1e-3, 3000.0, a, 20.0);
-    opt.pml_anisotropic = true; // Igel: what the backends compute, not a long run
+    opt.absorber.use_pml(4, 1e-3, 3000.0, a, 20.0);
+    opt.absorber.pml.anisotropic = true; // Igel: what the backends compute, not a long run
   }
   Engine<float, Space> eng(med, opt);
   REQUIRE(eng.absorber() == std::string(pml ? "PML" : "sponge"));
@@ -370,7 +370,7 @@ TEMPLATE_LIST_TEST_CASE("free surface keeps the energy bounded", "[boundary]",
       const StiffnessInversion inv(a);
       EngineOptions opt;
       opt.dt = 0.9 * certify(med, inv, inv.solve(med)).dt_max;
-      opt.free_surface = true;
+      opt.grid.free_surface = true;
       opt.force_spring_kernel = springs;
       Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
       // The stencil below the surface row (which takes the spring gather), or
@@ -427,10 +427,10 @@ TEST_CASE("the free surface carries Rayleigh waves at the Rayleigh speed", "[bou
   const StiffnessInversion inv(a);
   EngineOptions opt;
   opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-  opt.periodic = {false, true, false};
-  opt.free_surface = true;
-  opt.absorbing = {T, T, 0, 0, 0, T};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, vp, a);
+  opt.grid.periodic = {false, true, false};
+  opt.grid.free_surface = true;
+  opt.absorber.thickness = {T, T, 0, 0, 0, T};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, vp, a);
   Engine<float, Space> eng(uniform_site_medium(med, a, {nx, ny, nz}), opt);
   const std::array<int, 3> points{nx, ny, nz};
   std::vector<SiteForce> line;
@@ -507,7 +507,7 @@ LambMisfit lamb_misfit(double a) {
   const StiffnessInversion inv(a);
   EngineOptions opt;
   opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-  opt.free_surface = true;
+  opt.grid.free_surface = true;
   Engine<float, Space> eng(uniform_site_medium(med, a, {nx, ny, nz}), opt);
   const int is = back, js = side, d_axis = int(std::lround(r / a)),
             d_diag = int(std::lround(r / (a * std::sqrt(2.0))));

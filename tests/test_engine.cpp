@@ -43,7 +43,7 @@ TEMPLATE_LIST_TEST_CASE("plane waves travel at the D(k) + Verlet phase velocity"
 
         EngineOptions opt;
         opt.dt = dt;
-        opt.periodic = {true, true, true};
+        opt.grid.periodic = {true, true, true};
         opt.force_spring_kernel = springs;
         Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {n, n, n}), opt);
         HostState<double, TEST_EXECSPACE> h(eng.state());
@@ -87,7 +87,7 @@ TEMPLATE_LIST_TEST_CASE("energy is bounded at 0.95 dt_max and the check fires at
   for (double fraction : {0.95, 1.05}) {
     EngineOptions opt;
     opt.dt = fraction * cert.dt_max;
-    opt.periodic = {true, true, true};
+    opt.grid.periodic = {true, true, true};
     Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
     HostState<double, TEST_EXECSPACE> h(eng.state());
     h.random_at_rest(eng.layout(), 1, 1e-3);
@@ -207,7 +207,7 @@ TEMPLATE_LIST_TEST_CASE("effective C through the engine's force kernel equals th
     for (bool springs : {false, true}) {
       EngineOptions opt;
       opt.dt = 1e-4;
-      opt.periodic = {true, true, true};
+      opt.grid.periodic = {true, true, true};
       opt.force_spring_kernel = springs;
       Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {n, n, n}), opt);
       const FccLayout &L = eng.layout();
@@ -342,7 +342,7 @@ TEMPLATE_LIST_TEST_CASE("heterogeneous operator is symmetric, translation and ro
     std::normal_distribution<double> nd;
     EngineOptions opt;
     opt.dt = 1e-4;
-    opt.periodic = {true, true, true};
+    opt.grid.periodic = {true, true, true};
     Engine<double, TEST_EXECSPACE> eng(med, opt);
     const FccLayout &L = eng.layout();
     HostState<double, TEST_EXECSPACE> h(eng.state());

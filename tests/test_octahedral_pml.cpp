@@ -435,12 +435,12 @@ TEST_CASE("the octahedral PML grows over Igel's medium unaided and falls at the 
   for (const bool multi : {false, true}) {
     EngineOptions opt;
     opt.dt = 0.9 * cert.dt_max;
-    opt.absorbing = {T, T, T, T, T, T};
-    opt.use_pml(T, kDefaultPmlReflection, cert.vp_max, a, 20);
-    opt.pml_form = PmlForm::Octahedral;
-    opt.pml_positive_fallback = false;
-    opt.pml_multiaxial = multi ? kMultiaxialFromMedium : 0.0;
-    opt.pml_anisotropic = !multi; // unaided: run it anyway, to see it grow
+    opt.absorber.thickness = {T, T, T, T, T, T};
+    opt.absorber.use_pml(T, kDefaultPmlReflection, cert.vp_max, a, 20);
+    opt.absorber.pml.form = PmlForm::Octahedral;
+    opt.absorber.pml.positive_fallback = false;
+    opt.absorber.pml.multiaxial = multi ? kMultiaxialFromMedium : 0.0;
+    opt.absorber.pml.anisotropic = !multi; // unaided: run it anyway, to see it grow
     Engine<float, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     REQUIRE(std::string(eng.absorber()) == "PML");
     CHECK(eng.pml_multiaxial() == Approx(multi ? kMultiaxialMargin * need : 0.0));

@@ -44,8 +44,8 @@ struct Layer {
   double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
   PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
   double power = 2;                        // PML: the damping profile's power
-  double multiaxial = EngineOptions{}.pml_multiaxial; // PML: the other axes' damping, over the own
-  double strength = 0;                                // sponge: 0 takes the default
+  double multiaxial = PmlOptions{}.multiaxial; // PML: the other axes' damping, over the own
+  double strength = 0;                         // sponge: 0 takes the default
   double pml_sponge = 0;         // PML: strength of a sponge in the same layer (0: none)
   double surface_multiaxial = 0; // PML: the least ratio near a free surface (0: none)
 };
@@ -53,7 +53,7 @@ struct Layer {
 // The scan's PML variant from DLM_PML_VARIANT, e.g. "alpha=0.5,floor=0.5,sponge=2"
 // or "positive=0,mpml=0" (the lattice's own springs, no multi-axial damping);
 // "pml=0" runs the stability box with the sponge instead; "smpml=1" sets
-// the ratio near a free surface (EngineOptions::pml_surface_multiaxial).
+// the ratio near a free surface (PmlOptions::surface_multiaxial).
 Layer layer_from_env() {
   Layer lay;
   const char *env = std::getenv("DLM_PML_VARIANT");
@@ -107,17 +107,17 @@ const char *wave_tag(Wave w) { return w == Wave::P ? "P" : w == Wave::SH ? "SH" 
 // shift lay.alpha x pi f0), with its sponge if it asks for one: what the
 // reflection scan and the stability box both set.
 void set_pml(EngineOptions &opt, const Layer &lay, double vmax, int T, double a, double f0) {
-  opt.pml = true;
-  opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
-  opt.pml_power = lay.power;
-  opt.pml_anisotropic = true;
-  opt.pml_alpha = lay.alpha * M_PI * f0;
-  opt.pml_alpha_floor = lay.alpha_floor;
-  opt.pml_form = lay.form;
-  opt.pml_multiaxial = lay.multiaxial;
-  opt.pml_surface_multiaxial = lay.surface_multiaxial;
+  opt.absorber.pml.on = true;
+  opt.absorber.pml.d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
+  opt.absorber.pml.power = lay.power;
+  opt.absorber.pml.anisotropic = true;
+  opt.absorber.pml.alpha = lay.alpha * M_PI * f0;
+  opt.absorber.pml.alpha_floor = lay.alpha_floor;
+  opt.absorber.pml.form = lay.form;
+  opt.absorber.pml.multiaxial = lay.multiaxial;
+  opt.absorber.pml.surface_multiaxial = lay.surface_multiaxial;
   if (lay.pml_sponge > 0)
-    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
+    opt.absorber.sponge_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
 }
 
 struct Reflection {
@@ -157,13 +157,13 @@ Reflection reflection(const Medium &med, Wave wave, double ppw, const Layer &lay
     const int nxr = reference ? nx + ext : nx;
     EngineOptions opt;
     opt.dt = dt;
-    opt.periodic = {false, true, false};
-    opt.absorbing = {T, T, 0, 0, T, T};
+    opt.grid.periodic = {false, true, false};
+    opt.absorber.thickness = {T, T, 0, 0, T, T};
     if (lay.pml) {
       set_pml(opt, lay, vmax, T, a, f0);
     } else {
       const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
-      opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);
+      opt.absorber.sponge_eta_max = absorbing_eta_max(s, T, vmax, a);
     }
     Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, a, {nxr, 2, nz}),
                                                       opt);
@@ -401,18 +401,18 @@ static InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   const char *faces = std::getenv("DLM_PML_FACES");
   EngineOptions opt;
   opt.dt = 0.5 * M.dt_max;
-  opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
+  opt.absorber.thickness = {T, T, T, T, surface ? 0 : T, T};
   if (faces)
     for (int f = 0; f < 6; ++f)
       if (faces[f] == '0') {
-        opt.absorbing[f] = 0;
-        opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
+        opt.absorber.thickness[f] = 0;
+        opt.grid.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
       }
-  opt.free_surface = surface;
+  opt.grid.free_surface = surface;
   set_pml(opt, lay, M.vmax, T, a, M.vmax / (10 * a)); // f0 at 10 points per wavelength
   if (sponge || !lay.pml) {
-    opt.pml = false;
-    opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
+    opt.absorber.pml.on = false;
+    opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
   }
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   const FccLayout &L = eng.layout();
@@ -599,12 +599,12 @@ TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which abso
   const StabilityMedium M = thrust_fold_medium(20);
   EngineOptions opt;
   opt.dt = 0.5 * M.dt_max;
-  opt.absorbing = {5, 5, 5, 5, 5, 5};
-  opt.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
-  opt.pml_anisotropic = true; // the rule under test here is the uniform medium
+  opt.absorber.thickness = {5, 5, 5, 5, 5, 5};
+  opt.absorber.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
+  opt.absorber.pml.anisotropic = true; // the rule under test here is the uniform medium
   REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(M.sites, opt)),
                     std::invalid_argument);
-  opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
+  opt.absorber.pml.fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   CHECK(std::string(eng.absorber()) == "sponge");
   CHECK(eng.absorber_note().find("one uniform medium") != std::string::npos);
@@ -612,7 +612,7 @@ TEST_CASE("a PML over the thrust-fold model falls back to the sponge, which abso
 
 // An anisotropic layer: a scene's PML over Igel (Voigt order) grew after
 // some 11 000 steps (perf/RESULTS.md, "The PML in a long scene"), so the
-// engine refuses one unless asked to (EngineOptions::pml_anisotropic) and,
+// engine refuses one unless asked to (PmlOptions::anisotropic) and,
 // asked to, falls back to the sponge and says why; an isotropic layer runs.
 TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked for",
           "[boundary][pml]") {
@@ -623,24 +623,24 @@ TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked
     const SiteMedium &sites = M.sites;
     EngineOptions opt;
     opt.dt = 0.5 * M.dt_max;
-    opt.absorbing = {5, 5, 5, 5, 5, 5};
-    opt.use_pml(5, 1e-3, 3000.0, a, 20.0);
+    opt.absorber.thickness = {5, 5, 5, 5, 5, 5};
+    opt.absorber.use_pml(5, 1e-3, 3000.0, a, 20.0);
     if (!iso)
       REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(sites, opt)),
                         std::invalid_argument);
-    opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, 3000.0, a);
+    opt.absorber.pml.fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, 3000.0, a);
     Engine<double, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     CHECK(std::string(eng.absorber()) == (iso ? "PML" : "sponge"));
     if (!iso) {
       CHECK(eng.absorber_note().find("isotropic") != std::string::npos);
-      opt.pml_anisotropic = true;
+      opt.absorber.pml.anisotropic = true;
       Engine<double, Kokkos::DefaultExecutionSpace> asked(sites, opt);
       CHECK(std::string(asked.absorber()) == "PML");
     }
   }
 }
 
-// A sponge in the PML's layers (EngineOptions::absorbing_eta_max with pml):
+// A sponge in the PML's layers (AbsorberOptions::sponge_eta_max with pml):
 // the damped update u+ = (2u - (1 - g) u- + dt^2 f/m) / (1 + g) must divide
 // the PML's force difference f~ - f by 1 + g as it divides f. One step from
 // rest (u- = u) of four engines on one field: A (PML and sponge), B (sponge),
@@ -655,10 +655,10 @@ TEST_CASE("a sponge in the PML's layers divides the PML's force difference as it
   auto step_once = [&](bool pml, bool sponge) {
     EngineOptions opt;
     opt.dt = 0.5 * M.dt_max;
-    opt.absorbing = {T, T, T, T, T, T};
+    opt.absorber.thickness = {T, T, T, T, T, T};
     if (pml)
-      opt.use_pml(T, 1e-3, M.vmax, M.sites.spacing, 60.0);
-    opt.absorbing_eta_max = sponge ? eta : 0.0;
+      opt.absorber.use_pml(T, 1e-3, M.vmax, M.sites.spacing, 60.0);
+    opt.absorber.sponge_eta_max = sponge ? eta : 0.0;
     Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
     REQUIRE(std::string(eng.absorber()) == (pml ? "PML" : sponge ? "sponge" : "none"));
     const FccLayout &L = eng.layout();

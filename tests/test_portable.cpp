@@ -73,9 +73,9 @@ void check_family(Representation rep, bool springs, const Boundaries &b, KernelF
   const FccLayout &L = med.layout;
   EngineOptions opt;
   opt.dt = 1.0; // set below, once the accelerations' scale is known
-  opt.periodic = b.periodic;
-  opt.free_surface = b.free_surface;
-  opt.absorbing = b.absorbing;
+  opt.grid.periodic = b.periodic;
+  opt.grid.free_surface = b.free_surface;
+  opt.absorber.thickness = b.absorbing;
   opt.force_spring_kernel = springs;
   opt.kernel = family;
 
@@ -114,7 +114,7 @@ void check_family(Representation rep, bool springs, const Boundaries &b, KernelF
   REQUIRE(amax > 0);
   // dt^2 |a| ~ |u|: the step's force term weighs as much as its inertia.
   opt.dt = std::sqrt(umax / amax);
-  opt.absorbing_eta_max = 0.6 / opt.dt; // g up to 0.3 in the layers
+  opt.absorber.sponge_eta_max = 0.6 / opt.dt; // g up to 0.3 in the layers
   Engine<Scalar, Space> eng(med, opt);
   REQUIRE(eng.kernel_family() == family);
   REQUIRE(eng.uses_stencil() == (rep == Representation::Uniform && !springs));
@@ -159,7 +159,7 @@ void check_family(Representation rep, bool springs, const Boundaries &b, KernelF
   double worst_step = 0, scale = 0, gmax = 0;
   for_sites(L, [&](int i, int j, int k, int s) {
     const int c[3] = {i, j, k};
-    const double g = damping_g(opt.absorbing, n, c, opt.absorbing_eta_max, opt.dt);
+    const double g = damping_g(opt.absorber.thickness, n, c, opt.absorber.sponge_eta_max, opt.dt);
     gmax = std::max(gmax, g);
     const Vec3 want = (2 * held(u)(s) - (1 - g) * held(p)(s) + opt.dt * opt.dt * ref[s]) / (1 + g);
     const Vec3 got(h.ux(s), h.uy(s), h.uz(s));
@@ -168,7 +168,8 @@ void check_family(Representation rep, bool springs, const Boundaries &b, KernelF
   });
   INFO("step: max difference " << worst_step << " of max " << scale << ", largest g " << gmax);
   CHECK(worst_step < 10 * tol * scale);
-  const bool absorbing = *std::max_element(opt.absorbing.begin(), opt.absorbing.end()) > 0;
+  const bool absorbing =
+      *std::max_element(opt.absorber.thickness.begin(), opt.absorber.thickness.end()) > 0;
   CHECK((gmax > 0.1) == absorbing); // the damping is really exercised
 }
 
@@ -233,9 +234,9 @@ template <class Scalar, class Space> auto traces(KernelFamily family, int steps)
       }
   EngineOptions opt;
   opt.dt = 0.5 * certify(base, inv, c).dt_max;
-  opt.free_surface = true;
-  opt.absorbing = {4, 4, 4, 4, 0, 4};
-  opt.absorbing_eta_max = 0.5 / opt.dt;
+  opt.grid.free_surface = true;
+  opt.absorber.thickness = {4, 4, 4, 4, 0, 4};
+  opt.absorber.sponge_eta_max = 0.5 / opt.dt;
   opt.kernel = family;
   Engine<Scalar, Space> eng(med, opt);
   std::vector<SiteForce> forces;
@@ -288,7 +289,7 @@ TEMPLATE_LIST_TEST_CASE("a source's repeated sites add up", "[engine][portable]"
   const Medium med = isotropic(3000, 1700, 2400);
   EngineOptions opt;
   opt.dt = 1e-4;
-  opt.periodic = {true, true, true};
+  opt.grid.periodic = {true, true, true};
   auto displacement = [&](const std::vector<SiteForce> &forces) {
     Engine<double, TestType> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
     eng.add_source(forces);

@@ -74,11 +74,11 @@ double pml_bytes(const Scene &scene, const std::array<int, 3> &points) {
 EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt) {
   EngineOptions opt;
   opt.dt = dt;
-  opt.periodic = scene.grid.periodic;
-  opt.free_surface = scene.free_surface;
+  opt.grid.periodic = scene.grid.periodic;
+  opt.grid.free_surface = scene.free_surface;
   opt.kernel = parse_kernel_family(scene.kernel, "lattice.kernel");
   for (int f = 0; f < 6; ++f)
-    opt.absorbing[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
+    opt.absorber.thickness[f] = scene.absorbing.faces[f] ? scene.absorbing.thickness : 0;
   const double strength =
       scene.absorbing.strength > 0 ? scene.absorbing.strength : kDefaultAbsorbingStrength;
   if (scene.absorbing.thickness == 0)
@@ -86,7 +86,7 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
   const double a = scene.grid.spacing;
   const double eta = absorbing_eta_max(strength, scene.absorbing.thickness, vp_max, a);
   if (scene.absorbing.absorber == Absorber::Sponge) {
-    opt.absorbing_eta_max = eta;
+    opt.absorber.sponge_eta_max = eta;
     return opt;
   }
   // The CFS shift follows the lowest source frequency (pi f0); a wavelet
@@ -96,17 +96,17 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
     f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
   if (!std::isfinite(f0))
     f0 = vp_max / (10 * a);
-  opt.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
+  opt.absorber.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
   // The octahedral form where it runs (engine/octahedral_pml.hpp), else the
   // positive one, else the sponge.
   // Over an anisotropic medium it damps the other axes too, at the ratio
   // the lattice's growth terms ask for (kMultiaxialFromMedium), where one
   // holds; elsewhere the sponge: its 12-site layer echoes 5-20x more (VTI 60,
   // 10 ppw: perf/RESULTS.md, "Anisotropic media").
-  opt.pml_form = PmlForm::Octahedral;
-  opt.pml_multiaxial = kMultiaxialFromMedium;
-  opt.pml_positive_fallback = !scene.absorbing.sized;
-  opt.pml_fallback_eta_max = eta;
+  opt.absorber.pml.form = PmlForm::Octahedral;
+  opt.absorber.pml.multiaxial = kMultiaxialFromMedium;
+  opt.absorber.pml.positive_fallback = !scene.absorbing.sized;
+  opt.absorber.pml.fallback_eta_max = eta;
   return opt;
 }
 

@@ -345,13 +345,13 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   const bool root = me == 0;
   EngineOptions opt = scene_engine_options(scene, sm.vp_max, dt);
   const std::optional<Subdomain> &sub = sm.subdomain; // sm.sites is its box
-  opt.subdomain = sub;
-  if (sub && opt.pml) {
+  opt.grid.subdomain = sub;
+  if (sub && opt.absorber.pml.on) {
     // The PML's passes read its window: the box widened on its split axes
     // (engine/perfectly_matched.hpp, PmlWindow). Collective, as sm's build.
     Subdomain wide = *sub;
     wide.box = PmlWindow::widen(sub->box, sub->decomposition.global);
-    opt.pml_window_medium =
+    opt.absorber.pml.window_medium =
         std::make_shared<const SiteMedium>(build_scene_medium(scene, wide).sites);
   }
   Engine<Scalar, Space> eng(sm.sites, opt);
@@ -370,9 +370,9 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
   log << fmt::format("representation: {} ({} kernel, {} family), {:.1f} bytes per particle, {} "
                      "particles, {} steps of {:.4g} s on {} ({})\n",
                      to_string(sm.sites.rep),
-                     !eng.uses_stencil() ? "spring-gather"
-                     : opt.free_surface  ? "stencil, spring-gather on the surface row"
-                                         : "stencil",
+                     !eng.uses_stencil()     ? "spring-gather"
+                     : opt.grid.free_surface ? "stencil, spring-gather on the surface row"
+                                             : "stencil",
                      to_string(eng.kernel_family()), sm.sites.bytes_per_particle(sizeof(Scalar)),
                      Lg.sites(), nsteps, dt, Space::name(),
                      sizeof(Scalar) == 4 ? "float" : "double");
@@ -1087,8 +1087,8 @@ RunResult run_with(const Scene &scene, const SceneMedium &sm, double dt, std::os
 template <class Scalar>
 OperatorLimit scene_operator_limit(const Scene &scene, const SceneMedium &sm) {
   EngineOptions opt = scene_engine_options(scene, sm.vp_max, sm.dt_max);
-  opt.pml = false;              // the lattice's operator: the layers do not set its limit
-  opt.subdomain = sm.subdomain; // then collective
+  opt.absorber.pml.on = false;       // the lattice's operator: the layers do not set its limit
+  opt.grid.subdomain = sm.subdomain; // then collective
   Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(sm.sites, opt);
   return operator_limit(eng, 60, 1,
                         sm.subdomain ? sm.subdomain->box.origin : std::array<int, 3>{0, 0, 0});

@@ -49,7 +49,7 @@ namespace dlm {
 
 // Why a PML cannot be built here (this build's space, more than one rank, a
 // medium of the layers without a positive form): the engine then falls back
-// to the sponge when asked to (EngineOptions::pml_fallback_eta_max).
+// to the sponge when asked to (PmlOptions::fallback_eta_max).
 struct PmlUnavailable : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };

@@ -48,7 +48,7 @@ lattice_traces(const Medium &m, double a, int n, double dt, double f0, double t0
                const std::vector<std::array<int, 3>> &offs, int samples) {
   EngineOptions opt;
   opt.dt = dt;
-  opt.periodic = {true, true, true};
+  opt.grid.periodic = {true, true, true};
   Engine<Scalar, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(m, a, {n, n, n}), opt);
   eng.add_source({SiteForce{{0, 0, 0}, {F[0], F[1], F[2]}}});
   std::vector<std::vector<SiteWeight>> rw;
@@ -73,7 +73,7 @@ struct StokesCase {
   double dt_fraction = 0.5;
   int absorbing = 20;
   // The layers: the sponge at `strength`, or the scene's PML
-  // (boundary.absorber = "pml": EngineOptions::use_pml, R = kDefaultPmlReflection).
+  // (boundary.absorber = "pml": AbsorberOptions::use_pml, R = kDefaultPmlReflection).
   bool pml = false;
   double strength = kDefaultAbsorbingStrength;
   // The domain: margin < 0, so large that no echo reaches a receiver within
@@ -117,11 +117,12 @@ template <class Scalar, class Space> StokesResult stokes_misfit(const StokesCase
   res.dt = c.dt_fraction * cert.dt_max;
   EngineOptions opt;
   opt.dt = res.dt;
-  opt.absorbing = {c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing, c.absorbing};
+  opt.absorber.thickness = {c.absorbing, c.absorbing, c.absorbing,
+                            c.absorbing, c.absorbing, c.absorbing};
   if (c.pml)
-    opt.use_pml(c.absorbing, kDefaultPmlReflection, c.vp, a, f0);
+    opt.absorber.use_pml(c.absorbing, kDefaultPmlReflection, c.vp, a, f0);
   else
-    opt.absorbing_eta_max = absorbing_eta_max(c.strength, c.absorbing, c.vp, a);
+    opt.absorber.sponge_eta_max = absorbing_eta_max(c.strength, c.absorbing, c.vp, a);
   Engine<Scalar, Space> eng(uniform_site_medium(med, a, {n, n, n}), opt);
   const std::array<int, 3> s0{half, half, half};
   const double F = 1e10;
@@ -227,7 +228,7 @@ template <class Scalar, class Space> ContinuumResult continuum_misfit(const Cont
   res.steps = long(std::ceil(t_end / res.dt));
   EngineOptions opt;
   opt.dt = res.dt;
-  opt.periodic = {true, true, true};
+  opt.grid.periodic = {true, true, true};
   Engine<Scalar, Space> eng(uniform_site_medium(c.medium, a, {n, n, n}), opt);
   const std::array<int, 3> s0{n / 2, n / 2, n / 2};
   const Vec3 force = Vec3(0.3, -0.5, 0.8).normalized() * 1e10;
