@@ -10,6 +10,7 @@ add_executable(dlm_tests
   test_scene.cpp
   test_output.cpp
   test_engine.cpp
+  test_engine_parts.cpp
   test_portable.cpp
   test_boundary.cpp
   test_run.cpp
