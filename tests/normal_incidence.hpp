@@ -47,9 +47,9 @@ NormalReflection normal_incidence(double strength, int thickness, double ppw) {
   static const double dt_max = certify(med, inv, c).dt_max; // the scan's slow part
   EngineOptions opt;
   opt.dt = 0.5 * dt_max;
-  opt.periodic = {false, true, true};
-  opt.absorbing = {T, T, 0, 0, 0, 0};
-  opt.absorbing_eta_max = absorbing_eta_max(strength, T, vp, a);
+  opt.grid.periodic = {false, true, true};
+  opt.absorber.thickness = {T, T, 0, 0, 0, 0};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(strength, T, vp, a);
   Engine<double, Space> eng(uniform_site_medium(med, a, {nx, nyz, nyz}), opt);
   Engine<double, Space> ref(uniform_site_medium(med, a, {nref, nyz, nyz}), opt);
   const double dt = opt.dt, lambda = ppw * a, x0 = 70 * a, xr = 140.25 * a;

@@ -46,18 +46,18 @@ inline InteriorEnergy interior_energy_of(const StabilityMedium &M, int steps, in
   const double a = M.sites.spacing;
   EngineOptions opt;
   opt.dt = 0.5 * M.dt_max;
-  opt.absorbing = {T, T, T, T, surface ? 0 : T, T};
+  opt.absorber.thickness = {T, T, T, T, surface ? 0 : T, T};
   if (!faces.empty())
     for (int f = 0; f < 6; ++f)
       if (faces[f] == '0') {
-        opt.absorbing[f] = 0;
-        opt.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
+        opt.absorber.thickness[f] = 0;
+        opt.grid.periodic[f / 2] = faces[2 * (f / 2)] == '0' && faces[2 * (f / 2) + 1] == '0';
       }
-  opt.free_surface = surface;
+  opt.grid.free_surface = surface;
   set_pml(opt, lay, M.vmax, T, a, M.vmax / (10 * a)); // f0 at 10 points per wavelength
   if (sponge || !lay.pml) {
-    opt.pml = false;
-    opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
+    opt.absorber.pml.on = false;
+    opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, M.vmax, a);
   }
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   const FccLayout &L = eng.layout();

@@ -23,8 +23,8 @@ struct Layer {
   double alpha_floor = 0.1;                // PML: the shift at the outer edge, over the inner one
   PmlForm form = PmlForm::PositiveSprings; // PML: stretched positive springs or the lattice's
   double power = 2;                        // PML: the damping profile's power
-  double multiaxial = EngineOptions{}.pml_multiaxial; // PML: the other axes' damping, over the own
-  double strength = 0;                                // sponge: 0 takes the default
+  double multiaxial = PmlOptions{}.multiaxial; // PML: the other axes' damping, over the own
+  double strength = 0;                         // sponge: 0 takes the default
   double pml_sponge = 0;         // PML: strength of a sponge in the same layer (0: none)
   double surface_multiaxial = 0; // PML: the least ratio near a free surface (0: none)
 };
@@ -47,17 +47,17 @@ inline const char *wave_tag(Wave w) { return w == Wave::P ? "P" : w == Wave::SH 
 // shift lay.alpha x pi f0), with its sponge if it asks for one: what the
 // reflection scan and the stability box both set.
 inline void set_pml(EngineOptions &opt, const Layer &lay, double vmax, int T, double a, double f0) {
-  opt.pml = true;
-  opt.pml_d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
-  opt.pml_power = lay.power;
-  opt.pml_anisotropic = true;
-  opt.pml_alpha = lay.alpha * M_PI * f0;
-  opt.pml_alpha_floor = lay.alpha_floor;
-  opt.pml_form = lay.form;
-  opt.pml_multiaxial = lay.multiaxial;
-  opt.pml_surface_multiaxial = lay.surface_multiaxial;
+  opt.absorber.pml.on = true;
+  opt.absorber.pml.d0 = PmlProfile::damping_for(lay.R, vmax, T, a, lay.power);
+  opt.absorber.pml.power = lay.power;
+  opt.absorber.pml.anisotropic = true;
+  opt.absorber.pml.alpha = lay.alpha * M_PI * f0;
+  opt.absorber.pml.alpha_floor = lay.alpha_floor;
+  opt.absorber.pml.form = lay.form;
+  opt.absorber.pml.multiaxial = lay.multiaxial;
+  opt.absorber.pml.surface_multiaxial = lay.surface_multiaxial;
   if (lay.pml_sponge > 0)
-    opt.absorbing_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
+    opt.absorber.sponge_eta_max = absorbing_eta_max(lay.pml_sponge, T, vmax, a);
 }
 
 } // namespace dlm::test

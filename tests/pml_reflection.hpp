@@ -63,13 +63,13 @@ inline Reflection reflection(const Medium &med, Wave wave, double ppw, const Lay
     const int nxr = reference ? nx + ext : nx;
     EngineOptions opt;
     opt.dt = dt;
-    opt.periodic = {false, true, false};
-    opt.absorbing = {T, T, 0, 0, T, T};
+    opt.grid.periodic = {false, true, false};
+    opt.absorber.thickness = {T, T, 0, 0, T, T};
     if (lay.pml) {
       set_pml(opt, lay, vmax, T, a, f0);
     } else {
       const double s = lay.strength > 0 ? lay.strength : kDefaultAbsorbingStrength;
-      opt.absorbing_eta_max = absorbing_eta_max(s, T, vmax, a);
+      opt.absorber.sponge_eta_max = absorbing_eta_max(s, T, vmax, a);
     }
     Engine<double, Kokkos::DefaultExecutionSpace> eng(uniform_site_medium(med, a, {nxr, 2, nz}),
                                                       opt);

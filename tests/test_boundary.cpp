@@ -69,11 +69,11 @@ std::vector<float> seismograms(const SiteMedium &med, double dt, bool pml = fals
   const Medium igel = igel1995(3000, 2000, VoigtOrder::Paper);
   EngineOptions opt;
   opt.dt = dt;
-  opt.absorbing = {4, 4, 4, 4, 4, 4};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
+  opt.absorber.thickness = {4, 4, 4, 4, 4, 4};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 4, 3000.0, a);
   if (pml) {
-    opt.use_pml(4, 1e-3, 3000.0, a, 20.0);
-    opt.pml_anisotropic = true; // Igel: what the backends compute, not a long run
+    opt.absorber.use_pml(4, 1e-3, 3000.0, a, 20.0);
+    opt.absorber.pml.anisotropic = true; // Igel: what the backends compute, not a long run
   }
   Engine<float, Space> eng(med, opt);
   REQUIRE(eng.absorber() == std::string(pml ? "PML" : "sponge"));
@@ -228,7 +228,7 @@ TEMPLATE_LIST_TEST_CASE("free surface keeps the energy bounded", "[boundary]",
       const StiffnessInversion inv(a);
       EngineOptions opt;
       opt.dt = 0.9 * certify(med, inv, inv.solve(med)).dt_max;
-      opt.free_surface = true;
+      opt.grid.free_surface = true;
       opt.force_spring_kernel = springs;
       Engine<double, TEST_EXECSPACE> eng(uniform_site_medium(med, a, {8, 8, 8}), opt);
       // The stencil below the surface row (which takes the spring gather), or
@@ -285,10 +285,10 @@ TEST_CASE("the free surface carries Rayleigh waves at the Rayleigh speed", "[bou
   const StiffnessInversion inv(a);
   EngineOptions opt;
   opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-  opt.periodic = {false, true, false};
-  opt.free_surface = true;
-  opt.absorbing = {T, T, 0, 0, 0, T};
-  opt.absorbing_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, vp, a);
+  opt.grid.periodic = {false, true, false};
+  opt.grid.free_surface = true;
+  opt.absorber.thickness = {T, T, 0, 0, 0, T};
+  opt.absorber.sponge_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, T, vp, a);
   Engine<float, Space> eng(uniform_site_medium(med, a, {nx, ny, nz}), opt);
   const std::array<int, 3> points{nx, ny, nz};
   std::vector<SiteForce> line;
@@ -365,7 +365,7 @@ LambMisfit lamb_misfit(double a) {
   const StiffnessInversion inv(a);
   EngineOptions opt;
   opt.dt = 0.5 * certify(med, inv, inv.solve(med)).dt_max;
-  opt.free_surface = true;
+  opt.grid.free_surface = true;
   Engine<float, Space> eng(uniform_site_medium(med, a, {nx, ny, nz}), opt);
   const int is = back, js = side, d_axis = int(std::lround(r / a)),
             d_diag = int(std::lround(r / (a * std::sqrt(2.0))));

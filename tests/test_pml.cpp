@@ -228,12 +228,12 @@ TEST_CASE("a PML over the thrust-fold model is refused, or falls back to the spo
   const StabilityMedium M = thrust_fold_medium(20);
   EngineOptions opt;
   opt.dt = 0.5 * M.dt_max;
-  opt.absorbing = {5, 5, 5, 5, 5, 5};
-  opt.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
-  opt.pml_anisotropic = true; // the rule under test here is the uniform medium
+  opt.absorber.thickness = {5, 5, 5, 5, 5, 5};
+  opt.absorber.use_pml(5, 1e-3, M.vmax, 5.0, M.vmax / 50);
+  opt.absorber.pml.anisotropic = true; // the rule under test here is the uniform medium
   REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(M.sites, opt)),
                     std::invalid_argument);
-  opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
+  opt.absorber.pml.fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, M.vmax, 5.0);
   Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
   CHECK(std::string(eng.absorber()) == "sponge");
   CHECK(eng.absorber_note().find("one uniform medium") != std::string::npos);
@@ -241,7 +241,7 @@ TEST_CASE("a PML over the thrust-fold model is refused, or falls back to the spo
 
 // An anisotropic layer: a scene's PML over Igel (Voigt order) grew after
 // some 11 000 steps (perf/RESULTS.md, "The PML in a long scene"), so the
-// engine refuses one unless asked to (EngineOptions::pml_anisotropic) and,
+// engine refuses one unless asked to (PmlOptions::anisotropic) and,
 // asked to, falls back to the sponge and says why; an isotropic layer runs.
 TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked for",
           "[boundary][pml]") {
@@ -252,24 +252,24 @@ TEST_CASE("a PML over an anisotropic layer falls back to the sponge unless asked
     const SiteMedium &sites = M.sites;
     EngineOptions opt;
     opt.dt = 0.5 * M.dt_max;
-    opt.absorbing = {5, 5, 5, 5, 5, 5};
-    opt.use_pml(5, 1e-3, 3000.0, a, 20.0);
+    opt.absorber.thickness = {5, 5, 5, 5, 5, 5};
+    opt.absorber.use_pml(5, 1e-3, 3000.0, a, 20.0);
     if (!iso)
       REQUIRE_THROWS_AS((Engine<double, Kokkos::DefaultExecutionSpace>(sites, opt)),
                         std::invalid_argument);
-    opt.pml_fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, 3000.0, a);
+    opt.absorber.pml.fallback_eta_max = absorbing_eta_max(kDefaultAbsorbingStrength, 5, 3000.0, a);
     Engine<double, Kokkos::DefaultExecutionSpace> eng(sites, opt);
     CHECK(std::string(eng.absorber()) == (iso ? "PML" : "sponge"));
     if (!iso) {
       CHECK(eng.absorber_note().find("isotropic") != std::string::npos);
-      opt.pml_anisotropic = true;
+      opt.absorber.pml.anisotropic = true;
       Engine<double, Kokkos::DefaultExecutionSpace> asked(sites, opt);
       CHECK(std::string(asked.absorber()) == "PML");
     }
   }
 }
 
-// A sponge in the PML's layers (EngineOptions::absorbing_eta_max with pml):
+// A sponge in the PML's layers (AbsorberOptions::sponge_eta_max with pml):
 // the damped update u+ = (2u - (1 - g) u- + dt^2 f/m) / (1 + g) must divide
 // the PML's force difference f~ - f by 1 + g as it divides f. One step from
 // rest (u- = u) of four engines on one field: A (PML and sponge), B (sponge),
@@ -284,10 +284,10 @@ TEST_CASE("a sponge in the PML's layers divides the PML's force difference as it
   auto step_once = [&](bool pml, bool sponge) {
     EngineOptions opt;
     opt.dt = 0.5 * M.dt_max;
-    opt.absorbing = {T, T, T, T, T, T};
+    opt.absorber.thickness = {T, T, T, T, T, T};
     if (pml)
-      opt.use_pml(T, 1e-3, M.vmax, M.sites.spacing, 60.0);
-    opt.absorbing_eta_max = sponge ? eta : 0.0;
+      opt.absorber.use_pml(T, 1e-3, M.vmax, M.sites.spacing, 60.0);
+    opt.absorber.sponge_eta_max = sponge ? eta : 0.0;
     Engine<double, Kokkos::DefaultExecutionSpace> eng(M.sites, opt);
     REQUIRE(std::string(eng.absorber()) == (pml ? "PML" : sponge ? "sponge" : "none"));
     const FccLayout &L = eng.layout();
