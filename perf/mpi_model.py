@@ -8,7 +8,7 @@ step (the exchange could then hide behind the interior).
     perf/mpi_model.py [--rate UPDATES_PER_S] [--bytes BYTES_PER_PARTICLE]
 
 Assumptions, stated in the output: the scaled representation in float
-(52 device bytes per particle, include/dlm/medium/site_medium.hpp), one
+(52 device bytes per particle, include/dlm/lattice/site_medium.hpp), one
 exchange of u (3 components) per step, two halo rows per face, the rank grid
 dlm chooses (fewest halo points), and a per-GPU update rate (default: 44
 bytes per update -- u, u_prev, u_next, scale, 1/m -- at half of an H100's
