@@ -56,12 +56,14 @@ for launch in "${launchers[@]}"; do
   check '[ "$(grep -c "^dlm: " "$work/big.log")" -eq 1 ]' "not one message"
   check '! grep -q "^  step " "$work/big.log"' "it stepped before refusing"
   check '[ -z "$(ls -A "$tfs" 2>/dev/null)" ]' "files left: $(ls -R "$tfs")"
-  # 2. One volume snapshot near the end of a 3 s run; the disk filled by
-  # another file as soon as the output exists.
+  # 2. One volume snapshot near the end of a 30 s run; the disk filled by
+  # another file as soon as the output exists. (Its 105 m box echoes for 30 s:
+  # accuracy.warn is raised so that the planner's warning, right for such a
+  # scene, is not a second message here.)
   label="$name, disk filled during the run"
   $launch "$dlm" run "$scene" --set output.folder=\"$tfs/out\" --set output.prefix=\"full\" \
     --set time.duration=30.0 --set output.receiver_every=50 --set 'snapshots.times=[29.9]' \
-    --set snapshots.volume=true >"$work/full.log" 2>&1 &
+    --set snapshots.volume=true --set accuracy.warn=1.0 >"$work/full.log" 2>&1 &
   pid=$!
   for _ in $(seq 1 600); do
     [ -f "$tfs/out/full.h5.partial" ] && break
