@@ -9,6 +9,7 @@
 //     defaults: thickness 10,15,20,25,30; strength 5,10,15,20,25,30,40,50,60,80;
 //     ppw 5,10,20
 #include "normal_incidence.hpp"
+#include "number_list.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -19,14 +20,6 @@
 #include <vector>
 
 using namespace dlm;
-
-static std::vector<double> numbers(const std::string &list) {
-  std::vector<double> out;
-  std::stringstream ss(list);
-  for (std::string t; std::getline(ss, t, ',');)
-    out.push_back(std::stod(t));
-  return out;
-}
 
 int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
@@ -39,11 +32,11 @@ int main(int argc, char **argv) {
         throw std::invalid_argument(arg + " wants a value");
       const std::string value = argv[++i];
       if (arg == "--thickness")
-        thickness = numbers(value);
+        thickness = number_list(value);
       else if (arg == "--strength")
-        strength = numbers(value);
+        strength = number_list(value);
       else if (arg == "--ppw")
-        ppws = numbers(value);
+        ppws = number_list(value);
       else
         throw std::invalid_argument("unknown argument " + arg);
     }

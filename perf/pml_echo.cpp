@@ -14,6 +14,7 @@
 //     --cells C    e.g. "P10p,SH10s": wave, ppw, p(ml)|s(ponge); default all 18
 //     --angles A   degrees, default 0,15,30,45,60,75
 //     --trace R    prints receiver R's echo and incident amplitude every 10 steps
+#include "number_list.hpp"
 #include "pml_reflection.hpp"
 #include "pml_variant.hpp"
 
@@ -28,14 +29,6 @@
 
 using namespace dlm;
 using namespace dlm::test;
-
-static std::vector<double> numbers(const std::string &list) {
-  std::vector<double> out;
-  std::stringstream ss(list);
-  for (std::string t; std::getline(ss, t, ',');)
-    out.push_back(std::stod(t));
-  return out;
-}
 
 int main(int argc, char **argv) {
   Kokkos::ScopeGuard guard(argc, argv);
@@ -56,7 +49,7 @@ int main(int argc, char **argv) {
       else if (arg == "--cells")
         cells = value;
       else if (arg == "--angles")
-        angles = numbers(value);
+        angles = number_list(value);
       else if (arg == "--trace")
         trace = std::stoi(value);
       else
