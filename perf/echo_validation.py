@@ -7,7 +7,7 @@ was fitted to these runs.
 
     perf/echo_validation.py DLM [--media iso,vti30,igel-paper,igel] [--spacings 5,4]
                             [--layers default,thin,surface] [--source force|explosion]
-                            [--csv FILE]
+                            [--duration S] [--csv FILE]
 
 layers: default (no [boundary] table: the octahedral PML sized in wavelengths
 over isotropic media, the 30-site sponge over anisotropic ones), thin (a
@@ -37,7 +37,8 @@ MEDIA = {
     "igel": 'type = "igel1995"\nvp = 3000.0\nrho = 2000.0',
 }
 E, F0, DURATION, R = 560.0, 20.0, 0.22, 75.0  # box (m), Ricker (Hz), record (s), offset (m)
-PAD = 360.0  # the echo-free box's extra margin on each side (m)
+PAD = 360.0  # the echo-free box's extra margin on each side (m); set from the record in main()
+V_FAST = 3600.0  # m/s, above every medium's fastest qP here
 DIRECTIONS = {"[100]": (1, 0, 0), "[110]": (1, 1, 0), "[111]": (1, 1, 1),
               "off": (0.36, -0.48, 0.8), "[00-1]": (0, 0, -1)}
 
@@ -61,6 +62,7 @@ def scene(medium, a, layers, big, folder, prefix, source="force"):
     src = (E / 2, E / 2, 110.0 if surface else E / 2)
     text = (f"[grid]\nspacing = {a}\npoints = [{pts[0]}, {pts[1]}, {pts[2]}]\n"
             f"origin = [{lo[0]}, {lo[1]}, {lo[2]}]\n[time]\nduration = {DURATION}\n"
+            "dt_fraction = 0.9\n"  # one dt for both boxes (the plan would see their echoes)
             f"[[medium]]\n{MEDIA[medium]}\n[[source]]\n{SOURCES[source]}\n"
             f"position = [{src[0]}, {src[1]}, {src[2]}]\nwavelet = \"ricker\"\nf0 = {F0}\n")
     for name, d in DIRECTIONS.items():
@@ -87,14 +89,21 @@ def traces(path):
 
 
 def main():
+    global DURATION, PAD
     ap = argparse.ArgumentParser()
     ap.add_argument("dlm")
     ap.add_argument("--media", default="iso,vti30,igel-paper,igel")
     ap.add_argument("--spacings", default="5,4")
     ap.add_argument("--layers", default="default,thin,surface")
     ap.add_argument("--source", default="force", choices=sorted(SOURCES))
+    ap.add_argument("--duration", type=float, default=0.22,
+                    help="record length (s); the larger box grows so that its faces stay silent")
     ap.add_argument("--csv", default="")
     args = ap.parse_args()
+    DURATION = args.duration
+    # The larger box's nearest echo (off a face beyond its 150 m layer, back to a
+    # receiver R from the source) arrives after the record ends.
+    PAD = max(360.0, ((DURATION - 1.2 / F0) * V_FAST + R) / 2 - E / 2 + 150 + 20)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for medium in args.media.split(","):

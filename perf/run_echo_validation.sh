@@ -8,6 +8,6 @@ set -euo pipefail
 B=${1:-build}
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2} OMP_PROC_BIND=false KOKKOS_DISABLE_WARNINGS=1
 /usr/bin/python3 perf/echo_validation.py "$B"/dlm --media iso,vti30,igel-paper --spacings 5,4 \
-  --layers default,thin,surface --csv perf/echo_validation.csv | tee perf/echo_validation.log
+  --layers default,thin,surface --duration 0.35 --csv perf/echo_validation.csv | tee perf/echo_validation.log
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'), $(nproc) cores;" \
   "commit $(git rev-parse --short HEAD); date $(date -u +%F)" | tee -a perf/echo_validation.log

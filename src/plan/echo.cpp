@@ -40,6 +40,15 @@ std::array<FaceLayer, 6> scene_face_layers(const Scene &scene, double vp_max) {
   // sponge, else the positive form.
   FaceLayer layer;
   layer.thickness = A.thickness;
+  // The PML's CFS shift, as engine_options.cpp sets it: pi f0 of the lowest
+  // Ricker f0, a file wavelet counting as 10 points per wavelength of vp_max.
+  double f0 = INFINITY;
+  for (const auto &src : scene.sources)
+    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
+  if (!std::isfinite(f0))
+    f0 = vp_max / (10 * a);
+  layer.reflection = A.reflection;
+  layer.alpha = M_PI * f0;
   const double strength = A.strength > 0 ? A.strength : kDefaultAbsorbingStrength;
   if (A.thickness > 0)
     layer.eta_max = absorbing_eta_max(strength, A.thickness, vp_max, a);
@@ -145,6 +154,13 @@ double pml_reflection(FaceReflector kind, bool p, double theta, double ppw) {
   return interpolate(p ? t.p : t.s, theta, ppw);
 }
 
+double cfs_pml_reflection(double reflection, double alpha, double omega, double theta) {
+  if (!(reflection > 0))
+    return 0.0;
+  const double w2 = omega * omega;
+  return std::pow(reflection, std::cos(theta) * w2 / (w2 + alpha * alpha));
+}
+
 namespace {
 
 // The fraction of a Ricker's energy (peak f0, centred at t0) before time t.
@@ -247,8 +263,17 @@ EchoPrediction predict_echo(const Scene &scene, const std::array<FaceLayer, 6> &
       return den > 0 ? num / den : 0.0;
     }
     default: {
-      const double R = pml_reflection(L.kind, q == 2, theta, v / (band.f_peak * a));
-      return R * R;
+      double num = 0, den = 0;
+      for (std::size_t i = 0; i < band.omega.size(); ++i) {
+        const double w = band.omega[i];
+        if (!(w > 0))
+          continue;
+        const double R = std::max(pml_reflection(L.kind, q == 2, theta, 2 * M_PI * v / (w * a)),
+                                  cfs_pml_reflection(L.reflection, L.alpha, w, theta));
+        num += band.power[i] * R * R;
+        den += band.power[i];
+      }
+      return den > 0 ? num / den : 0.0;
     }
     }
   };

@@ -19,7 +19,9 @@
 // The layers' R: the sponge's from a 1-D chain along the face normal, solved
 // exactly in frequency (sponge_reflection); the PML's from its measured echoes
 // (perf/RESULTS.md, "Echoes by angle, wave and points per wavelength"), whose
-// 12-site rows serve thicker layers too (an over-estimate). Not modelled: the
+// 12-site rows serve thicker layers too (an over-estimate), or, below the
+// table's longest waves (20 points per wavelength), from its CFS shift,
+// whichever is larger at each frequency of the band. Not modelled: the
 // near field, head and surface waves, mode conversion (a P wave's S echo and
 // the reverse), echoes off more than two faces, and the lattice's own
 // dispersion of the echo.
@@ -47,6 +49,9 @@ struct FaceLayer {
   FaceReflector kind = FaceReflector::Rigid;
   int thickness = 0;    // sites
   double eta_max = 0.0; // the sponge's damping at the grid's edge, 1/s
+  // The PML's profile: its theoretical reflection at normal incidence and
+  // high frequency (boundary.reflection), and its CFS shift alpha (rad/s).
+  double reflection = 0.0, alpha = 0.0;
 };
 
 // What each face of the scene's grid (x-, x+, y-, y+, z-, z+) is, as dlm run
@@ -65,6 +70,12 @@ double sponge_reflection(double omega, double theta, double v, double a, int T, 
 // (p = true) or an S wave at angle theta (rad) and ppw points of its own
 // wavelength; interpolated in angle and log ppw, held beyond 5-20 ppw.
 double pml_reflection(FaceReflector kind, bool p, double theta, double ppw);
+// The CFS-PML's own reflection at angular frequency omega: the stretch
+// 1 + d / (alpha + i omega) damps a wave by omega^2 / (omega^2 + alpha^2) of
+// what it damps at high frequency, so R0^(cos(theta) omega^2 / (omega^2 + alpha^2)):
+// waves below the shift (omega < alpha) pass the layer almost undamped and
+// come back off the rigid wall behind it.
+double cfs_pml_reflection(double reflection, double alpha, double omega, double theta);
 
 struct EchoPrediction {
   double misfit = 0.0;      // relative L2 misfit the echoes add at the receiver
