@@ -40,15 +40,8 @@ std::array<FaceLayer, 6> scene_face_layers(const Scene &scene, double vp_max) {
   // sponge, else the positive form.
   FaceLayer layer;
   layer.thickness = A.thickness;
-  // The PML's CFS shift, as engine_options.cpp sets it: pi f0 of the lowest
-  // Ricker f0, a file wavelet counting as 10 points per wavelength of vp_max.
-  double f0 = INFINITY;
-  for (const auto &src : scene.sources)
-    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
-  if (!std::isfinite(f0))
-    f0 = vp_max / (10 * a);
   layer.reflection = A.reflection;
-  layer.alpha = M_PI * f0;
+  layer.alpha = M_PI * pml_shift_frequency(scene, vp_max); // as engine_options.cpp sets it
   const double strength = A.strength > 0 ? A.strength : kDefaultAbsorbingStrength;
   if (A.thickness > 0)
     layer.eta_max = absorbing_eta_max(strength, A.thickness, vp_max, a);

@@ -89,13 +89,7 @@ EngineOptions scene_engine_options(const Scene &scene, double vp_max, double dt)
     opt.absorber.sponge_eta_max = eta;
     return opt;
   }
-  // The CFS shift follows the lowest source frequency (pi f0); a wavelet
-  // from a file counts as 10 points per wavelength of the fastest wave.
-  double f0 = INFINITY;
-  for (const auto &src : scene.sources)
-    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
-  if (!std::isfinite(f0))
-    f0 = vp_max / (10 * a);
+  const double f0 = pml_shift_frequency(scene, vp_max);
   opt.absorber.use_pml(scene.absorbing.thickness, scene.absorbing.reflection, vp_max, a, f0);
   // The octahedral form where it runs (engine/octahedral_pml.hpp), else the
   // positive one, else the sponge.

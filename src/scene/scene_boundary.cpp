@@ -12,6 +12,14 @@ bool octahedral_pml_fits(const Scene &s) {
          is_isotropic(s.regions[0].medium.C, 1e-9);
 }
 
+double pml_shift_frequency(const Scene &s, double vp_max) {
+  const double a = s.grid.spacing;
+  double f0 = INFINITY;
+  for (const auto &src : s.sources)
+    f0 = std::min(f0, src.wavelet == SourceSpec::Wavelet::Ricker ? src.f0 : vp_max / (10 * a));
+  return std::isfinite(f0) ? f0 : vp_max / (10 * a);
+}
+
 namespace scene_file {
 
 void read_boundary(const Tab &root, Scene &s) {

@@ -157,6 +157,11 @@ struct Scene {
 // (engine/octahedral_pml.hpp), in one process.
 bool octahedral_pml_fits(const Scene &s);
 
+// The frequency (Hz) a PML's CFS shift follows (alpha = pi f): the lowest
+// source's Ricker f0, a wavelet from a file counting as 10 points per
+// wavelength of vp_max (m/s) at the scene's spacing.
+double pml_shift_frequency(const Scene &s, double vp_max);
+
 // Parses a TOML file; `overrides` are "dotted.key=value" strings applied
 // before validation (dlm run --set). Throws InputError.
 Scene load_scene(const std::string &path, const std::vector<std::string> &overrides = {});
